@@ -1,0 +1,69 @@
+"""Claims: a paper's promises as executable checks, each with its measured value and bound."""
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from formation_mj.spec import Claim
+
+
+@dataclass(frozen=True)
+class ClaimResult:
+    """Outcome of one claim.
+
+    Attributes:
+        id: claim id from the scenario.
+        passed: whether the measured value satisfies the bound; None when the run ended before the
+            claim's settling time (a shortened run), so it could not be checked.
+        measured: the checked value (max after settling, or min over the run).
+        bound: the bound it is checked against.
+        margin: how far inside the bound (positive) or outside (negative) the measure is.
+        source: the paper's result behind it.
+    """
+
+    id: str
+    passed: bool | None
+    measured: float
+    bound: float
+    margin: float
+    source: str
+    check: str
+    after: float
+
+    def as_dict(self) -> dict:
+        """JSON-ready dict."""
+        return asdict(self)
+
+
+def evaluate(
+    claim: Claim, t: np.ndarray, series: dict[str, np.ndarray], metrics: dict[str, float]
+) -> ClaimResult:
+    """Check one claim against the recorded signals (and the metric its allowance names).
+
+    Raises:
+        KeyError: the claim names a signal or metric the run does not produce.
+    """
+    x = series[claim.signal]
+    if claim.check == "below_after":
+        bound = claim.bound
+        window = x[t >= claim.after]
+        if window.size == 0:
+            nan = float("nan")
+            return ClaimResult(claim.id, None, nan, bound, nan, claim.source, claim.check,
+                               claim.after)
+        measured = float(window.max())
+        margin = bound - measured
+    else:  # min_at_least
+        bound = claim.bound - (metrics[claim.allowance] if claim.allowance else 0.0)
+        measured = float(x.min())
+        margin = measured - bound
+    return ClaimResult(
+        claim.id, bool(margin >= 0), measured, bound, margin, claim.source, claim.check, claim.after
+    )
+
+
+def evaluate_all(
+    claims: tuple[Claim, ...], t: np.ndarray, series: dict[str, np.ndarray], metrics: dict[str, float]
+) -> list[ClaimResult]:
+    """Every claim of a scenario, in file order."""
+    return [evaluate(c, t, series, metrics) for c in claims]

@@ -1,0 +1,139 @@
+"""Command line: ``formation-mj list | run | bench``.
+
+Every FormationError becomes one line on stderr and exit status 2, before any output is written.
+"""
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from formation_mj import outputs, report, spec
+from formation_mj.errors import FormationError, ScenarioError
+from formation_mj.evaluate import Outcome, judge
+from formation_mj.runner import run
+
+
+class Progress:
+    """A one-line progress bar on stderr, shown only on a terminal and once a run passes 2 s."""
+
+    def __init__(self, label: str) -> None:
+        self.label, self.start = label, time.perf_counter()
+        self.enabled = sys.stderr.isatty()
+
+    def __call__(self, fraction: float) -> None:
+        elapsed = time.perf_counter() - self.start
+        if not self.enabled or elapsed < 2.0:
+            return
+        bar = "#" * int(30 * fraction)
+        eta = elapsed / max(fraction, 1e-9) - elapsed
+        sys.stderr.write(f"\r{self.label} [{bar:<30}] {100 * fraction:5.1f}% eta {eta:5.0f} s")
+        if fraction >= 1.0:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def claims_table(outcome: Outcome) -> str:
+    """Plain-text table of a run's claims."""
+    rows = [("claim", "result", "measured", "bound", "margin", "source")]
+    for c in outcome.claims:
+        result = {True: "PASS", False: "FAIL", None: "n/a"}[c.passed]
+        rows.append((c.id, result, f"{c.measured:.4g}", f"{c.bound:.4g}",
+                     f"{c.margin:+.4g}", c.source))
+    widths = [max(len(r[k]) for r in rows) for k in range(5)]
+    return "\n".join(
+        "  ".join(cell.ljust(w) for cell, w in zip(r[:5], widths, strict=True)) + "  " + r[5]
+        for r in rows
+    )
+
+
+def cmd_list(_: argparse.Namespace) -> int:
+    """Print the built-in scenarios."""
+    for name in spec.builtin_names():
+        s = spec.load(name)
+        print(f"{s.name:24s} seed {s.paper.seed}  plants {','.join(s.plants):13s} "
+              f"tags {','.join(s.tags)}\n{'':24s} {s.paper.section}")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """Run one scenario on one plant."""
+    s = spec.load(args.scenario, args.set)
+    if args.duration is not None and args.duration <= 0:
+        raise ScenarioError("--duration", "", "must be positive")
+    result = run(s, args.plant, seed=args.seed, duration=args.duration,
+                 progress=Progress(f"{s.name} [{args.plant}]"))
+    outcome = judge(result)
+    if args.out:
+        with outputs.staged(Path(args.out)) as folder:
+            outputs.write_run(outcome, folder)
+    if args.rerun or args.rerun_spawn:
+        from formation_mj import rerun_sink  # imported only when asked for: rerun is a sink
+
+        if args.rerun:
+            rerun_sink.save(result, args.rerun)
+        if args.rerun_spawn:
+            rerun_sink.spawn(result)
+    print(f"{s.name} on {result.plant}: {result.sim_time_s:g} s simulated in "
+          f"{result.wall_time_s:.1f} s wall, {result.physics_steps} physics steps")
+    print(claims_table(outcome))
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
+    names = [n for n in spec.builtin_names() if args.suite in spec.load(n).tags]
+    if not names:
+        raise ScenarioError("--suite", args.suite, "no built-in scenario carries this tag")
+    specs = [spec.load(n) for n in names]
+    groups = []
+    with outputs.staged(Path(args.out)) as folder:
+        for s in specs:
+            outcomes = []
+            for plant in s.plants:
+                outcome = judge(run(s, plant, duration=args.duration,
+                                    progress=Progress(f"{s.name} [{plant}]")))
+                print(f"{s.name} on {plant}: {'all claims pass' if outcome.passed else 'CLAIMS FAIL'}"
+                      f" ({outcome.result.wall_time_s:.1f} s wall)")
+                outcomes.append(outcome)
+            groups.append(outcomes)
+        passed = report.write(groups, folder, args.suite)
+    print(f"report: {Path(args.out) / 'report.md'}")
+    return 0 if passed else 1
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser."""
+    p = argparse.ArgumentParser(prog="formation-mj", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="named scenarios, their papers, plants and tags")
+    r = sub.add_parser("run", help="run one scenario headless and print its claims")
+    r.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
+    r.add_argument("--plant", choices=["ideal", "mujoco"], default="mujoco")
+    r.add_argument("--seed", type=int, default=None)
+    r.add_argument("--duration", type=float, default=None, help="simulated seconds")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario value (validated like the file)")
+    r.add_argument("--out", help="folder for summary.json, trajectory.npz and figures")
+    r.add_argument("--rerun", metavar="FILE.rrd", help="write a rerun recording")
+    r.add_argument("--rerun-spawn", action="store_true", help="open the rerun viewer")
+    b = sub.add_parser("bench", help="run a suite headless on every plant; write a report")
+    b.add_argument("--suite", default="paper", help="scenario tag selecting the suite")
+    b.add_argument("--out", default="reports")
+    b.add_argument("--duration", type=float, default=None, help="shorten every run (smoke tests)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``formation-mj`` console script."""
+    args = parser().parse_args(argv)
+    commands = {"list": cmd_list, "run": cmd_run, "bench": cmd_bench}
+    try:
+        return commands[args.command](args)
+    except FormationError as exc:
+        print(f"formation-mj: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

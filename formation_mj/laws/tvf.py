@@ -1,0 +1,210 @@
+"""Seed 001: time-varying formation tracking with collision avoidance (Santiaguillo-Salinas and
+Aranda-Bricaire, IFAC 2017), laws (23)-(24) on the front points of differential-drive robots.
+
+Information structure: the leader knows m(t) and its own state; follower i knows the front points and
+front-point velocities of its graph neighbours N_i, and the leader's heading theta_n and turn rate w_n
+(C_ji of eq. (7) rotates with the leader, so the paper assumes them broadcast); the repulsive field (21)
+uses the relative position of every robot closer than d (local sensing, not the graph).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from formation_mj.graph import FormationGraph
+from formation_mj.plant import Observation
+from formation_mj.spec import TvfLaw as TvfLawSpec
+
+
+def quadrifolium(t: float, radius: float, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """m(t) = a sin(2wt) [cos wt, sin wt] of §5, with its first two derivatives.
+
+    Returns:
+        m, dm/dt, d2m/dt2, each (2,) [m], [m/s], [m/s^2].
+    """
+    s2, c2 = np.sin(2 * w * t), np.cos(2 * w * t)
+    e = np.array([np.cos(w * t), np.sin(w * t)])
+    n = np.array([-e[1], e[0]])
+    # r(t) = a sin 2wt along e(t), which turns at rate w: polar derivatives.
+    r, dr, ddr = radius * s2, 2 * w * radius * c2, -4 * w * w * radius * s2
+    m = r * e
+    dm = dr * e + r * w * n
+    ddm = (ddr - r * w * w) * e + 2 * dr * w * n
+    return m, dm, ddm
+
+
+def decoupling(theta: np.ndarray, ell: float) -> np.ndarray:
+    """(N, 2, 2) A_i(theta_i) of eq. (3): front-point velocity = A_i [v_i, w_i]."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([np.stack([c, -ell * s], -1), np.stack([s, ell * c], -1)], -2)
+
+
+def front_points(poses: np.ndarray, ell: float) -> np.ndarray:
+    """(N, 2) alpha_i = [x_i + l cos theta_i, y_i + l sin theta_i], eq. (2) [m]."""
+    th = poses[:, 2]
+    return poses[:, :2] + ell * np.stack([np.cos(th), np.sin(th)], -1)
+
+
+def rotation(theta: float) -> np.ndarray:
+    """(2, 2) R(theta), eq. (8)."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+# The unstable counter-clockwise focus of eq. (21): [[1, -1], [1, 1]] (alpha_i - alpha_j).
+FOCUS = np.array([[1.0, -1.0], [1.0, 1.0]])
+
+
+def repulsion(alpha: np.ndarray, d: float, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+    """beta_i of eqs. (20)-(22) for every robot.
+
+    Args:
+        alpha: (N, 2) front points [m].
+        d: minimum allowed distance [m].
+        epsilon: field gain [1/s].
+
+    Returns:
+        beta (N, 2) [m/s] and the (N, N) boolean matrix delta_ij (pairs inside the field).
+    """
+    diff = alpha[:, None, :] - alpha[None, :, :]  # alpha_i - alpha_j
+    dist = np.linalg.norm(diff, axis=-1)
+    delta = dist <= d  # eq. (22)
+    np.fill_diagonal(delta, False)
+    beta = epsilon * np.einsum("ab,ijb->ia", FOCUS, diff * delta[..., None])
+    return beta, delta
+
+
+@dataclass(frozen=True)
+class TvfParams:
+    """Gains and references of §5, 0-based graph inside."""
+
+    graph: FormationGraph
+    c_bar: np.ndarray  # (N, 2): (1/g_i) sum_{j in N_i} c_ji, zero for the leader
+    c_max: float  # max ||c_ji|| over the edges [m]
+    front_point: float
+    k_m: float
+    k_f: float
+    d: float
+    epsilon_factor: float
+    radius: float
+    w: float
+    mu_amplitude: float
+
+    def mu(self, t: float) -> tuple[float, float]:
+        """Scaling mu(t) = 1 + a sin(wt) of §5 and its derivative."""
+        return 1 + self.mu_amplitude * np.sin(self.w * t), self.mu_amplitude * self.w * np.cos(
+            self.w * t
+        )
+
+    @classmethod
+    def from_spec(cls, law: "TvfLawSpec", n: int) -> "TvfParams":
+        """Parameters from a validated scenario's ``law`` table (1-based there, 0-based here)."""
+        graph = FormationGraph.from_edges(n, [(e.source - 1, e.to - 1) for e in law.edges],
+                                          law.leader - 1)
+        c_sum = np.zeros((n, 2))
+        for e in law.edges:
+            c_sum[e.to - 1] += e.c
+        g = graph.in_degree
+        c_bar = np.divide(c_sum, g[:, None], out=np.zeros_like(c_sum), where=g[:, None] > 0)
+        return cls(
+            graph=graph,
+            c_bar=c_bar,
+            c_max=max(float(np.hypot(*e.c)) for e in law.edges),
+            front_point=law.front_point,
+            k_m=law.k_m,
+            k_f=law.k_f,
+            d=law.d,
+            epsilon_factor=law.epsilon_factor,
+            radius=law.quadrifolium_radius,
+            w=2 * np.pi / law.quadrifolium_period,
+            mu_amplitude=law.mu_amplitude,
+        )
+
+    @property
+    def gains(self) -> np.ndarray:
+        """(N,) K = diag(k_f, ..., k_f, k_m) of eq. (13)."""
+        k = np.full(self.graph.n, self.k_f)
+        k[self.graph.leader] = self.k_m
+        return k
+
+
+def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
+    """Velocity bound eta_hat of Lemma 2, eq. (25), from the graph, the gains and the references.
+
+    eta_hat = ||A^-1||_2 (k* sqrt(2n) + eta* sqrt(n)), with ||A^-1||_2 = sqrt(rho(A^-T A^-1)) (the
+    proof's spectral norm; the printed (25) lost its square root), k* = max(k_f, k_m),
+    eta* = max(eta_m, eta_c). eta_m bounds ||dm/dt||; eta_c bounds ||dC_ji/dt|| of eq. (9), where the
+    paper leaves w_n unbounded: we take the turn rate of m(t)'s tangent, the leader's w_n once it tracks.
+    Both maxima are taken over one period on ``samples`` points.
+    """
+    a_inv = np.linalg.inv(p.graph.pinned_laplacian)
+    norm_a_inv = float(np.sqrt(np.max(np.abs(np.linalg.eigvals(a_inv.T @ a_inv)))))
+    ts = np.linspace(0.0, 2 * np.pi / p.w, samples)
+    dm = np.array([quadrifolium(t, p.radius, p.w)[1] for t in ts])
+    ddm = np.array([quadrifolium(t, p.radius, p.w)[2] for t in ts])
+    speed = np.linalg.norm(dm, axis=1)
+    turn_rate = np.abs(dm[:, 0] * ddm[:, 1] - dm[:, 1] * ddm[:, 0]) / speed**2
+    mu = 1 + p.mu_amplitude * np.sin(p.w * ts)
+    dmu = np.abs(p.mu_amplitude * p.w * np.cos(p.w * ts))
+    # ||dC/dt|| = ||dmu R c + mu dR c|| <= (|dmu| + mu |w_n|) ||c||: R and dR/w_n are isometries.
+    eta_m = float(speed.max())
+    eta_c = float(((dmu + mu * turn_rate) * p.c_max).max())
+    n = p.graph.n
+    k_star = max(p.k_f, p.k_m)
+    value = norm_a_inv * (k_star * np.sqrt(2 * n) + max(eta_m, eta_c) * np.sqrt(n))
+    return {"eta_hat": value, "norm_A_inv": norm_a_inv, "eta_m": eta_m, "eta_c": eta_c}
+
+
+class TvfLaw:
+    """Laws (23)-(24) with the repulsive fields (21)-(22), vectorised over robots.
+
+    Each call maps one observation to (v_i, w_i) for every robot, and the signals the metrics use.
+    """
+
+    def __init__(self, params: TvfParams) -> None:
+        self.p = params
+        bounds = eta_hat(params)
+        self.eta = bounds
+        # epsilon = factor * (2 eta_hat / d): Theorems 4-5 need epsilon > 2 eta_hat / d; §5 takes 4x.
+        self.epsilon = params.epsilon_factor * 2 * bounds["eta_hat"] / params.d
+        self.averaging = params.graph.averaging
+        self.leader = params.graph.leader
+        self.k = params.gains[:, None]
+
+    def __call__(self, t: float, obs: Observation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Command for every robot.
+
+        Args:
+            t: time [s].
+            obs: poses (N, 3) and body velocities (N, 2) [v m/s, w rad/s].
+
+        Returns:
+            (N, 2) commands [v m/s, w rad/s], and signals: ``alpha`` (N, 2), ``error`` (N,)
+            ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||), ``field_active`` (N,).
+        """
+        p, n = self.p, self.leader
+        ell = p.front_point
+        a_mat = decoupling(obs.poses[:, 2], ell)
+        alpha = front_points(obs.poses, ell)  # eq. (2)
+        alpha_dot = np.einsum("nij,nj->ni", a_mat, obs.velocities)  # eq. (3)
+        theta_n, w_n = obs.poses[n, 2], obs.velocities[n, 1]
+        mu, dmu = p.mu(t)
+        rot = rotation(theta_n)
+        drot = np.array([[-rot[1, 0], -rot[0, 0]], [rot[0, 0], -rot[1, 0]]]) * w_n  # eq. (10)
+        # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
+        alpha_star = self.averaging @ alpha + mu * p.c_bar @ rot.T
+        # d alpha_i*/dt = (1/g_i) sum_j (d alpha_j/dt + dC_ji/dt), dC_ji/dt of eq. (9).
+        alpha_star_dot = self.averaging @ alpha_dot + p.c_bar @ (dmu * rot + mu * drot).T
+        m, dm, _ = quadrifolium(t, p.radius, p.w)
+        alpha_star[n], alpha_star_dot[n] = m, dm  # the leader tracks m(t), eq. (23)
+        e = alpha - alpha_star  # eqs. (14)-(15)
+        beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
+        u = -self.k * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
+        vw = np.linalg.solve(a_mat, u[..., None])[..., 0]
+        signals = {
+            "alpha": alpha,
+            "alpha_star": alpha_star,
+            "error": np.linalg.norm(e, axis=1),
+            "field_active": delta.any(axis=1),
+        }
+        return vw, signals

@@ -1,0 +1,179 @@
+"""Plants: the paper's ideal unicycle model (1), and differential-drive robots in MuJoCo.
+
+Both take one command per robot per control period, (v_i, w_i), held constant over the period (a
+digital controller), and return the same observation. The MuJoCo adapter is the only code that touches
+MjData.
+"""
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from formation_mj.errors import DivergenceError
+
+
+@dataclass(frozen=True)
+class Observation:
+    """State of the team at one control instant.
+
+    Attributes:
+        poses: (N, 3) x [m], y [m], theta [rad] of each wheel-axle midpoint.
+        velocities: (N, 2) v [m/s] (forward speed of the axle midpoint), w [rad/s] (yaw rate).
+    """
+
+    poses: np.ndarray
+    velocities: np.ndarray
+
+
+class IdealUnicycle:
+    """The kinematic model (1), integrated exactly for a command held over each period.
+
+    For constant (v, w) over h the unicycle moves on an arc; the chord is
+    v h sinc(w h / 2) along theta + w h / 2, exact for every w (no integration error).
+    """
+
+    name = "ideal"
+
+    def __init__(self, poses: np.ndarray, period: float) -> None:
+        self.poses = np.array(poses, dtype=float)
+        self.velocities = np.zeros((len(self.poses), 2))
+        self.period = period
+        self.time = 0.0
+        self.physics_steps = 0
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return len(self.poses)
+
+    def observe(self) -> Observation:
+        """Current poses and the velocities being applied."""
+        return Observation(self.poses.copy(), self.velocities.copy())
+
+    def actuate(self, vw: np.ndarray) -> np.ndarray:
+        """Apply (N, 2) commands [m/s, rad/s]; the ideal model has no limits: returns (N,) ones."""
+        self.velocities = np.array(vw, dtype=float)
+        return np.ones(self.n)
+
+    def advance(self) -> None:
+        """Move every robot along its arc for one control period."""
+        h = self.period
+        v, w = self.velocities[:, 0], self.velocities[:, 1]
+        half = self.poses[:, 2] + 0.5 * w * h
+        chord = v * h * np.sinc(w * h / (2 * np.pi))  # np.sinc(x) = sin(pi x) / (pi x)
+        self.poses[:, 0] += chord * np.cos(half)
+        self.poses[:, 1] += chord * np.sin(half)
+        self.poses[:, 2] += w * h
+        self.time += h
+        self.physics_steps += 1
+        if not np.isfinite(self.poses).all():
+            bad = int(np.flatnonzero(~np.isfinite(self.poses).all(axis=1))[0])
+            raise DivergenceError(
+                f"ideal plant diverged at step {self.physics_steps}, t = {self.time:.4f} s, "
+                f"robot R{bad + 1}: non-finite pose"
+            )
+
+
+class MujocoDiffDrive:
+    """N differential-drive robots of a composed scene, driven through their wheel motors.
+
+    (v, w) maps to wheel speeds w_R,L = (v +- w b / 2) / r. Where a wheel would exceed its motor's
+    limit, both wheel speeds are scaled by the same factor: the robot keeps the commanded path
+    curvature (and so the direction of its front point's velocity) and slows down, as a motor driver
+    does. Wheel radius r, track b and limit come from the compiled model, not from constants.
+    """
+
+    name = "mujoco"
+
+    def __init__(self, model: mujoco.MjModel, n: int, period: float, substeps: int) -> None:
+        self.model, self.data = model, mujoco.MjData(model)
+        self.period, self.substeps = period, substeps
+        self.physics_steps = 0
+        ids = mujoco.mjtObj
+        self._qpos = np.zeros((n, 7), dtype=int)
+        self._qvel = np.zeros((n, 6), dtype=int)
+        self._ctrl = np.zeros((n, 2), dtype=int)  # left, right
+        self._dof_robot = np.full(model.nv, -1)
+        for i in range(n):
+            prefix = f"r{i + 1}/"
+            chassis = mujoco.mj_name2id(model, ids.mjOBJ_BODY, prefix + "chassis")
+            free = model.body_jntadr[model.body_rootid[chassis]]
+            if free < 0 or model.jnt_type[free] != mujoco.mjtJoint.mjJNT_FREE:
+                raise ValueError(f"robot {prefix} has no free joint on its root body")
+            self._qpos[i] = model.jnt_qposadr[free] + np.arange(7)
+            self._qvel[i] = model.jnt_dofadr[free] + np.arange(6)
+            for k, side in enumerate(("left", "right")):
+                self._ctrl[i, k] = mujoco.mj_name2id(
+                    model, ids.mjOBJ_ACTUATOR, f"{prefix}{side}_wheel_motor"
+                )
+            root = model.body_rootid[chassis]
+            self._dof_robot[model.body_rootid[model.dof_bodyid] == root] = i
+            if i == 0:
+                left = mujoco.mj_name2id(model, ids.mjOBJ_BODY, prefix + "left_wheel")
+                right = mujoco.mj_name2id(model, ids.mjOBJ_BODY, prefix + "right_wheel")
+                geom = mujoco.mj_name2id(model, ids.mjOBJ_GEOM, prefix + "left_wheel_geom")
+                self.wheel_radius = float(model.geom_size[geom][0])
+                self.track = float(np.linalg.norm(model.body_pos[left] - model.body_pos[right]))
+                self.wheel_limit = float(model.actuator_ctrlrange[self._ctrl[i, 0], 1])
+        mujoco.mj_forward(model, self.data)
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return len(self._qpos)
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def observe(self) -> Observation:
+        """Poses and body velocities read from the free joints."""
+        q = self.data.qpos[self._qpos]  # (N, 7): x y z, qw qx qy qz
+        qd = self.data.qvel[self._qvel]  # (N, 6): world linear, body angular
+        qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+        theta = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        v = qd[:, 0] * np.cos(theta) + qd[:, 1] * np.sin(theta)
+        # world yaw rate: third row of the body rotation applied to the body angular velocity
+        r2 = np.stack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx**2 + qy**2)], 1)
+        w = np.einsum("ij,ij->i", r2, qd[:, 3:6])
+        return Observation(np.stack([q[:, 0], q[:, 1], theta], 1), np.stack([v, w], 1))
+
+    def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(N, 2) [left, right] wheel speeds [rad/s] after scaling, and (N,) demand/limit ratio."""
+        v, w = vw[:, 0], vw[:, 1]
+        half = 0.5 * self.track * w
+        wheels = np.stack([v - half, v + half], 1) / self.wheel_radius
+        ratio = np.abs(wheels).max(axis=1) / self.wheel_limit
+        return wheels / np.maximum(ratio, 1.0)[:, None], ratio
+
+    def actuate(self, vw: np.ndarray) -> np.ndarray:
+        """Send (N, 2) commands [m/s, rad/s] to the wheel motors; returns (N,) demand/limit ratios."""
+        wheels, ratio = self.wheel_speeds(vw)
+        self.data.ctrl[self._ctrl] = wheels
+        return ratio
+
+    def advance(self) -> None:
+        """Step the physics through one control period; stop on a warning or a non-finite state."""
+        before = self.data.warning.number.copy()
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        self.physics_steps += self.substeps
+        fresh = np.flatnonzero(self.data.warning.number > before)
+        finite = np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()
+        if fresh.size == 0 and finite:
+            return
+        if not finite:
+            bad_dofs = np.flatnonzero(~np.isfinite(self.data.qvel))
+            what = "non-finite state"
+        else:
+            kind = int(fresh[0])
+            info = int(self.data.warning.lastinfo[kind])
+            bad_dofs = np.array([info]) if 0 <= info < self.model.nv else np.array([], int)
+            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}"
+        robots = sorted({int(self._dof_robot[k]) for k in bad_dofs if self._dof_robot[k] >= 0})
+        who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
+        raise DivergenceError(
+            f"mujoco plant diverged at physics step {self.physics_steps}, "
+            f"t = {self.time:.4f} s, {who}: {what}"
+        )

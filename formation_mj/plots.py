@@ -1,0 +1,105 @@
+"""Figures in the style of the seed paper's Figs. 3-5, one column per plant (matplotlib, Agg)."""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from formation_mj.evaluate import Outcome  # noqa: E402
+from formation_mj.metrics import pair_distances  # noqa: E402
+
+
+def _columns(outcomes: list[Outcome], title: str):
+    fig, axes = plt.subplots(1, len(outcomes), figsize=(6.2 * len(outcomes), 5.2), squeeze=False)
+    fig.suptitle(title)
+    return fig, axes[0]
+
+
+def trajectories(outcomes: list[Outcome], path: Path) -> None:
+    """Front-point paths in the plane with the desired trajectory (Fig. 3)."""
+    spec = outcomes[0].result.spec
+    fig, axes = _columns(outcomes, f"{spec.name}: front points in the plane (cf. Fig. 3)")
+    for ax, o in zip(axes, outcomes, strict=True):
+        cols = o.result.recording.columns
+        alpha, ref = cols["alpha"], cols["alpha_star"][:, spec.law.leader - 1]
+        ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="desired trajectory m(t)")
+        marks = np.linspace(0, len(alpha) - 1, 6).astype(int)[1:]
+        for i in range(alpha.shape[1]):
+            (line,) = ax.plot(alpha[:, i, 0], alpha[:, i, 1], lw=0.9, label=f"R{i + 1}")
+            ax.plot(*alpha[0, i], "x", color=line.get_color(), ms=8)
+            ax.plot(alpha[marks, i, 0], alpha[marks, i, 1], "o", mfc="none", color=line.get_color())
+        for k in marks:  # the formation at a few instants
+            for e in spec.law.edges:
+                a, b = alpha[k, e.source - 1], alpha[k, e.to - 1]
+                ax.plot([a[0], b[0]], [a[1], b[1]], color="0.6", lw=0.5)
+        ax.set(title=f"{o.result.plant} plant", xlabel="x [m]", ylabel="y [m]", aspect="equal")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def errors(outcomes: list[Outcome], path: Path) -> None:
+    """||alpha_i - alpha_i*|| and ||alpha_n - m|| over time (Fig. 4), log scale."""
+    spec = outcomes[0].result.spec
+    fig, axes = _columns(outcomes, f"{spec.name}: errors of the agents (cf. Fig. 4)")
+    for ax, o in zip(axes, outcomes, strict=True):
+        t, err = o.result.recording.t, o.result.recording.columns["error"]
+        for i in range(err.shape[1]):
+            ax.semilogy(t, np.maximum(err[:, i], 1e-12), lw=0.9, label=f"e{i + 1}")
+        for c in spec.claims:
+            if c.check == "below_after":
+                ax.plot([c.after, t[-1]], [c.bound, c.bound], "r:", lw=1)
+        ax.set(title=f"{o.result.plant} plant", xlabel="t [s]", ylabel="error [m]")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def distances(outcomes: list[Outcome], path: Path) -> None:
+    """Every pairwise front-point distance against d (Fig. 5), with a zoom on the closest pass."""
+    spec = outcomes[0].result.spec
+    fig, axes = _columns(outcomes, f"{spec.name}: distances among agents (cf. Fig. 5)")
+    n = spec.robots.n
+    labels = [f"R{i + 1}-R{j + 1}" for i, j in zip(*np.triu_indices(n, 1), strict=True)]
+    for ax, o in zip(axes, outcomes, strict=True):
+        t = o.result.recording.t
+        dist = pair_distances(o.result.recording.columns["alpha"])
+        for p in range(dist.shape[1]):
+            ax.plot(t, dist[:, p], lw=0.8, label=labels[p])
+        ax.axhline(spec.law.d, color="r", ls="--", lw=1, label="d")
+        ax.set(
+            title=f"{o.result.plant} plant, min {dist.min():.4f} m",
+            xlabel="t [s]", ylabel="||alpha_i - alpha_j|| [m]", ylim=(0, None),
+        )
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, ncol=2)
+        k = int(np.argmin(dist.min(axis=1)))
+        window = slice(max(0, k - 200), k + 200)
+        inset = ax.inset_axes([0.55, 0.62, 0.4, 0.3])
+        inset.plot(t[window], dist[window].min(axis=1), "k", lw=0.8)
+        inset.axhline(spec.law.d, color="r", ls="--", lw=0.8)
+        inset.set_title("closest pass", fontsize=7)
+        inset.tick_params(labelsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+FIGURES = {"trajectories": trajectories, "errors": errors, "distances": distances}
+
+
+def write_all(outcomes: list[Outcome], folder: Path, prefix: str = "") -> list[Path]:
+    """Every figure of a scenario into ``folder``; returns the PNG paths."""
+    paths = []
+    for name, draw in FIGURES.items():
+        path = folder / f"{prefix}{name}.png"
+        draw(outcomes, path)
+        paths.append(path)
+    return paths

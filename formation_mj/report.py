@@ -1,0 +1,70 @@
+"""The bench report: every scenario of a suite on each of its plants, side by side (md + json + png)."""
+
+import json
+from pathlib import Path
+
+from formation_mj import __version__, plots
+from formation_mj.evaluate import Outcome
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.4g}" if isinstance(x, float) else str(x)
+
+
+def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -> list[str]:
+    """Markdown of one scenario: claims with margins per plant, published vs measured, costs."""
+    spec = outcomes[0].result.spec
+    lines = [f"## {spec.name}: {spec.title}", "", f"*{spec.paper.citation}*, {spec.paper.section}.", ""]
+    lines += ["| claim | source | " + " | ".join(f"{o.result.plant}: measured / bound (margin)"
+                                                 for o in outcomes) + " |"]
+    lines += ["|---|---|" + "---|" * len(outcomes)]
+    for k, claim in enumerate(outcomes[0].claims):
+        cells = []
+        for o in outcomes:
+            c = o.claims[k]
+            mark = {True: "PASS", False: "**FAIL**", None: "n/a (run ends before t =)"}[c.passed]
+            cells.append(f"{mark} {_fmt(c.measured)} / {_fmt(c.bound)} ({_fmt(c.margin)})")
+        lines.append(f"| `{claim.id}` | {claim.source} | " + " | ".join(cells) + " |")
+    lines += ["", "| published quantity | paper | " + " | ".join(o.result.plant for o in outcomes)
+              + " |", "|---|---|" + "---|" * len(outcomes)]
+    for k, pub in enumerate(spec.published):
+        lines.append(f"| {pub.quantity} | {pub.paper} | "
+                     + " | ".join(_fmt(o.metrics[pub.metric]) for o in outcomes) + " |")
+    lines += ["", "| cost | " + " | ".join(o.result.plant for o in outcomes) + " |",
+              "|---|" + "---|" * len(outcomes)]
+    rows = [
+        ("control period [s]", lambda o: o.result.period),
+        ("physics steps", lambda o: o.result.physics_steps),
+        ("wall time [s]", lambda o: o.result.wall_time_s),
+        ("simulated s per wall s", lambda o: o.result.sim_time_s / o.result.wall_time_s),
+        ("physics steps per wall s", lambda o: o.result.physics_steps / o.result.wall_time_s),
+        ("time with a wheel saturated [s]", lambda o: o.metrics["saturation_time_s"]),
+        ("largest demand / wheel limit", lambda o: o.metrics["max_demand_ratio"]),
+        ("time inside a repulsive field [s]", lambda o: o.metrics["field_active_time_s"]),
+    ]
+    for name, get in rows:
+        lines.append(f"| {name} | " + " | ".join(_fmt(get(o)) for o in outcomes) + " |")
+    lines += [""]
+    lines += [f"![{p.stem}]({p.relative_to(root).as_posix()})" for p in figures]
+    if spec.notes:
+        lines += ["", "Choices made where the paper is silent:", "", "```", spec.notes.strip(), "```"]
+    return [*lines, ""]
+
+
+def write(groups: list[list[Outcome]], out: Path, suite: str) -> bool:
+    """report.md, report.json and figures into ``out``; returns whether every claim passed."""
+    lines = [f"# formation-mj {__version__}: suite `{suite}`", ""]
+    data = []
+    for outcomes in groups:
+        name = outcomes[0].result.spec.name
+        figures = plots.write_all(outcomes, out, prefix=f"{name}-")
+        lines += scenario_section(outcomes, figures, out)
+        data.append({"scenario": name, "runs": [o.summary() for o in outcomes]})
+    passed = all(o.passed for g in groups for o in g)
+    lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
+    (out / "report.md").write_text("\n".join(lines))
+    (out / "report.json").write_text(
+        json.dumps({"suite": suite, "version": __version__, "passed": passed, "scenarios": data},
+                   indent=2) + "\n"
+    )
+    return passed

@@ -1,0 +1,348 @@
+"""Scenario files: TOML validated into a frozen ScenarioSpec.
+
+Every error names the file and the dotted key, so the CLI can print one line and exit 2.
+"""
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from formation_mj.errors import ScenarioError
+from formation_mj.graph import FormationGraph, static_formation
+from formation_mj.resources import data_dir
+
+PlantName = Literal["ideal", "mujoco"]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Vec2 = tuple[Finite, Finite]
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class Paper(_Frozen):
+    """Which paper, and which part of it, the scenario reproduces."""
+
+    seed: str
+    citation: str
+    section: str
+
+
+class Run(_Frozen):
+    """Length, seed and sampling of a run.
+
+    Attributes:
+        duration: simulated time [s].
+        seed: root of the seed tree.
+        control_period: period of the digital controller [s]; on MuJoCo a whole multiple of the MJCF
+            timestep.
+        plant_periods: per-plant override of ``control_period`` [s].
+        record_period: period of the stored trajectory [s] (metrics use every control step).
+    """
+
+    duration: Positive
+    seed: Annotated[int, Field(ge=0)] = 0
+    control_period: Positive
+    plant_periods: dict[PlantName, Positive] = {}
+    record_period: Positive = 0.05
+
+    def period(self, plant: str) -> float:
+        """Control period [s] used on ``plant``."""
+        return self.plant_periods.get(plant, self.control_period)
+
+
+class Robots(_Frozen):
+    """The team: MJCF model and initial poses.
+
+    Attributes:
+        model: MJCF file name under ``mjcf/`` (without ``.xml``).
+        initial_poses: (N, 3) rows of x [m], y [m], theta [rad].
+        jitter: std. dev. of a Gaussian perturbation of the initial poses drawn from the seed
+            [m, m, rad]; 0 keeps them exact.
+    """
+
+    model: str = "diffdrive"
+    initial_poses: tuple[tuple[Finite, Finite, Finite], ...] = Field(min_length=1)
+    jitter: NonNegative = 0.0
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return len(self.initial_poses)
+
+    @field_validator("model")
+    @classmethod
+    def _model_exists(cls, v: str) -> str:
+        if not (data_dir("mjcf") / f"{v}.xml").is_file():
+            raise ValueError(f"no MJCF file mjcf/{v}.xml")
+        return v
+
+
+class Edge(_Frozen):
+    """Edge (R_j, R_i) of a formation graph: robot ``to`` receives from robot ``from``.
+
+    Attributes:
+        source: j, 1-based.
+        to: i, 1-based.
+        c: c_ji = R_i - R_j, desired position of i relative to j in the static formation [m].
+    """
+
+    source: Annotated[int, Field(ge=1, alias="from")]
+    to: Annotated[int, Field(ge=1)]
+    c: Vec2
+
+
+class TvfLaw(_Frozen):
+    """Seed 001, laws (23)-(24): time-varying formation tracking with repulsive fields (21)-(22).
+
+    Attributes:
+        front_point: l, distance of alpha_i ahead of the wheel axle, eq. (2) [m].
+        k_m: leader tracking gain, eq. (23) [1/s... m/s per tanh unit].
+        k_f: followers' formation gain, eq. (24).
+        d: minimum allowed distance between front points, eq. (20) [m].
+        epsilon_factor: epsilon = epsilon_factor * (2 eta_hat / d); the paper uses 4.
+        leader: index n of the leader robot, 1-based.
+        edges: formation graph with labels c_ji.
+        quadrifolium_radius: a in m(t) = a sin(2 w t) [cos w t, sin w t] [m].
+        quadrifolium_period: 2 pi / w [s].
+        mu_amplitude: mu(t) = 1 + mu_amplitude sin(w t).
+    """
+
+    kind: Literal["tvf"]
+    front_point: Positive
+    k_m: Positive
+    k_f: Positive
+    d: Positive
+    epsilon_factor: Annotated[float, Field(ge=0, allow_inf_nan=False)]
+    leader: Annotated[int, Field(ge=1)]
+    edges: tuple[Edge, ...] = Field(min_length=1)
+    quadrifolium_radius: Positive
+    quadrifolium_period: Positive
+    mu_amplitude: Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
+
+
+Law = Annotated[TvfLaw, Field(discriminator="kind")]
+
+
+class Claim(_Frozen):
+    """A paper's promise as an executable check over a recorded signal.
+
+    ``below_after``: max of the signal over t >= after is <= bound.
+    ``min_at_least``: min of the signal over the whole run is >= bound - allowance, where
+    ``allowance`` names a metric (e.g. the distance a sampled controller cannot react within).
+    """
+
+    id: str
+    signal: str
+    check: Literal["below_after", "min_at_least"]
+    bound: Finite
+    after: NonNegative = 0.0
+    allowance: str = ""
+    source: str
+    why: str = ""
+
+
+class Published(_Frozen):
+    """A number the paper publishes, beside the metric it is compared with."""
+
+    quantity: str
+    paper: str
+    metric: str
+
+
+class ScenarioSpec(_Frozen):
+    """A named scenario, validated and frozen."""
+
+    name: str
+    title: str
+    tags: tuple[str, ...] = ()
+    plants: tuple[PlantName, ...] = ("ideal", "mujoco")
+    notes: str = ""
+    paper: Paper
+    run: Run
+    robots: Robots
+    law: Law
+    claims: tuple[Claim, ...] = ()
+    published: tuple[Published, ...] = ()
+    source: str = Field(default="", exclude=True)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "ScenarioSpec":
+        n = self.robots.n
+        law = self.law
+        if law.leader > n:
+            raise _KeyError("law.leader", f"robot {law.leader} does not exist (N = {n})")
+        pairs = set()
+        for k, e in enumerate(law.edges):
+            for end, v in (("from", e.source), ("to", e.to)):
+                if v > n:
+                    raise _KeyError(f"law.edges.{k}.{end}", f"robot {v} does not exist (N = {n})")
+            if e.source == e.to:
+                raise _KeyError(f"law.edges.{k}", "self-loop")
+            if e.to == law.leader:
+                raise _KeyError(f"law.edges.{k}.to", "the leader receives no formation edge")
+            if (e.source, e.to) in pairs:
+                raise _KeyError(f"law.edges.{k}", "duplicate edge")
+            pairs.add((e.source, e.to))
+        graph = FormationGraph.from_edges(
+            n, [(e.source - 1, e.to - 1) for e in law.edges], law.leader - 1
+        )
+        if missing := graph.unreachable():
+            names = ", ".join(f"R{i + 1}" for i in missing)
+            raise _KeyError("law.edges", f"no spanning tree rooted at the leader: {names} unreachable")
+        shape = static_formation(graph, [(e.source - 1, e.to - 1, e.c) for e in law.edges])
+        if shape is None:
+            raise _KeyError("law.edges", "labels c_ji contradict each other: no formation has them all")
+        gaps = np.linalg.norm(shape[:, None] - shape[None, :], axis=-1)[np.triu_indices(n, 1)]
+        if n > 1 and (1 - law.mu_amplitude) * gaps.min() <= law.d:
+            raise _KeyError(
+                "law.d",
+                f"must be below the smallest distance of the scaled formation "
+                f"{(1 - law.mu_amplitude) * gaps.min():.3f} m (Remark 1)",
+            )
+        for k, c in enumerate(self.claims):
+            if c.after >= self.run.duration and c.check == "below_after":
+                raise _KeyError(f"claims.{k}.after", "settling time is not before the end of the run")
+        if self.run.record_period < self.run.control_period:
+            raise _KeyError("run.record_period", "shorter than run.control_period")
+        for plant, h in {"": self.run.control_period, **self.run.plant_periods}.items():
+            ratio = self.run.record_period / h
+            if abs(ratio - round(ratio)) > 1e-9 * ratio:
+                key = f"run.plant_periods.{plant}" if plant else "run.control_period"
+                raise _KeyError(key, "run.record_period is not a whole multiple of it")
+        return self
+
+
+class _KeyError(ValueError):
+    """Raised inside validators to name a precise key path."""
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key, self.message = key, message
+        super().__init__(message)
+
+
+def scenario_dir() -> Path:
+    """The built-in scenarios folder."""
+    return data_dir("scenarios")
+
+
+def builtin_names() -> list[str]:
+    """Names of the built-in scenarios, sorted."""
+    return sorted(p.stem for p in scenario_dir().glob("*.toml"))
+
+
+def resolve(name_or_path: str) -> Path:
+    """A built-in scenario name or a path to a TOML file -> the file's path."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml":
+        if not p.is_file():
+            raise ScenarioError(str(p), "", "no such file")
+        return p
+    candidate = scenario_dir() / f"{name_or_path}.toml"
+    if not candidate.is_file():
+        raise ScenarioError(
+            name_or_path, "", f"unknown scenario (known: {', '.join(builtin_names())})"
+        )
+    return candidate
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` -> (dotted key, value); VALUE is read as a TOML value, else as a string."""
+    key, sep, raw = text.partition("=")
+    key = key.strip()
+    if not sep or not key:
+        raise ScenarioError("--set", text, "expected KEY=VALUE")
+    try:
+        value = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    return key, value
+
+
+def _apply(raw: dict, key: str, value: Any, source: str) -> None:
+    node: Any = raw
+    parts = key.split(".")
+    for depth, part in enumerate(parts[:-1]):
+        if isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            node = node[int(part)]
+        elif isinstance(node, dict) and isinstance(node.get(part), dict | list):
+            node = node[part]
+        elif isinstance(node, dict) and part not in node:
+            node = node.setdefault(part, {})  # unknown sections are rejected by validation
+        else:
+            raise ScenarioError(source, ".".join(parts[: depth + 1]), "is not a table")
+    last = parts[-1]
+    if isinstance(node, list):
+        if not (last.isdigit() and int(last) < len(node)):
+            raise ScenarioError(source, key, "index out of range")
+        node[int(last)] = value
+    else:
+        node[last] = value
+
+
+def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> ScenarioSpec:
+    """Read, override and validate a scenario.
+
+    Args:
+        name_or_path: a built-in scenario name or a ``.toml`` path.
+        overrides: ``KEY=VALUE`` strings applied before validation.
+
+    Raises:
+        ScenarioError: naming the file (and ``--set`` when an override is at fault) and the key.
+    """
+    path = resolve(name_or_path)
+    source = str(path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(source, "", f"not valid TOML ({exc})") from None
+    overridden: dict[str, str] = {}
+    for text in overrides:
+        key, value = parse_override(text)
+        _apply(raw, key, value, f"{source} (--set {text})")
+        overridden[key] = text
+    try:
+        spec = ScenarioSpec.model_validate(raw)
+    except ValidationError as exc:
+        raise _scenario_error(exc, source, overridden) from None
+    return spec.model_copy(update={"source": source})
+
+
+def _scenario_error(exc: ValidationError, source: str, overridden: dict[str, str]) -> ScenarioError:
+    err = exc.errors()[0]
+    ctx_err = err.get("ctx", {}).get("error")
+    if isinstance(ctx_err, _KeyError):
+        key, message = ctx_err.key, ctx_err.message
+    else:
+        loc = [str(p) for p in err["loc"] if not (isinstance(p, str) and p == "tvf")]
+        key = ".".join(loc) or "(top level)"
+        message = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
+            err["type"], err["msg"]
+        )
+    for okey, text in overridden.items():
+        if key == okey or key.startswith(okey + ".") or okey.startswith(key + "."):
+            source = f"{source} (--set {text})"
+            break
+    return ScenarioError(source, key, message)
+
+
+def to_dict(spec: ScenarioSpec) -> dict:
+    """JSON-ready dict of a spec (as it ran, overrides applied)."""
+    return spec.model_dump(mode="json", by_alias=True)
+
+
+def period_ratio(period: float, timestep: float, source: str, key: str) -> int:
+    """Whole number of physics steps in one control period, or a ScenarioError."""
+    ratio = period / timestep
+    n = round(ratio)
+    if n < 1 or not math.isclose(ratio, n, rel_tol=1e-9):
+        raise ScenarioError(
+            source, key, f"{period} s is not a whole multiple of the MJCF timestep {timestep} s"
+        )
+    return n
