@@ -1,0 +1,77 @@
+"""The rerun sink: a short real run, logged to memory and saved to an .rrd read back with rerun."""
+
+from uuid import uuid4
+
+import numpy as np
+import pyarrow as pa
+import pytest
+import rerun as rr
+
+from formation_mj import rerun_sink, runner, spec
+
+
+@pytest.fixture(scope="module")
+def result() -> runner.RunResult:
+    return runner.run(spec.load("tvf-quadrifolium"), "ideal", duration=1.0)
+
+
+@pytest.fixture(scope="module")
+def chunks(result, tmp_path_factory) -> dict[str, list]:
+    """Temporal chunks of the saved file, by entity path."""
+    path = tmp_path_factory.mktemp("rrd") / "run.rrd"
+    rerun_sink.save(result, path)
+    out: dict[str, list] = {}
+    for chunk in rr.chunk.RrdReader(path).stream():
+        if not chunk.is_static:
+            out.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    return out
+
+
+def column(chunks: dict[str, list], entity: str, name: str) -> tuple[np.ndarray, list]:
+    """(M,) sim_time [ns] and the values of one component of an entity, sorted by time."""
+    table = pa.Table.from_batches(chunks[entity])
+    times = table.column("sim_time").cast(pa.int64()).to_numpy()
+    order = np.argsort(times, kind="stable")
+    values = table.column(name).to_pylist()
+    return times[order], [values[i] for i in order]
+
+
+def test_memory_recording_is_not_empty(result):
+    rec = rr.RecordingStream("formation-mj-test", recording_id=uuid4())
+    mem = rec.memory_recording()
+    rerun_sink.log_run(result, rec, entity_root="run")
+    assert mem.num_msgs() > 0
+    assert len(mem.drain_as_bytes()) > 10_000
+
+
+def test_saved_rrd_round_trips(result, chunks):
+    k = np.arange(0, 2000, 100)  # 1 s of 0.5 ms control steps, kept every record_period 0.05 s
+    np.testing.assert_array_equal(rerun_sink.decimation(result), k)
+    cols = result.recording.columns
+    n = cols["alpha"].shape[1]
+    expected_ns = np.arange(20) * 50_000_000
+    expected = {f"/plots/error/R{i + 1}" for i in range(n)} | {
+        "/plots/distance/min_pair", "/plots/distance/d", "/world/bodies", "/world/heading",
+        "/world/front_points", "/world/safety", "/world/edges",
+    }
+    assert expected <= set(chunks)
+    for entity in expected:
+        times, _ = column(chunks, entity, "sim_time")
+        np.testing.assert_array_equal(times, expected_ns, err_msg=entity)
+
+    _, error = column(chunks, "/plots/error/R2", "Scalars:scalars")
+    np.testing.assert_allclose(np.concatenate(error), cols["error"][k, 1], rtol=1e-12)
+
+    _, points = column(chunks, "/world/front_points", "Points2D:positions")
+    np.testing.assert_allclose(np.array(points), cols["alpha"][k], atol=1e-6)
+
+    edges = result.spec.law.edges
+    _, strips = column(chunks, "/world/edges", "LineStrips2D:strips")
+    strips = np.array(strips)  # (M, E, 2 ends, 2)
+    assert strips.shape == (len(k), len(edges), 2, 2)
+    e = edges[2]
+    np.testing.assert_allclose(strips[:, 2, 0], cols["alpha"][k, e.source - 1], atol=1e-6)
+    np.testing.assert_allclose(strips[:, 2, 1], cols["alpha"][k, e.to - 1], atol=1e-6)
+
+    _, d = column(chunks, "/plots/distance/d", "Scalars:scalars")
+    assert np.concatenate(d).tolist() == [result.spec.law.d] * len(k)
