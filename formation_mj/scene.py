@@ -1,0 +1,48 @@
+"""Compose a scene: N copies of one robot MJCF attached to an arena MJCF at given planar poses."""
+
+import mujoco
+import numpy as np
+from dm_control import mjcf
+
+from formation_mj.resources import mjcf_path
+
+
+def compose(robot: str, poses: np.ndarray, arena: str = "arena") -> mjcf.RootElement:
+    """Attach one fresh copy of ``mjcf/ROBOT.xml`` per pose to ``mjcf/ARENA.xml``.
+
+    Robot i (from 0) is namespaced ``r{i+1}``, so its elements are ``r1/chassis``,
+    ``r1/left_wheel_motor`` and so on; its free joint is ``r{i+1}/root``.
+
+    Args:
+        robot: robot file stem under ``mjcf/``, e.g. ``"diffdrive"``.
+        poses: (N, 3) array of x [m], y [m], theta [rad] of each robot's root body (chassis origin
+            at floor height).
+        arena: arena file stem under ``mjcf/``.
+
+    Returns:
+        The composed MJCF root element.
+    """
+    poses = np.asarray(poses, dtype=float)
+    if poses.ndim != 2 or poses.shape[1] != 3:
+        raise ValueError(f"poses must have shape (N, 3), got {poses.shape}")
+    root = mjcf.from_path(str(mjcf_path(arena)))
+    for i, (x, y, theta) in enumerate(poses):
+        model = mjcf.from_path(str(mjcf_path(robot)))  # fresh: a model can be attached only once
+        model.model = f"r{i + 1}"
+        frame = root.worldbody.attach(model)
+        frame.pos = [x, y, 0.0]
+        frame.quat = [np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2)]  # yaw about +z
+        frame.add("freejoint", name="root")
+    return root
+
+
+def compile_scene(root: mjcf.RootElement) -> mujoco.MjModel:
+    """Compile a composed scene.
+
+    Args:
+        root: MJCF root element, e.g. from :func:`compose`.
+
+    Returns:
+        The compiled model.
+    """
+    return mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
