@@ -1,0 +1,159 @@
+"""Scenario files: the built-in ones load; every kind of bad input is one line, exit 2, no output."""
+
+import copy
+import subprocess
+import sys
+
+import pytest
+
+from formation_mj import spec
+from formation_mj.cli import main
+from formation_mj.errors import ScenarioError
+
+
+def test_every_builtin_scenario_loads_and_names_its_paper():
+    names = spec.builtin_names()
+    assert "tvf-quadrifolium" in names
+    for name in names:
+        s = spec.load(name)
+        assert s.name == name
+        assert s.paper.seed and s.paper.section and s.paper.citation
+
+
+def test_written_copy_round_trips(tvf_raw, write_scenario):
+    path = write_scenario(tvf_raw)
+    assert spec.load(str(path)).model_dump() == spec.load("tvf-quadrifolium").model_dump()
+
+
+def test_spec_is_frozen():
+    s = spec.load("tvf-quadrifolium")
+    with pytest.raises(Exception):
+        s.law.k_f = 1.0
+
+
+def test_override_goes_through_validation():
+    s = spec.load("tvf-quadrifolium", ["law.k_f=1.5", "robots.initial_poses.0.1=0.4"])
+    assert s.law.k_f == 1.5
+    assert s.robots.initial_poses[0][1] == 0.4
+
+
+def _break(raw, path, value):
+    node = raw
+    for key in path[:-1]:
+        node = node[key]
+    if value is KeyError:
+        del node[path[-1]]
+    else:
+        node[path[-1]] = value
+    return raw
+
+
+BAD_FILES = [
+    (("law", "bogus"), 1.0, "law.bogus", "unknown key"),
+    (("tittle",), "x", "tittle", "unknown key"),
+    (("law", "k_f"), "fast", "law.k_f", "number"),
+    (("law", "d"), 0.0, "law.d", "greater than 0"),
+    (("law", "d"), -0.3, "law.d", "greater than 0"),
+    (("law", "d"), 0.6, "law.d", "Remark 1"),
+    (("law", "k_m"), float("nan"), "law.k_m", "finite"),
+    (("law", "leader"), 9, "law.leader", "does not exist"),
+    (("law", "mu_amplitude"), 1.5, "law.mu_amplitude", "less than 1"),
+    (("robots", "initial_poses"), [[0.0, 0.0]], "robots.initial_poses.0.2", "missing"),
+    # offsets and leader written for five robots, four given
+    (("robots", "initial_poses"), [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]], "law.leader",
+     "does not exist"),
+    (("law", "edges", 0, "to"), 6, "law.edges.0.to", "does not exist"),
+    (("robots", "model"), "tank", "robots.model", "no MJCF file"),
+    (("run", "duration"), KeyError, "run.duration", "missing"),
+    (("run", "record_period"), 0.013, "run.control_period", "whole multiple"),
+    (("claims", 0, "after"), 500.0, "claims.0.after", "before the end"),
+]
+
+
+@pytest.mark.parametrize(("path", "value", "key", "words"), BAD_FILES)
+def test_bad_file_names_file_and_key(tvf_raw, write_scenario, path, value, key, words):
+    file = write_scenario(_break(copy.deepcopy(tvf_raw), path, value))
+    with pytest.raises(ScenarioError) as err:
+        spec.load(str(file))
+    assert err.value.source == str(file)
+    assert err.value.key == key
+    assert words in err.value.message
+
+
+def test_graph_without_spanning_tree(tvf_raw, write_scenario):
+    raw = copy.deepcopy(tvf_raw)
+    raw["law"]["edges"] = [e for e in raw["law"]["edges"] if not (e["from"] == 5)]
+    with pytest.raises(ScenarioError, match="no spanning tree") as err:
+        spec.load(str(write_scenario(raw)))
+    assert err.value.key == "law.edges"
+
+
+def test_contradictory_offsets(tvf_raw, write_scenario):
+    raw = copy.deepcopy(tvf_raw)
+    raw["law"]["edges"][1]["c"] = [0.0, -0.7]  # c_21 != -c_12
+    with pytest.raises(ScenarioError, match="contradict") as err:
+        spec.load(str(write_scenario(raw)))
+    assert err.value.key == "law.edges"
+
+
+def test_control_period_not_a_multiple_of_the_timestep(tvf_raw, write_scenario):
+    from formation_mj.runner import run
+
+    raw = copy.deepcopy(tvf_raw)
+    raw["run"]["control_period"] = 0.005  # 2.5 MJCF steps of 2 ms
+    s = spec.load(str(write_scenario(raw)))
+    with pytest.raises(ScenarioError, match="whole multiple of the MJCF timestep") as err:
+        run(s, "mujoco", duration=0.1)
+    assert err.value.key == "run.control_period"
+
+
+def test_bad_override_names_the_override():
+    with pytest.raises(ScenarioError) as err:
+        spec.load("tvf-quadrifolium", ["law.k_f=-2"])
+    assert "(--set law.k_f=-2)" in err.value.source and err.value.key == "law.k_f"
+    with pytest.raises(ScenarioError, match="KEY=VALUE"):
+        spec.load("tvf-quadrifolium", ["law.k_f"])
+
+
+def test_not_toml(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("name = [unclosed\n")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        spec.load(str(bad))
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "no-such-scenario"],
+        ["run", "tvf-quadrifolium", "--set", "law.k_f=0"],
+        ["run", "tvf-quadrifolium", "--set", "law.gain=3"],
+        ["run", "tvf-quadrifolium", "--set", "law.edges.5.from=2"],
+        ["run", "tvf-quadrifolium", "--set", "run.control_period=0.005", "--duration", "0.1"],
+        ["run", "tvf-quadrifolium", "--duration", "-1"],
+        ["bench", "--suite", "no-such-tag"],
+    ],
+)
+def test_cli_bad_input_is_one_line_exit_2_nothing_written(argv, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("formation-mj: ")
+    assert "Traceback" not in err
+    assert not out.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_bad_file_in_a_real_process(tvf_raw, write_scenario, tmp_path):
+    raw = copy.deepcopy(tvf_raw)
+    raw["law"]["k_m"] = -2.0
+    file = write_scenario(raw)
+    proc = subprocess.run(
+        [sys.executable, "-m", "formation_mj.cli", "run", str(file), "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, check=False,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        f"formation-mj: {file}: law.k_m: Input should be greater than 0"
+    ]
+    assert not (tmp_path / "o").exists()

@@ -1,0 +1,109 @@
+"""Seed 001 law: identities of its parts, and the ideal closed loop against Theorem 1's error dynamics."""
+
+import numpy as np
+import pytest
+
+from formation_mj import spec
+from formation_mj.graph import FormationGraph
+from formation_mj.laws.tvf import (
+    TvfParams,
+    decoupling,
+    eta_hat,
+    front_points,
+    quadrifolium,
+    repulsion,
+)
+from formation_mj.runner import run
+
+# Followers placed near their slots (R5 leads from m(0) = 0, heading 0), so no pair enters the field
+# and every error obeys e' = -k tanh(e), eq. (17), exactly in continuous time.
+NEAR_SLOTS = (
+    "robots.initial_poses=[[-0.95,-0.10,0.1],[-1.0,0.45,-0.1],[-0.4,0.65,0.0],"
+    "[-0.35,-0.55,0.2],[-0.25,0.05,0.0]]"
+)
+
+
+def test_quadrifolium_derivatives_match_finite_differences():
+    h = 1e-5
+    for t in np.linspace(0, 80, 17):
+        m0, dm, ddm = quadrifolium(t, 4.0, 2 * np.pi / 80)
+        mp, dmp, _ = quadrifolium(t + h, 4.0, 2 * np.pi / 80)
+        mm, dmm, _ = quadrifolium(t - h, 4.0, 2 * np.pi / 80)
+        np.testing.assert_allclose((mp - mm) / (2 * h), dm, atol=1e-8)
+        np.testing.assert_allclose((dmp - dmm) / (2 * h), ddm, atol=1e-8)
+    # the curve closes on itself after one period and passes through the origin at t = 0
+    np.testing.assert_allclose(quadrifolium(80.0, 4.0, 2 * np.pi / 80)[0], [0, 0], atol=1e-12)
+
+
+def test_decoupling_matrix_is_the_front_point_kinematics():
+    rng = np.random.default_rng(1)
+    poses, vw, ell, h = rng.normal(size=(6, 3)), rng.normal(size=(6, 2)), 0.15, 1e-6
+    a = decoupling(poses[:, 2], ell)
+    moved = poses + h * np.stack(
+        [vw[:, 0] * np.cos(poses[:, 2]), vw[:, 0] * np.sin(poses[:, 2]), vw[:, 1]], 1
+    )
+    fd = (front_points(moved, ell) - front_points(poses, ell)) / h
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", a, vw), fd, atol=1e-5)
+    np.testing.assert_allclose(np.linalg.det(a), ell)  # never singular: det A_i = l
+
+
+def test_repulsion_is_zero_outside_d_and_an_unstable_focus_inside():
+    alpha = np.array([[0.0, 0.0], [0.2, 0.1], [3.0, 0.0]])
+    beta, delta = repulsion(alpha, d=0.3, epsilon=10.0)
+    np.testing.assert_array_equal(delta, [[0, 1, 0], [1, 0, 0], [0, 0, 0]])
+    np.testing.assert_array_equal(beta[2], [0.0, 0.0])
+    diff = alpha[0] - alpha[1]
+    np.testing.assert_allclose(beta[0], 10.0 * np.array([diff[0] - diff[1], diff[0] + diff[1]]))
+    # sigma' of eq. (28)-(29) from the fields alone: d/dt ||a0 - a1||^2 = 4 eps ||a0 - a1||^2 > 0
+    np.testing.assert_allclose(2 * diff @ (beta[0] - beta[1]), 4 * 10.0 * diff @ diff)
+
+
+def test_paper_graph_matrix_and_eta_hat():
+    s = spec.load("tvf-quadrifolium")
+    p = TvfParams.from_spec(s.law, s.robots.n)
+    expected = np.array(
+        [[1, -1, 0, 0, 0], [-0.5, 1, -0.5, 0, 0], [0, 0, 1, -1, 0], [0, 0, -0.5, 1, -0.5],
+         [0, 0, 0, 0, 1]]
+    )
+    np.testing.assert_array_equal(p.graph.pinned_laplacian, expected)  # A = Lambda L + Gamma
+    bounds = eta_hat(p)
+    a_inv = np.linalg.inv(expected)
+    assert bounds["norm_A_inv"] == pytest.approx(np.linalg.norm(a_inv, 2), rel=1e-12)
+    assert bounds["eta_m"] == pytest.approx(2 * 4.0 * 2 * np.pi / 80, rel=1e-6)  # max ||m'|| = 2 a w
+    k_star, n = 3.0, 5
+    eta_star = max(bounds["eta_m"], bounds["eta_c"])
+    assert bounds["eta_hat"] == pytest.approx(
+        np.linalg.norm(a_inv, 2) * (k_star * np.sqrt(2 * n) + eta_star * np.sqrt(n))
+    )
+
+
+def test_unreachable_robots():
+    g = FormationGraph.from_edges(4, [(3, 2), (2, 1), (0, 1)], leader=3)
+    assert g.unreachable() == [0]
+    np.testing.assert_allclose(g.laplacian.sum(axis=1), 0)
+
+
+def _closed_form(e0: np.ndarray, k: float, t: np.ndarray) -> np.ndarray:
+    """Solution of e' = -k tanh(e), componentwise: sinh e(t) = sinh e(0) exp(-k t)."""
+    return np.arcsinh(np.sinh(e0)[None] * np.exp(-k * t)[:, None])
+
+
+def test_ideal_closed_loop_follows_theorem_1_error_dynamics():
+    s = spec.load("tvf-quadrifolium", [NEAR_SLOTS, "run.plant_periods.ideal=0.001"])
+    r = run(s, "ideal", duration=6.0)
+    cols, t, h = r.recording.columns, r.recording.t, r.period
+    assert not cols["field_active"].any(), "the check needs a run without repulsion"
+    e = cols["alpha"] - cols["alpha_star"]
+    # Under a zero-order hold the front-point velocity turns with the heading during a period, and the
+    # followers see their neighbours' velocities one period late: the error rate is off by at most
+    # h (|w| |u| + |du/dt|) / 2 per unit time, so the closed-form error is off by at most T times that.
+    alpha_dot = np.gradient(cols["alpha"], h, axis=0)
+    u_dot = np.gradient(alpha_dot, h, axis=0)
+    w = np.abs(cols["velocities"][:, :, 1])
+    for i, k in enumerate(TvfParams.from_spec(s.law, 5).gains):
+        rate = np.max(w[:, i] * np.linalg.norm(alpha_dot[:, i], axis=1))
+        rate += np.percentile(np.linalg.norm(u_dot[:, i], axis=1), 99.9)
+        tol = t[-1] * h * rate + 1e-9
+        np.testing.assert_allclose(e[:, i], _closed_form(e[0, i], k, t), atol=tol)
+    # and the errors really fell: by exp(-k T) while below 1 (tanh ~ linear)
+    assert np.abs(e[-1]).max() < 1e-3 * np.abs(e[0]).max()
