@@ -49,8 +49,9 @@ def evaluate(
         window = x[t >= claim.after]
         if window.size == 0:
             nan = float("nan")
-            return ClaimResult(claim.id, None, nan, bound, nan, claim.source, claim.check,
-                               claim.after)
+            return ClaimResult(
+                claim.id, None, nan, bound, nan, claim.source, claim.check, claim.after
+            )
         measured = float(window.max())
         margin = bound - measured
     else:  # min_at_least
@@ -63,7 +64,10 @@ def evaluate(
 
 
 def evaluate_all(
-    claims: tuple[Claim, ...], t: np.ndarray, series: dict[str, np.ndarray], metrics: dict[str, float]
+    claims: tuple[Claim, ...],
+    t: np.ndarray,
+    series: dict[str, np.ndarray],
+    metrics: dict[str, float],
 ) -> list[ClaimResult]:
     """Every claim of a scenario, in file order."""
     return [evaluate(c, t, series, metrics) for c in claims]

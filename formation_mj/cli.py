@@ -38,8 +38,9 @@ def claims_table(outcome: Outcome) -> str:
     rows = [("claim", "result", "measured", "bound", "margin", "source")]
     for c in outcome.claims:
         result = {True: "PASS", False: "FAIL", None: "n/a"}[c.passed]
-        rows.append((c.id, result, f"{c.measured:.4g}", f"{c.bound:.4g}",
-                     f"{c.margin:+.4g}", c.source))
+        rows.append(
+            (c.id, result, f"{c.measured:.4g}", f"{c.bound:.4g}", f"{c.margin:+.4g}", c.source)
+        )
     widths = [max(len(r[k]) for r in rows) for k in range(5)]
     return "\n".join(
         "  ".join(cell.ljust(w) for cell, w in zip(r[:5], widths, strict=True)) + "  " + r[5]
@@ -51,8 +52,10 @@ def cmd_list(_: argparse.Namespace) -> int:
     """Print the built-in scenarios."""
     for name in spec.builtin_names():
         s = spec.load(name)
-        print(f"{s.name:24s} seed {s.paper.seed}  plants {','.join(s.plants):13s} "
-              f"tags {','.join(s.tags)}\n{'':24s} {s.paper.section}")
+        print(
+            f"{s.name:24s} seed {s.paper.seed}  plants {','.join(s.plants):13s} "
+            f"tags {','.join(s.tags)}\n{'':24s} {s.paper.section}"
+        )
     return 0
 
 
@@ -61,8 +64,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     s = spec.load(args.scenario, args.set)
     if args.duration is not None and args.duration <= 0:
         raise ScenarioError("--duration", "", "must be positive")
-    result = run(s, args.plant, seed=args.seed, duration=args.duration,
-                 progress=Progress(f"{s.name} [{args.plant}]"))
+    result = run(
+        s,
+        args.plant,
+        seed=args.seed,
+        duration=args.duration,
+        progress=Progress(f"{s.name} [{args.plant}]"),
+    )
     outcome = judge(result)
     if args.out:
         with outputs.staged(Path(args.out)) as folder:
@@ -74,8 +82,10 @@ def cmd_run(args: argparse.Namespace) -> int:
             rerun_sink.save(result, args.rerun)
         if args.rerun_spawn:
             rerun_sink.spawn(result)
-    print(f"{s.name} on {result.plant}: {result.sim_time_s:g} s simulated in "
-          f"{result.wall_time_s:.1f} s wall, {result.physics_steps} physics steps")
+    print(
+        f"{s.name} on {result.plant}: {result.sim_time_s:g} s simulated in "
+        f"{result.wall_time_s:.1f} s wall, {result.physics_steps} physics steps"
+    )
     print(claims_table(outcome))
     return 0
 
@@ -91,10 +101,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for s in specs:
             outcomes = []
             for plant in s.plants:
-                outcome = judge(run(s, plant, duration=args.duration,
-                                    progress=Progress(f"{s.name} [{plant}]")))
-                print(f"{s.name} on {plant}: {'all claims pass' if outcome.passed else 'CLAIMS FAIL'}"
-                      f" ({outcome.result.wall_time_s:.1f} s wall)")
+                outcome = judge(
+                    run(s, plant, duration=args.duration, progress=Progress(f"{s.name} [{plant}]"))
+                )
+                print(
+                    f"{s.name} on {plant}: {'all claims pass' if outcome.passed else 'CLAIMS FAIL'}"
+                    f" ({outcome.result.wall_time_s:.1f} s wall)"
+                )
                 outcomes.append(outcome)
             groups.append(outcomes)
         passed = report.write(groups, folder, args.suite)
@@ -112,8 +125,13 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--plant", choices=["ideal", "mujoco"], default="mujoco")
     r.add_argument("--seed", type=int, default=None)
     r.add_argument("--duration", type=float, default=None, help="simulated seconds")
-    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario value (validated like the file)")
+    r.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario value (validated like the file)",
+    )
     r.add_argument("--out", help="folder for summary.json, trajectory.npz and figures")
     r.add_argument("--rerun", metavar="FILE.rrd", help="write a rerun recording")
     r.add_argument("--rerun-spawn", action="store_true", help="open the rerun viewer")

@@ -28,27 +28,33 @@ class Outcome:
     def summary(self) -> dict:
         """The ``summary.json`` contract (see README)."""
         r = self.result
-        return _json_safe({
-            "scenario": r.spec.name,
-            "version": __version__,
-            "paper": r.spec.paper.model_dump(),
-            "plant": r.plant,
-            "seed": r.seed,
-            "sim_time_s": r.sim_time_s,
-            "wall_time_s": r.wall_time_s,
-            "physics_steps": r.physics_steps,
-            "control_period_s": r.period,
-            "timestep_s": r.timestep,
-            "real_time_factor": r.sim_time_s / r.wall_time_s if r.wall_time_s > 0 else None,
-            "metrics": self.metrics,
-            "claims": [c.as_dict() for c in self.claims],
-            "published": [
-                {"quantity": p.quantity, "paper": p.paper, "measured": self.metrics[p.metric],
-                 "metric": p.metric}
-                for p in r.spec.published
-            ],
-            "spec": to_dict(r.spec),
-        })
+        return _json_safe(
+            {
+                "scenario": r.spec.name,
+                "version": __version__,
+                "paper": r.spec.paper.model_dump(),
+                "plant": r.plant,
+                "seed": r.seed,
+                "sim_time_s": r.sim_time_s,
+                "wall_time_s": r.wall_time_s,
+                "physics_steps": r.physics_steps,
+                "control_period_s": r.period,
+                "timestep_s": r.timestep,
+                "real_time_factor": r.sim_time_s / r.wall_time_s if r.wall_time_s > 0 else None,
+                "metrics": self.metrics,
+                "claims": [c.as_dict() for c in self.claims],
+                "published": [
+                    {
+                        "quantity": p.quantity,
+                        "paper": p.paper,
+                        "measured": self.metrics[p.metric],
+                        "metric": p.metric,
+                    }
+                    for p in r.spec.published
+                ],
+                "spec": to_dict(r.spec),
+            }
+        )
 
 
 def _json_safe(x):

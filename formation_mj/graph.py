@@ -48,8 +48,9 @@ class FormationGraph:
     def averaging(self) -> np.ndarray:
         """(N, N) Lambda A_d: row i averages the states robot i receives (rows of the leader are 0)."""
         g = self.in_degree
-        return np.divide(self.adjacency, g[:, None], out=np.zeros_like(self.adjacency),
-                         where=g[:, None] > 0)
+        return np.divide(
+            self.adjacency, g[:, None], out=np.zeros_like(self.adjacency), where=g[:, None] > 0
+        )
 
     @property
     def pinned_laplacian(self) -> np.ndarray:

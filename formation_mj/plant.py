@@ -116,6 +116,11 @@ class MujocoDiffDrive:
                 self.wheel_radius = float(model.geom_size[geom][0])
                 self.track = float(np.linalg.norm(model.body_pos[left] - model.body_pos[right]))
                 self.wheel_limit = float(model.actuator_ctrlrange[self._ctrl[i, 0], 1])
+        # index arrays laid out for one fancy-indexing read per quantity
+        self._xy = self._qpos[:, :2]
+        self._quat = self._qpos[:, 3:7].T
+        self._twist = self._qvel[:, [0, 1, 3, 4, 5]].T
+        self._qpos_view, self._qvel_view = self.data.qpos, self.data.qvel  # views into MjData
         mujoco.mj_forward(model, self.data)
 
     @property
@@ -130,15 +135,20 @@ class MujocoDiffDrive:
 
     def observe(self) -> Observation:
         """Poses and body velocities read from the free joints."""
-        q = self.data.qpos[self._qpos]  # (N, 7): x y z, qw qx qy qz
-        qd = self.data.qvel[self._qvel]  # (N, 6): world linear, body angular
-        qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-        theta = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
-        v = qd[:, 0] * np.cos(theta) + qd[:, 1] * np.sin(theta)
+        qw, qx, qy, qz = self._qpos_view[self._quat]  # (4, N)
+        vx, vy, wx, wy, wz = self._qvel_view[self._twist]  # world linear, body angular
+        poses = np.empty((self.n, 3))
+        poses[:, :2] = self._qpos_view[self._xy]
+        poses[:, 2] = theta = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        velocities = np.empty((self.n, 2))
+        velocities[:, 0] = vx * np.cos(theta) + vy * np.sin(theta)
         # world yaw rate: third row of the body rotation applied to the body angular velocity
-        r2 = np.stack([2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx**2 + qy**2)], 1)
-        w = np.einsum("ij,ij->i", r2, qd[:, 3:6])
-        return Observation(np.stack([q[:, 0], q[:, 1], theta], 1), np.stack([v, w], 1))
+        velocities[:, 1] = (
+            2 * (qx * qz - qw * qy) * wx
+            + 2 * (qy * qz + qw * qx) * wy
+            + (1 - 2 * (qx * qx + qy * qy)) * wz
+        )
+        return Observation(poses, velocities)
 
     def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, 2) [left, right] wheel speeds [rad/s] after scaling, and (N,) demand/limit ratio."""

@@ -5,11 +5,11 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from formation_mj.evaluate import Outcome  # noqa: E402
-from formation_mj.metrics import pair_distances  # noqa: E402
+from formation_mj.evaluate import Outcome
+from formation_mj.metrics import pair_distances
 
 
 def _columns(outcomes: list[Outcome], title: str):
@@ -76,7 +76,9 @@ def distances(outcomes: list[Outcome], path: Path) -> None:
         ax.axhline(spec.law.d, color="r", ls="--", lw=1, label="d")
         ax.set(
             title=f"{o.result.plant} plant, min {dist.min():.4f} m",
-            xlabel="t [s]", ylabel="||alpha_i - alpha_j|| [m]", ylim=(0, None),
+            xlabel="t [s]",
+            ylabel="||alpha_i - alpha_j|| [m]",
+            ylim=(0, None),
         )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, ncol=2)

@@ -14,9 +14,17 @@ def _fmt(x: float) -> str:
 def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -> list[str]:
     """Markdown of one scenario: claims with margins per plant, published vs measured, costs."""
     spec = outcomes[0].result.spec
-    lines = [f"## {spec.name}: {spec.title}", "", f"*{spec.paper.citation}*, {spec.paper.section}.", ""]
-    lines += ["| claim | source | " + " | ".join(f"{o.result.plant}: measured / bound (margin)"
-                                                 for o in outcomes) + " |"]
+    lines = [
+        f"## {spec.name}: {spec.title}",
+        "",
+        f"*{spec.paper.citation}*, {spec.paper.section}.",
+        "",
+    ]
+    lines += [
+        "| claim | source | "
+        + " | ".join(f"{o.result.plant}: measured / bound (margin)" for o in outcomes)
+        + " |"
+    ]
     lines += ["|---|---|" + "---|" * len(outcomes)]
     for k, claim in enumerate(outcomes[0].claims):
         cells = []
@@ -25,13 +33,22 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
             mark = {True: "PASS", False: "**FAIL**", None: "n/a (run ends before t =)"}[c.passed]
             cells.append(f"{mark} {_fmt(c.measured)} / {_fmt(c.bound)} ({_fmt(c.margin)})")
         lines.append(f"| `{claim.id}` | {claim.source} | " + " | ".join(cells) + " |")
-    lines += ["", "| published quantity | paper | " + " | ".join(o.result.plant for o in outcomes)
-              + " |", "|---|---|" + "---|" * len(outcomes)]
-    for k, pub in enumerate(spec.published):
-        lines.append(f"| {pub.quantity} | {pub.paper} | "
-                     + " | ".join(_fmt(o.metrics[pub.metric]) for o in outcomes) + " |")
-    lines += ["", "| cost | " + " | ".join(o.result.plant for o in outcomes) + " |",
-              "|---|" + "---|" * len(outcomes)]
+    lines += [
+        "",
+        "| published quantity | paper | " + " | ".join(o.result.plant for o in outcomes) + " |",
+        "|---|---|" + "---|" * len(outcomes),
+    ]
+    for pub in spec.published:
+        lines.append(
+            f"| {pub.quantity} | {pub.paper} | "
+            + " | ".join(_fmt(o.metrics[pub.metric]) for o in outcomes)
+            + " |"
+        )
+    lines += [
+        "",
+        "| cost | " + " | ".join(o.result.plant for o in outcomes) + " |",
+        "|---|" + "---|" * len(outcomes),
+    ]
     rows = [
         ("control period [s]", lambda o: o.result.period),
         ("physics steps", lambda o: o.result.physics_steps),
@@ -47,7 +64,14 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
     lines += [""]
     lines += [f"![{p.stem}]({p.relative_to(root).as_posix()})" for p in figures]
     if spec.notes:
-        lines += ["", "Choices made where the paper is silent:", "", "```", spec.notes.strip(), "```"]
+        lines += [
+            "",
+            "Choices made where the paper is silent:",
+            "",
+            "```",
+            spec.notes.strip(),
+            "```",
+        ]
     return [*lines, ""]
 
 
@@ -64,7 +88,9 @@ def write(groups: list[list[Outcome]], out: Path, suite: str) -> bool:
     lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
     (out / "report.md").write_text("\n".join(lines))
     (out / "report.json").write_text(
-        json.dumps({"suite": suite, "version": __version__, "passed": passed, "scenarios": data},
-                   indent=2) + "\n"
+        json.dumps(
+            {"suite": suite, "version": __version__, "passed": passed, "scenarios": data}, indent=2
+        )
+        + "\n"
     )
     return passed

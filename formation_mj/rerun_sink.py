@@ -32,8 +32,18 @@ from formation_mj.runner import RunResult
 
 TIMELINE = "sim_time"
 _PALETTE = np.array(
-    [[31, 119, 180], [255, 127, 14], [44, 160, 44], [148, 103, 189], [140, 86, 75],
-     [227, 119, 194], [127, 127, 127], [188, 189, 34], [23, 190, 207], [214, 39, 40]],
+    [
+        [31, 119, 180],
+        [255, 127, 14],
+        [44, 160, 44],
+        [148, 103, 189],
+        [140, 86, 75],
+        [227, 119, 194],
+        [127, 127, 127],
+        [188, 189, 34],
+        [23, 190, 207],
+        [214, 39, 40],
+    ],
     dtype=np.uint8,
 )
 _RED = np.array([230, 30, 30, 255], np.uint8)
@@ -78,51 +88,85 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
 
     # Static styling and the time-independent geometry.
     for p, radius in (("world/bodies", 0.05), ("world/front_points", 0.02)):
-        rr.log(path(p), rr.Points2D.from_fields(colors=colors, labels=labels, radii=radius),
-               static=True, recording=rec)
-    rr.log(path("world/heading"), rr.Arrows2D.from_fields(colors=colors), static=True,
-           recording=rec)
-    rr.log(path("world/paths"), rr.LineStrips2D(alpha.transpose(1, 0, 2), colors=colors,
-                                                 radii=0.01, labels=labels), static=True,
-           recording=rec)
-    rr.log(path("world/desired"), rr.LineStrips2D([cols["alpha_star"][k, law.leader - 1]],
-                                                   colors=[[0, 0, 0]], radii=0.01,
-                                                   labels=["m(t)"]), static=True, recording=rec)
+        rr.log(
+            path(p),
+            rr.Points2D.from_fields(colors=colors, labels=labels, radii=radius),
+            static=True,
+            recording=rec,
+        )
+    rr.log(
+        path("world/heading"), rr.Arrows2D.from_fields(colors=colors), static=True, recording=rec
+    )
+    rr.log(
+        path("world/paths"),
+        rr.LineStrips2D(alpha.transpose(1, 0, 2), colors=colors, radii=0.01, labels=labels),
+        static=True,
+        recording=rec,
+    )
+    rr.log(
+        path("world/desired"),
+        rr.LineStrips2D(
+            [cols["alpha_star"][k, law.leader - 1]], colors=[[0, 0, 0]], radii=0.01, labels=["m(t)"]
+        ),
+        static=True,
+        recording=rec,
+    )
     edge_labels = [f"{e.source}->{e.to}" for e in law.edges]
-    rr.log(path("world/edges"), rr.LineStrips2D.from_fields(colors=[[90, 90, 90]], radii=0.005,
-                                                             labels=edge_labels), static=True,
-           recording=rec)
+    rr.log(
+        path("world/edges"),
+        rr.LineStrips2D.from_fields(colors=[[90, 90, 90]], radii=0.005, labels=edge_labels),
+        static=True,
+        recording=rec,
+    )
 
     # Temporal geometry: each row of a column holds that frame's instances (N robots, E edges).
-    send("world/bodies",
-         rr.Points2D.columns(positions=poses[..., :2].reshape(-1, 2)).partition(per_frame))
+    send(
+        "world/bodies",
+        rr.Points2D.columns(positions=poses[..., :2].reshape(-1, 2)).partition(per_frame),
+    )
     heading = np.stack([np.cos(poses[..., 2]), np.sin(poses[..., 2])], -1) * law.front_point
-    send("world/heading",
-         rr.Arrows2D.columns(origins=poses[..., :2].reshape(-1, 2), vectors=heading.reshape(-1, 2))
-         .partition(per_frame))
-    send("world/front_points",
-         rr.Points2D.columns(positions=alpha.reshape(-1, 2)).partition(per_frame))
+    send(
+        "world/heading",
+        rr.Arrows2D.columns(
+            origins=poses[..., :2].reshape(-1, 2), vectors=heading.reshape(-1, 2)
+        ).partition(per_frame),
+    )
+    send(
+        "world/front_points",
+        rr.Points2D.columns(positions=alpha.reshape(-1, 2)).partition(per_frame),
+    )
     active = cols["field_active"][k].reshape(-1)
-    send("world/safety",
-         rr.Ellipses2D.columns(centers=alpha.reshape(-1, 2),
-                               half_sizes=np.full((m * n, 2), law.d / 2),
-                               colors=np.where(active[:, None], _RED, _GREY))
-         .partition(per_frame))
+    send(
+        "world/safety",
+        rr.Ellipses2D.columns(
+            centers=alpha.reshape(-1, 2),
+            half_sizes=np.full((m * n, 2), law.d / 2),
+            colors=np.where(active[:, None], _RED, _GREY),
+        ).partition(per_frame),
+    )
     src = np.array([e.source - 1 for e in law.edges])
     dst = np.array([e.to - 1 for e in law.edges])
     segments = np.stack([alpha[:, src], alpha[:, dst]], axis=2)  # (M, E, 2 ends, 2)
-    send("world/edges",
-         rr.LineStrips2D.columns(strips=segments.reshape(-1, 2, 2))
-         .partition(np.full(m, len(law.edges))))
+    send(
+        "world/edges",
+        rr.LineStrips2D.columns(strips=segments.reshape(-1, 2, 2)).partition(
+            np.full(m, len(law.edges))
+        ),
+    )
 
     # Time series, one scalar per frame.
     error = cols["error"][k]
     for i in range(n):
-        rr.log(path(f"plots/error/{labels[i]}"),
-               rr.SeriesLines(colors=colors[i], names=labels[i]), static=True, recording=rec)
+        rr.log(
+            path(f"plots/error/{labels[i]}"),
+            rr.SeriesLines(colors=colors[i], names=labels[i]),
+            static=True,
+            recording=rec,
+        )
         send(f"plots/error/{labels[i]}", rr.Scalars.columns(scalars=error[:, i]))
-    rr.log(path("plots/distance/d"), rr.SeriesLines(colors=_RED, names="d"), static=True,
-           recording=rec)
+    rr.log(
+        path("plots/distance/d"), rr.SeriesLines(colors=_RED, names="d"), static=True, recording=rec
+    )
     send("plots/distance/min_pair", rr.Scalars.columns(scalars=pair_distances(alpha).min(axis=1)))
     send("plots/distance/d", rr.Scalars.columns(scalars=np.full(m, law.d)))
 

@@ -77,7 +77,9 @@ def initial_poses(spec: ScenarioSpec, rng: np.random.Generator) -> np.ndarray:
     return poses
 
 
-def build_plant(spec: ScenarioSpec, plant: str, poses: np.ndarray) -> IdealUnicycle | MujocoDiffDrive:
+def build_plant(
+    spec: ScenarioSpec, plant: str, poses: np.ndarray
+) -> IdealUnicycle | MujocoDiffDrive:
     """The named plant with the team at ``poses``."""
     period = spec.run.period(plant)
     if plant == "ideal":
@@ -129,8 +131,13 @@ def run(
         ratio = sim.actuate(command)
         rec.write(
             k,
-            {"poses": obs.poses, "velocities": obs.velocities, "commands": command,
-             "demand_ratio": ratio, **signals},
+            {
+                "poses": obs.poses,
+                "velocities": obs.velocities,
+                "commands": command,
+                "demand_ratio": ratio,
+                **signals,
+            },
         )
         sim.advance()
         if progress is not None and k % tick == 0:

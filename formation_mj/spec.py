@@ -195,10 +195,14 @@ class ScenarioSpec(_Frozen):
         )
         if missing := graph.unreachable():
             names = ", ".join(f"R{i + 1}" for i in missing)
-            raise _KeyError("law.edges", f"no spanning tree rooted at the leader: {names} unreachable")
+            raise _KeyError(
+                "law.edges", f"no spanning tree rooted at the leader: {names} unreachable"
+            )
         shape = static_formation(graph, [(e.source - 1, e.to - 1, e.c) for e in law.edges])
         if shape is None:
-            raise _KeyError("law.edges", "labels c_ji contradict each other: no formation has them all")
+            raise _KeyError(
+                "law.edges", "labels c_ji contradict each other: no formation has them all"
+            )
         gaps = np.linalg.norm(shape[:, None] - shape[None, :], axis=-1)[np.triu_indices(n, 1)]
         if n > 1 and (1 - law.mu_amplitude) * gaps.min() <= law.d:
             raise _KeyError(
@@ -208,7 +212,9 @@ class ScenarioSpec(_Frozen):
             )
         for k, c in enumerate(self.claims):
             if c.after >= self.run.duration and c.check == "below_after":
-                raise _KeyError(f"claims.{k}.after", "settling time is not before the end of the run")
+                raise _KeyError(
+                    f"claims.{k}.after", "settling time is not before the end of the run"
+                )
         if self.run.record_period < self.run.control_period:
             raise _KeyError("run.record_period", "shorter than run.control_period")
         for plant, h in {"": self.run.control_period, **self.run.plant_periods}.items():

@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import pytest
+from pydantic import ValidationError
 
 from formation_mj import spec
 from formation_mj.cli import main
@@ -27,7 +28,7 @@ def test_written_copy_round_trips(tvf_raw, write_scenario):
 
 def test_spec_is_frozen():
     s = spec.load("tvf-quadrifolium")
-    with pytest.raises(Exception):
+    with pytest.raises(ValidationError, match="frozen"):
         s.law.k_f = 1.0
 
 
@@ -60,8 +61,12 @@ BAD_FILES = [
     (("law", "mu_amplitude"), 1.5, "law.mu_amplitude", "less than 1"),
     (("robots", "initial_poses"), [[0.0, 0.0]], "robots.initial_poses.0.2", "missing"),
     # offsets and leader written for five robots, four given
-    (("robots", "initial_poses"), [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]], "law.leader",
-     "does not exist"),
+    (
+        ("robots", "initial_poses"),
+        [[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]],
+        "law.leader",
+        "does not exist",
+    ),
     (("law", "edges", 0, "to"), 6, "law.edges.0.to", "does not exist"),
     (("robots", "model"), "tank", "robots.model", "no MJCF file"),
     (("run", "duration"), KeyError, "run.duration", "missing"),
@@ -82,7 +87,7 @@ def test_bad_file_names_file_and_key(tvf_raw, write_scenario, path, value, key, 
 
 def test_graph_without_spanning_tree(tvf_raw, write_scenario):
     raw = copy.deepcopy(tvf_raw)
-    raw["law"]["edges"] = [e for e in raw["law"]["edges"] if not (e["from"] == 5)]
+    raw["law"]["edges"] = [e for e in raw["law"]["edges"] if e["from"] != 5]
     with pytest.raises(ScenarioError, match="no spanning tree") as err:
         spec.load(str(write_scenario(raw)))
     assert err.value.key == "law.edges"
@@ -150,7 +155,9 @@ def test_cli_bad_file_in_a_real_process(tvf_raw, write_scenario, tmp_path):
     file = write_scenario(raw)
     proc = subprocess.run(
         [sys.executable, "-m", "formation_mj.cli", "run", str(file), "--out", str(tmp_path / "o")],
-        capture_output=True, text=True, check=False,
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [

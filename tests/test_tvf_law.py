@@ -7,9 +7,7 @@ from formation_mj import spec
 from formation_mj.graph import FormationGraph
 from formation_mj.laws.tvf import (
     TvfParams,
-    decoupling,
     eta_hat,
-    front_points,
     quadrifolium,
     repulsion,
 )
@@ -26,7 +24,7 @@ NEAR_SLOTS = (
 def test_quadrifolium_derivatives_match_finite_differences():
     h = 1e-5
     for t in np.linspace(0, 80, 17):
-        m0, dm, ddm = quadrifolium(t, 4.0, 2 * np.pi / 80)
+        _, dm, ddm = quadrifolium(t, 4.0, 2 * np.pi / 80)
         mp, dmp, _ = quadrifolium(t + h, 4.0, 2 * np.pi / 80)
         mm, dmm, _ = quadrifolium(t - h, 4.0, 2 * np.pi / 80)
         np.testing.assert_allclose((mp - mm) / (2 * h), dm, atol=1e-8)
@@ -35,16 +33,29 @@ def test_quadrifolium_derivatives_match_finite_differences():
     np.testing.assert_allclose(quadrifolium(80.0, 4.0, 2 * np.pi / 80)[0], [0, 0], atol=1e-12)
 
 
-def test_decoupling_matrix_is_the_front_point_kinematics():
+def _front(poses, ell):
+    return poses[:, :2] + ell * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], 1)
+
+
+def test_leader_command_moves_its_front_point_as_eq_23_asks():
+    """A_n(theta_n) [v_n, w_n] = -k_m tanh(alpha_n - m) + m' (no robot within d), eqs. (3), (23)."""
+    from formation_mj.plant import Observation
+    from formation_mj.runner import build_law
+
+    s = spec.load("tvf-quadrifolium")
+    law, ell, h, t = build_law(s), s.law.front_point, 1e-7, 3.0
     rng = np.random.default_rng(1)
-    poses, vw, ell, h = rng.normal(size=(6, 3)), rng.normal(size=(6, 2)), 0.15, 1e-6
-    a = decoupling(poses[:, 2], ell)
-    moved = poses + h * np.stack(
-        [vw[:, 0] * np.cos(poses[:, 2]), vw[:, 0] * np.sin(poses[:, 2]), vw[:, 1]], 1
+    poses = np.array(s.robots.initial_poses) + rng.normal(0, 0.05, (5, 3))
+    poses[4] += [0.4, 0.7, 2.0]  # the leader far from the others, turned
+    command, signals = law(t, Observation(poses, rng.normal(size=(5, 2))))
+    assert not signals["field_active"][4]
+    v, w = command[4]
+    moved = poses[4] + h * np.array([v * np.cos(poses[4, 2]), v * np.sin(poses[4, 2]), w])
+    velocity = (_front(moved[None], ell) - _front(poses[4:5], ell))[0] / h
+    m, dm, _ = quadrifolium(t, 4.0, 2 * np.pi / 80)
+    np.testing.assert_allclose(
+        velocity, -2.0 * np.tanh(_front(poses[4:5], ell)[0] - m) + dm, atol=1e-5
     )
-    fd = (front_points(moved, ell) - front_points(poses, ell)) / h
-    np.testing.assert_allclose(np.einsum("nij,nj->ni", a, vw), fd, atol=1e-5)
-    np.testing.assert_allclose(np.linalg.det(a), ell)  # never singular: det A_i = l
 
 
 def test_repulsion_is_zero_outside_d_and_an_unstable_focus_inside():
@@ -62,14 +73,21 @@ def test_paper_graph_matrix_and_eta_hat():
     s = spec.load("tvf-quadrifolium")
     p = TvfParams.from_spec(s.law, s.robots.n)
     expected = np.array(
-        [[1, -1, 0, 0, 0], [-0.5, 1, -0.5, 0, 0], [0, 0, 1, -1, 0], [0, 0, -0.5, 1, -0.5],
-         [0, 0, 0, 0, 1]]
+        [
+            [1, -1, 0, 0, 0],
+            [-0.5, 1, -0.5, 0, 0],
+            [0, 0, 1, -1, 0],
+            [0, 0, -0.5, 1, -0.5],
+            [0, 0, 0, 0, 1],
+        ]
     )
     np.testing.assert_array_equal(p.graph.pinned_laplacian, expected)  # A = Lambda L + Gamma
     bounds = eta_hat(p)
     a_inv = np.linalg.inv(expected)
     assert bounds["norm_A_inv"] == pytest.approx(np.linalg.norm(a_inv, 2), rel=1e-12)
-    assert bounds["eta_m"] == pytest.approx(2 * 4.0 * 2 * np.pi / 80, rel=1e-6)  # max ||m'|| = 2 a w
+    assert bounds["eta_m"] == pytest.approx(
+        2 * 4.0 * 2 * np.pi / 80, rel=1e-6
+    )  # max ||m'|| = 2 a w
     k_star, n = 3.0, 5
     eta_star = max(bounds["eta_m"], bounds["eta_c"])
     assert bounds["eta_hat"] == pytest.approx(

@@ -7,6 +7,7 @@ front-point velocities of its graph neighbours N_i, and the leader's heading the
 uses the relative position of every robot closer than d (local sensing, not the graph).
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,27 +23,16 @@ def quadrifolium(t: float, radius: float, w: float) -> tuple[np.ndarray, np.ndar
     Returns:
         m, dm/dt, d2m/dt2, each (2,) [m], [m/s], [m/s^2].
     """
-    s2, c2 = np.sin(2 * w * t), np.cos(2 * w * t)
-    e = np.array([np.cos(w * t), np.sin(w * t)])
-    n = np.array([-e[1], e[0]])
+    s2, c2 = math.sin(2 * w * t), math.cos(2 * w * t)
+    ex, ey = math.cos(w * t), math.sin(w * t)  # e(t); n(t) = (-ey, ex)
     # r(t) = a sin 2wt along e(t), which turns at rate w: polar derivatives.
     r, dr, ddr = radius * s2, 2 * w * radius * c2, -4 * w * w * radius * s2
-    m = r * e
-    dm = dr * e + r * w * n
-    ddm = (ddr - r * w * w) * e + 2 * dr * w * n
-    return m, dm, ddm
-
-
-def decoupling(theta: np.ndarray, ell: float) -> np.ndarray:
-    """(N, 2, 2) A_i(theta_i) of eq. (3): front-point velocity = A_i [v_i, w_i]."""
-    c, s = np.cos(theta), np.sin(theta)
-    return np.stack([np.stack([c, -ell * s], -1), np.stack([s, ell * c], -1)], -2)
-
-
-def front_points(poses: np.ndarray, ell: float) -> np.ndarray:
-    """(N, 2) alpha_i = [x_i + l cos theta_i, y_i + l sin theta_i], eq. (2) [m]."""
-    th = poses[:, 2]
-    return poses[:, :2] + ell * np.stack([np.cos(th), np.sin(th)], -1)
+    radial, tangential = ddr - r * w * w, 2 * dr * w
+    return (
+        np.array([r * ex, r * ey]),
+        np.array([dr * ex - r * w * ey, dr * ey + r * w * ex]),
+        np.array([radial * ex - tangential * ey, radial * ey + tangential * ex]),
+    )
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -67,10 +57,9 @@ def repulsion(alpha: np.ndarray, d: float, epsilon: float) -> tuple[np.ndarray, 
         beta (N, 2) [m/s] and the (N, N) boolean matrix delta_ij (pairs inside the field).
     """
     diff = alpha[:, None, :] - alpha[None, :, :]  # alpha_i - alpha_j
-    dist = np.linalg.norm(diff, axis=-1)
-    delta = dist <= d  # eq. (22)
-    np.fill_diagonal(delta, False)
-    beta = epsilon * np.einsum("ab,ijb->ia", FOCUS, diff * delta[..., None])
+    dist2 = (diff * diff).sum(-1)
+    delta = (dist2 <= d * d) & (dist2 > 0)  # eq. (22), j != i (the pair i, i adds 0 anyway)
+    beta = epsilon * (diff * delta[..., None]).sum(1) @ FOCUS.T
     return beta, delta
 
 
@@ -92,15 +81,15 @@ class TvfParams:
 
     def mu(self, t: float) -> tuple[float, float]:
         """Scaling mu(t) = 1 + a sin(wt) of §5 and its derivative."""
-        return 1 + self.mu_amplitude * np.sin(self.w * t), self.mu_amplitude * self.w * np.cos(
-            self.w * t
-        )
+        a, w = self.mu_amplitude, self.w
+        return 1 + a * math.sin(w * t), a * w * math.cos(w * t)
 
     @classmethod
     def from_spec(cls, law: "TvfLawSpec", n: int) -> "TvfParams":
         """Parameters from a validated scenario's ``law`` table (1-based there, 0-based here)."""
-        graph = FormationGraph.from_edges(n, [(e.source - 1, e.to - 1) for e in law.edges],
-                                          law.leader - 1)
+        graph = FormationGraph.from_edges(
+            n, [(e.source - 1, e.to - 1) for e in law.edges], law.leader - 1
+        )
         c_sum = np.zeros((n, 2))
         for e in law.edges:
             c_sum[e.to - 1] += e.c
@@ -161,6 +150,8 @@ class TvfLaw:
     Each call maps one observation to (v_i, w_i) for every robot, and the signals the metrics use.
     """
 
+    TURN = np.array([-1.0, 1.0])
+
     def __init__(self, params: TvfParams) -> None:
         self.p = params
         bounds = eta_hat(params)
@@ -179,18 +170,21 @@ class TvfLaw:
             obs: poses (N, 3) and body velocities (N, 2) [v m/s, w rad/s].
 
         Returns:
-            (N, 2) commands [v m/s, w rad/s], and signals: ``alpha`` (N, 2), ``error`` (N,)
-            ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||), ``field_active`` (N,).
+            (N, 2) commands [v m/s, w rad/s], and signals: ``alpha``, ``alpha_star`` (N, 2) [m],
+            ``error`` (N,) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m], ``field_active`` (N,).
         """
-        p, n = self.p, self.leader
-        ell = p.front_point
-        a_mat = decoupling(obs.poses[:, 2], ell)
-        alpha = front_points(obs.poses, ell)  # eq. (2)
-        alpha_dot = np.einsum("nij,nj->ni", a_mat, obs.velocities)  # eq. (3)
-        theta_n, w_n = obs.poses[n, 2], obs.velocities[n, 1]
+        p, n, ell = self.p, self.leader, self.p.front_point
+        theta, v, w = obs.poses[:, 2], obs.velocities[:, 0], obs.velocities[:, 1]
+        heading = np.empty_like(obs.velocities)
+        heading[:, 0], heading[:, 1] = np.cos(theta), np.sin(theta)
+        normal = heading[:, ::-1] * self.TURN  # heading turned by +90 degrees
+        alpha = obs.poses[:, :2] + ell * heading  # eq. (2)
+        alpha_dot = (
+            v[:, None] * heading + (ell * w)[:, None] * normal
+        )  # A_i(theta_i) [v, w], eq. (3)
+        rot = rotation(obs.poses[n, 2])
+        drot = np.array([[-rot[1, 0], -rot[0, 0]], [rot[0, 0], -rot[1, 0]]]) * w[n]  # eq. (10)
         mu, dmu = p.mu(t)
-        rot = rotation(theta_n)
-        drot = np.array([[-rot[1, 0], -rot[0, 0]], [rot[0, 0], -rot[1, 0]]]) * w_n  # eq. (10)
         # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
         alpha_star = self.averaging @ alpha + mu * p.c_bar @ rot.T
         # d alpha_i*/dt = (1/g_i) sum_j (d alpha_j/dt + dC_ji/dt), dC_ji/dt of eq. (9).
@@ -200,11 +194,13 @@ class TvfLaw:
         e = alpha - alpha_star  # eqs. (14)-(15)
         beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
         u = -self.k * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
-        vw = np.linalg.solve(a_mat, u[..., None])[..., 0]
+        command = np.empty_like(u)  # A_i^-1 u = [heading . u, normal . u / l]
+        command[:, 0] = np.einsum("ij,ij->i", heading, u)
+        command[:, 1] = np.einsum("ij,ij->i", normal, u) / ell
         signals = {
             "alpha": alpha,
             "alpha_star": alpha_star,
-            "error": np.linalg.norm(e, axis=1),
+            "error": np.sqrt((e * e).sum(1)),
             "field_active": delta.any(axis=1),
         }
-        return vw, signals
+        return command, signals

@@ -1,0 +1,85 @@
+"""Invariants over every registered scenario, and each one end to end at reduced length."""
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from formation_mj import scene, spec
+from formation_mj.cli import main
+
+NAMES = spec.builtin_names()
+OBJECTS = [
+    (mujoco.mjtObj.mjOBJ_BODY, "nbody"),
+    (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),
+    (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"),
+    (mujoco.mjtObj.mjOBJ_SITE, "nsite"),
+    (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"),
+    (mujoco.mjtObj.mjOBJ_SENSOR, "nsensor"),
+]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_scene_compiles_steps_cleanly_and_names_everything(name):
+    s = spec.load(name)
+    model = scene.compile_scene(scene.compose(s.robots.model, np.array(s.robots.initial_poses)))
+    for obj, count in OBJECTS:
+        for k in range(getattr(model, count)):
+            if obj == mujoco.mjtObj.mjOBJ_BODY and k == 0:
+                continue  # the world body
+            assert mujoco.mj_id2name(model, obj, k), f"unnamed {obj.name} {k}"
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, nstep=500)
+    assert not any(w.number for w in data.warning)
+    assert np.isfinite(data.qpos).all()
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("plant", ["ideal", "mujoco"])
+def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
+    s = spec.load(name)
+    if plant not in s.plants:
+        pytest.skip(f"{name} offers no {plant} plant")
+    out = tmp_path / "run"
+    assert main(["run", name, "--plant", plant, "--duration", "2", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    assert {
+        "scenario",
+        "plant",
+        "seed",
+        "sim_time_s",
+        "wall_time_s",
+        "physics_steps",
+        "metrics",
+        "claims",
+        "published",
+    } <= summary.keys()
+    assert summary["scenario"] == name and summary["plant"] == plant
+    assert summary["sim_time_s"] == pytest.approx(2.0)
+    assert summary["physics_steps"] == round(2.0 / summary["timestep_s"])
+    for c in summary["claims"]:
+        assert {"id", "passed", "measured", "bound", "source"} <= c.keys()
+        assert c["id"] in printed
+    assert [p["quantity"] for p in summary["published"]] == [p.quantity for p in s.published]
+    traj = np.load(out / "trajectory.npz")
+    every = round(s.run.record_period / s.run.period(plant))
+    assert traj["t"].shape == (round(2.0 / s.run.period(plant) / every),)
+    assert traj["poses"].shape == (len(traj["t"]), s.robots.n, 3)
+    for png in ("trajectories", "errors", "distances"):
+        assert (out / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
+    out = tmp_path / "reports"
+    code = main(["bench", "--suite", "paper", "--out", str(out), "--duration", "2"])
+    report = json.loads((out / "report.json").read_text())
+    assert code == (0 if report["passed"] else 1)
+    md = (out / "report.md").read_text()
+    for group in report["scenarios"]:
+        s = spec.load(group["scenario"])
+        assert [r["plant"] for r in group["runs"]] == list(s.plants)
+        for png in ("trajectories", "errors", "distances"):
+            assert f"({group['scenario']}-{png}.png)" in md
+            assert (out / f"{group['scenario']}-{png}.png").is_file()
