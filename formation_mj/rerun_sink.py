@@ -6,19 +6,21 @@ scenario's ``run.record_period``, and goes out with one ``rr.send_columns`` call
 
 Entity layout, under ``entity_root``:
 
-- ``world/bodies``: Points2D at the axle midpoints (x, y) [m], one per robot, labelled ``R1``..
-- ``world/heading``: Arrows2D from each axle midpoint to its front point (length l, along theta).
-- ``world/front_points``: Points2D at the front points alpha_i [m].
-- ``world/safety``: Ellipses2D, a circle of radius d/2 about each front point: two circles touch
-  exactly when their front points are d apart, the distance the repulsive field keeps; a circle
+The plane is logged in 3D at z = 0 under right-handed, z-up view coordinates, so x points right and
+y up as in the paper's figures (rerun's 2D views put y downwards, which would mirror the plane and turn
+the counter-clockwise focus of the repulsive field clockwise).
+
+- ``world/bodies``: Points3D at the axle midpoints (x, y, 0) [m], one per robot, labelled ``R1``..
+- ``world/heading``: Arrows3D from each axle midpoint to its front point (length l, along theta).
+- ``world/front_points``: Points3D at the front points alpha_i [m].
+- ``world/safety``: flat Ellipsoids3D, a disc of radius d/2 about each front point: two discs touch
+  exactly when their front points are d apart, the distance the repulsive field keeps; a disc
   turns red while that robot's field is active.
-- ``world/edges``: LineStrips2D, one segment alpha_j -> alpha_i per formation edge (j, i) per frame.
-- ``world/paths``: static LineStrips2D, the whole front-point path of each robot.
-- ``world/desired``: static LineStrips2D, the leader's reference m(t) (its row of alpha_star).
+- ``world/edges``: LineStrips3D, one segment alpha_j -> alpha_i per formation edge (j, i) per frame.
+- ``world/paths``: static LineStrips3D, the whole front-point path of each robot.
+- ``world/desired``: static LineStrips3D, the leader's reference m(t) (its row of alpha_star).
 - ``plots/error/R<i>``: Scalars, ||alpha_i - alpha_i*|| [m].
 - ``plots/distance/min_pair``, ``plots/distance/d``: Scalars, closest front-point pair and d [m].
-
-Rerun's 2D view puts y downwards (image convention): the plane appears mirrored top to bottom.
 """
 
 from pathlib import Path
@@ -56,6 +58,11 @@ def decimation(result: RunResult) -> np.ndarray:
     return np.arange(0, len(result.recording.t), step)
 
 
+def _xyz(points: np.ndarray) -> np.ndarray:
+    """(..., 2) planar points -> (..., 3) at z = 0."""
+    return np.concatenate([points, np.zeros((*points.shape[:-1], 1))], axis=-1)
+
+
 def _join(root: str, path: str) -> str:
     return f"{root.rstrip('/')}/{path}" if root else path
 
@@ -87,26 +94,30 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
         rr.send_columns(path(p), indexes=times, columns=columns, recording=rec)
 
     # Static styling and the time-independent geometry.
+    rr.log(path("world"), rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True, recording=rec)
     for p, radius in (("world/bodies", 0.05), ("world/front_points", 0.02)):
         rr.log(
             path(p),
-            rr.Points2D.from_fields(colors=colors, labels=labels, radii=radius),
+            rr.Points3D.from_fields(colors=colors, labels=labels, radii=radius),
             static=True,
             recording=rec,
         )
     rr.log(
-        path("world/heading"), rr.Arrows2D.from_fields(colors=colors), static=True, recording=rec
+        path("world/heading"), rr.Arrows3D.from_fields(colors=colors), static=True, recording=rec
     )
     rr.log(
         path("world/paths"),
-        rr.LineStrips2D(alpha.transpose(1, 0, 2), colors=colors, radii=0.01, labels=labels),
+        rr.LineStrips3D(_xyz(alpha.transpose(1, 0, 2)), colors=colors, radii=0.01, labels=labels),
         static=True,
         recording=rec,
     )
     rr.log(
         path("world/desired"),
-        rr.LineStrips2D(
-            [cols["alpha_star"][k, law.leader - 1]], colors=[[0, 0, 0]], radii=0.01, labels=["m(t)"]
+        rr.LineStrips3D(
+            [_xyz(cols["alpha_star"][k, law.leader - 1])],
+            colors=[[0, 0, 0]],
+            radii=0.01,
+            labels=["m(t)"],
         ),
         static=True,
         recording=rec,
@@ -114,7 +125,7 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
     edge_labels = [f"{e.source}->{e.to}" for e in law.edges]
     rr.log(
         path("world/edges"),
-        rr.LineStrips2D.from_fields(colors=[[90, 90, 90]], radii=0.005, labels=edge_labels),
+        rr.LineStrips3D.from_fields(colors=[[90, 90, 90]], radii=0.005, labels=edge_labels),
         static=True,
         recording=rec,
     )
@@ -122,25 +133,25 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
     # Temporal geometry: each row of a column holds that frame's instances (N robots, E edges).
     send(
         "world/bodies",
-        rr.Points2D.columns(positions=poses[..., :2].reshape(-1, 2)).partition(per_frame),
+        rr.Points3D.columns(positions=_xyz(poses[..., :2]).reshape(-1, 3)).partition(per_frame),
     )
     heading = np.stack([np.cos(poses[..., 2]), np.sin(poses[..., 2])], -1) * law.front_point
     send(
         "world/heading",
-        rr.Arrows2D.columns(
-            origins=poses[..., :2].reshape(-1, 2), vectors=heading.reshape(-1, 2)
+        rr.Arrows3D.columns(
+            origins=_xyz(poses[..., :2]).reshape(-1, 3), vectors=_xyz(heading).reshape(-1, 3)
         ).partition(per_frame),
     )
     send(
         "world/front_points",
-        rr.Points2D.columns(positions=alpha.reshape(-1, 2)).partition(per_frame),
+        rr.Points3D.columns(positions=_xyz(alpha).reshape(-1, 3)).partition(per_frame),
     )
     active = cols["field_active"][k].reshape(-1)
     send(
         "world/safety",
-        rr.Ellipses2D.columns(
-            centers=alpha.reshape(-1, 2),
-            half_sizes=np.full((m * n, 2), law.d / 2),
+        rr.Ellipsoids3D.columns(
+            centers=_xyz(alpha).reshape(-1, 3),
+            half_sizes=np.tile([law.d / 2, law.d / 2, 1e-3], (m * n, 1)),
             colors=np.where(active[:, None], _RED, _GREY),
         ).partition(per_frame),
     )
@@ -149,7 +160,7 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
     segments = np.stack([alpha[:, src], alpha[:, dst]], axis=2)  # (M, E, 2 ends, 2)
     send(
         "world/edges",
-        rr.LineStrips2D.columns(strips=segments.reshape(-1, 2, 2)).partition(
+        rr.LineStrips3D.columns(strips=_xyz(segments).reshape(-1, 2, 3)).partition(
             np.full(m, len(law.edges))
         ),
     )

@@ -51,8 +51,13 @@ def test_saved_rrd_round_trips(result, chunks):
     n = cols["alpha"].shape[1]
     expected_ns = np.arange(20) * 50_000_000
     expected = {f"/plots/error/R{i + 1}" for i in range(n)} | {
-        "/plots/distance/min_pair", "/plots/distance/d", "/world/bodies", "/world/heading",
-        "/world/front_points", "/world/safety", "/world/edges",
+        "/plots/distance/min_pair",
+        "/plots/distance/d",
+        "/world/bodies",
+        "/world/heading",
+        "/world/front_points",
+        "/world/safety",
+        "/world/edges",
     }
     assert expected <= set(chunks)
     for entity in expected:
@@ -62,16 +67,21 @@ def test_saved_rrd_round_trips(result, chunks):
     _, error = column(chunks, "/plots/error/R2", "Scalars:scalars")
     np.testing.assert_allclose(np.concatenate(error), cols["error"][k, 1], rtol=1e-12)
 
-    _, points = column(chunks, "/world/front_points", "Points2D:positions")
-    np.testing.assert_allclose(np.array(points), cols["alpha"][k], atol=1e-6)
+    _, points = column(chunks, "/world/front_points", "Points3D:positions")
+    points = np.array(points)  # the plane at z = 0
+    np.testing.assert_allclose(points[..., :2], cols["alpha"][k], atol=1e-6)
+    np.testing.assert_array_equal(points[..., 2], 0.0)
 
     edges = result.spec.law.edges
-    _, strips = column(chunks, "/world/edges", "LineStrips2D:strips")
-    strips = np.array(strips)  # (M, E, 2 ends, 2)
+    _, strips = column(chunks, "/world/edges", "LineStrips3D:strips")
+    strips = np.array(strips)[..., :2]  # (M, E, 2 ends, xy)
     assert strips.shape == (len(k), len(edges), 2, 2)
     e = edges[2]
     np.testing.assert_allclose(strips[:, 2, 0], cols["alpha"][k, e.source - 1], atol=1e-6)
     np.testing.assert_allclose(strips[:, 2, 1], cols["alpha"][k, e.to - 1], atol=1e-6)
+
+    _, safety = column(chunks, "/world/safety", "Ellipsoids3D:half_sizes")
+    np.testing.assert_allclose(np.array(safety)[..., :2], result.spec.law.d / 2, rtol=1e-6)
 
     _, d = column(chunks, "/plots/distance/d", "Scalars:scalars")
     assert np.concatenate(d).tolist() == [result.spec.law.d] * len(k)
