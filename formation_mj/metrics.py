@@ -47,10 +47,13 @@ def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float
     k_min = int(np.argmin(series["min_pair_distance"]))
     dist = pair_distances(cols["alpha"])
     d = result.spec.law.d
-    # How far a pair closed in the control period in which it entered the field (22): a sampled law
-    # sees the entry only at the next sample, so d minus this is the distance it can guarantee.
+    # Theorems 3-5 are for kinematic agents under a continuous-time law. A sampled law sees a pair
+    # enter the field (22) only at the next sample, after closing v_c h; a robot that accelerates at
+    # most a_max then needs v_c^2 / (4 a_max) more (both brake) before the pair stops closing.
     entering = (dist[:-1] > d) & (dist[1:] <= d)
-    closing = (dist[:-1] - dist[1:])[entering]
+    closing_speed = (dist[:-1] - dist[1:])[entering] / h
+    a_max = result.constants["max_acceleration_m_s2"]
+    allowance = closing_speed * h + closing_speed**2 / (4 * a_max)
     out = {
         "leader_error_final_m": float(series["leader_error"][-1]),
         "formation_error_final_m": float(series["formation_error"][-1]),
@@ -62,10 +65,13 @@ def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float
         ),
         "min_pair_distance": float(series["min_pair_distance"][k_min]),
         "min_pair_distance_time_s": float(t[k_min]),
-        "entry_closing_m": float(closing.max(initial=0.0)),
+        "entry_closing_speed_m_s": float(closing_speed.max(initial=0.0)),
+        "entry_allowance_m": float(allowance.max(initial=0.0)),
         "saturation_time_s": float(saturated.any(axis=1).sum() * h),
         "saturation_time_max_robot_s": float(saturated.sum(axis=0).max() * h),
         "max_demand_ratio": float(cols["demand_ratio"].max()),
+        "max_command_speed_m_s": float(np.abs(cols["commands"][..., 0]).max()),
+        "max_command_turn_rate_rad_s": float(np.abs(cols["commands"][..., 1]).max()),
         "field_active_time_s": float(cols["field_active"].any(axis=1).sum() * h),
         "field_activations": int(
             np.count_nonzero(np.diff(cols["field_active"].astype(np.int8), axis=0) == 1)

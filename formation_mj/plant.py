@@ -34,6 +34,7 @@ class IdealUnicycle:
     """
 
     name = "ideal"
+    max_acceleration = float("inf")  # the kinematic model changes velocity at once
 
     def __init__(self, poses: np.ndarray, period: float) -> None:
         self.poses = np.array(poses, dtype=float)
@@ -122,6 +123,24 @@ class MujocoDiffDrive:
         self._twist = self._qvel[:, [0, 1, 3, 4, 5]].T
         self._qpos_view, self._qvel_view = self.data.qpos, self.data.qvel  # views into MjData
         mujoco.mj_forward(model, self.data)
+        self.max_acceleration = self._max_acceleration(model)
+
+    def _max_acceleration(self, model: mujoco.MjModel) -> float:
+        """Largest straight-line acceleration the motors give robot 1 [m/s^2].
+
+        2 tau_max / (r M_eff), M_eff = robot mass + sum over wheels of (wheel inertia about its axle
+        + rotor armature) / r^2, read from the joint-space mass matrix.
+        """
+        full = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, self.data, full)
+        root = model.body_rootid[model.dof_bodyid[self._qvel[0, 0]]]
+        wheel_dofs = model.actuator_trnid[self._ctrl[0], 0]
+        wheel_dofs = model.jnt_dofadr[wheel_dofs]
+        mass = (
+            model.body_subtreemass[root] + full[wheel_dofs, wheel_dofs].sum() / self.wheel_radius**2
+        )
+        torque = model.actuator_forcerange[self._ctrl[0], 1]
+        return float(2 * torque.min() / (self.wheel_radius * mass))
 
     @property
     def n(self) -> int:

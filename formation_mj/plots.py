@@ -13,7 +13,7 @@ from formation_mj.metrics import pair_distances
 
 
 def _columns(outcomes: list[Outcome], title: str):
-    fig, axes = plt.subplots(1, len(outcomes), figsize=(6.2 * len(outcomes), 5.2), squeeze=False)
+    fig, axes = plt.subplots(1, len(outcomes), figsize=(7 * len(outcomes), 5.4), squeeze=False)
     fig.suptitle(title)
     return fig, axes[0]
 
@@ -37,7 +37,7 @@ def trajectories(outcomes: list[Outcome], path: Path) -> None:
                 ax.plot([a[0], b[0]], [a[1], b[1]], color="0.6", lw=0.5)
         ax.set(title=f"{o.result.plant} plant", xlabel="x [m]", ylabel="y [m]", aspect="equal")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -81,7 +81,7 @@ def distances(outcomes: list[Outcome], path: Path) -> None:
             ylim=(0, None),
         )
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=6, ncol=2)
+        ax.legend(fontsize=6, ncol=4, loc="lower right")
         k = int(np.argmin(dist.min(axis=1)))
         window = slice(max(0, k - 200), k + 200)
         inset = ax.inset_axes([0.55, 0.62, 0.4, 0.3])

@@ -155,6 +155,10 @@ def run(
         wall_time_s=wall,
         physics_steps=sim.physics_steps,
         sim_time_s=steps * period,
-        constants={"epsilon": law.epsilon, **law.eta},
+        constants={
+            "epsilon": law.epsilon,
+            **law.eta,
+            "max_acceleration_m_s2": sim.max_acceleration,
+        },
         timestep=float(timestep.timestep) if timestep is not None else period,
     )
