@@ -4,7 +4,7 @@ Both are measured in this process on the same compiled model, interleaved, and t
 (the machine is shared and noisy: ratios are stable, absolute numbers drift). The raw baseline steps
 the same scene with the wheels held at a steady cruise command, so it pays for the same contacts.
 
-    python benchmarks/throughput.py [SCENARIO] [--duration S] [--repeats R]
+    python benchmarks/throughput.py [SCENARIO] [--duration S] [--repeats R] [--set KEY=VALUE ...]
 """
 
 import argparse
@@ -35,8 +35,9 @@ def main() -> None:
     ap.add_argument("scenario", nargs="?", default="tvf-quadrifolium")
     ap.add_argument("--duration", type=float, default=20.0, help="simulated seconds per repeat")
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = ap.parse_args()
-    s = spec.load(args.scenario)
+    s = spec.load(args.scenario, args.set)
     plant = build_plant(s, "mujoco", np.array(s.robots.initial_poses))
     steps = round(args.duration / plant.model.opt.timestep)
     raw, loop, rtf = [], [], []

@@ -13,33 +13,53 @@ from formation_mj.metrics import pair_distances
 
 
 def _columns(outcomes: list[Outcome], title: str):
-    fig, axes = plt.subplots(1, len(outcomes), figsize=(7 * len(outcomes), 5.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(outcomes), figsize=(8 * len(outcomes), 5.6), squeeze=False)
     fig.suptitle(title)
     return fig, axes[0]
 
 
-def trajectories(outcomes: list[Outcome], path: Path) -> None:
-    """Front-point paths in the plane with the desired trajectory (Fig. 3)."""
+def trajectories(outcomes: list[Outcome], path: Path, zoom_s: float = 5.0) -> None:
+    """Front-point paths in the plane with the desired trajectory (Fig. 3); below, the first
+    seconds, where paths cross and the repulsive fields act."""
     spec = outcomes[0].result.spec
-    fig, axes = _columns(outcomes, f"{spec.name}: front points in the plane (cf. Fig. 3)")
-    for ax, o in zip(axes, outcomes, strict=True):
-        cols = o.result.recording.columns
+    fig, grid = plt.subplots(
+        2,
+        len(outcomes),
+        figsize=(7.5 * len(outcomes), 11),
+        squeeze=False,
+        gridspec_kw={"height_ratios": [3, 2]},
+    )
+    fig.suptitle(f"{spec.name}: front points in the plane (cf. Fig. 3)")
+    for ax, zoom, o in zip(grid[0], grid[1], outcomes, strict=True):
+        t, cols = o.result.recording.t, o.result.recording.columns
         alpha, ref = cols["alpha"], cols["alpha_star"][:, spec.law.leader - 1]
         ax.plot(ref[:, 0], ref[:, 1], "k--", lw=1, label="desired trajectory m(t)")
         marks = np.linspace(0, len(alpha) - 1, 6).astype(int)[1:]
+        early = t <= zoom_s
         for i in range(alpha.shape[1]):
             (line,) = ax.plot(alpha[:, i, 0], alpha[:, i, 1], lw=0.9, label=f"R{i + 1}")
-            ax.plot(*alpha[0, i], "x", color=line.get_color(), ms=8)
-            ax.plot(alpha[marks, i, 0], alpha[marks, i, 1], "o", mfc="none", color=line.get_color())
+            color = line.get_color()
+            ax.plot(*alpha[0, i], "x", color=color, ms=8)
+            ax.plot(alpha[marks, i, 0], alpha[marks, i, 1], "o", mfc="none", color=color)
+            zoom.plot(alpha[early, i, 0], alpha[early, i, 1], lw=0.9, color=color)
+            zoom.plot(*alpha[0, i], "x", color=color, ms=8)
+            zoom.add_patch(plt.Circle(alpha[0, i], spec.law.d / 2, fill=False, ls=":", color=color))
         for k in marks:  # the formation at a few instants
             for e in spec.law.edges:
                 a, b = alpha[k, e.source - 1], alpha[k, e.to - 1]
                 ax.plot([a[0], b[0]], [a[1], b[1]], color="0.6", lw=0.5)
         ax.set(title=f"{o.result.plant} plant", xlabel="x [m]", ylabel="y [m]", aspect="equal")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        ax.legend(fontsize=7, loc="upper left")
+        zoom.set(
+            title=f"first {zoom_s:g} s; dotted: discs of radius d/2 at t = 0",
+            xlabel="x [m]",
+            ylabel="y [m]",
+            aspect="equal",
+        )
+        zoom.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
 
 
@@ -83,7 +103,7 @@ def distances(outcomes: list[Outcome], path: Path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6, ncol=4, loc="lower right")
         k = int(np.argmin(dist.min(axis=1)))
-        window = slice(max(0, k - 200), k + 200)
+        window = np.abs(t - t[k]) <= 1.5  # seconds either side of the closest pass
         inset = ax.inset_axes([0.55, 0.62, 0.4, 0.3])
         inset.plot(t[window], dist[window].min(axis=1), "k", lw=0.8)
         inset.axhline(spec.law.d, color="r", ls="--", lw=0.8)

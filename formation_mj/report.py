@@ -1,6 +1,7 @@
 """The bench report: every scenario of a suite on each of its plants, side by side (md + json + png)."""
 
 import json
+import math
 from pathlib import Path
 
 from formation_mj import __version__, plots
@@ -8,7 +9,35 @@ from formation_mj.evaluate import Outcome
 
 
 def _fmt(x: float) -> str:
-    return f"{x:.4g}" if isinstance(x, float) else str(x)
+    if isinstance(x, float):
+        return "n/a" if math.isnan(x) else f"{x:.4g}"
+    return str(x)
+
+
+def _cell(text: str) -> str:
+    """Text safe inside a markdown table cell (norms are written with bars)."""
+    return text.replace("|", "\\|")
+
+
+# Constants the law derives and the plant imposes, shown beside the costs.
+CONSTANTS = [
+    ("epsilon [1/s], field gain 4 (2 eta_hat / d)", "epsilon"),
+    ("eta_hat [m/s], Lemma 2 velocity bound", "eta_hat"),
+    ("||A^-1|| of Lemma 2", "norm_A_inv"),
+    ("eta_m, eta_c [m/s]", ("eta_m", "eta_c")),
+    (
+        "largest (v, w) commanded [m/s, rad/s]",
+        ("max_command_speed_m_s", "max_command_turn_rate_rad_s"),
+    ),
+    ("plant acceleration limit [m/s^2]", "max_acceleration_m_s2"),
+    ("closing speed entering a field [m/s]", "entry_closing_speed_m_s"),
+    ("no-collision allowance [m]", "entry_allowance_m"),
+]
+
+
+def _limited(o: Outcome, value: float) -> float | str:
+    """A value only meaningful on a plant with actuator limits."""
+    return value if o.result.plant != "ideal" else "no limits"
 
 
 def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -> list[str]:
@@ -30,9 +59,14 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
         cells = []
         for o in outcomes:
             c = o.claims[k]
-            mark = {True: "PASS", False: "**FAIL**", None: "n/a (run ends before t =)"}[c.passed]
+            if c.passed is None:
+                cells.append(f"n/a: the run ends before t = {c.after:g} s")
+                continue
+            mark = "PASS" if c.passed else "**FAIL**"
             cells.append(f"{mark} {_fmt(c.measured)} / {_fmt(c.bound)} ({_fmt(c.margin)})")
-        lines.append(f"| `{claim.id}` | {claim.source} | " + " | ".join(cells) + " |")
+        when = f" (t >= {claim.after:g} s)" if claim.check == "below_after" else " (whole run)"
+        lines.append(f"| `{claim.id}`{when} | {_cell(claim.source)} | " + " | ".join(cells) + " |")
+    lines += [""] + [f"- `{c.id}` bound: {_cell(c.why)}" for c in spec.claims if c.why]
     lines += [
         "",
         "| published quantity | paper | " + " | ".join(o.result.plant for o in outcomes) + " |",
@@ -56,11 +90,19 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
         ("simulated s per wall s", lambda o: o.result.sim_time_s / o.result.wall_time_s),
         ("physics steps per wall s", lambda o: o.result.physics_steps / o.result.wall_time_s),
         ("time with a wheel saturated [s]", lambda o: o.metrics["saturation_time_s"]),
-        ("largest demand / wheel limit", lambda o: o.metrics["max_demand_ratio"]),
+        (
+            "largest wheel demand / wheel limit",
+            lambda o: _limited(o, o.metrics["max_demand_ratio"]),
+        ),
         ("time inside a repulsive field [s]", lambda o: o.metrics["field_active_time_s"]),
     ]
     for name, get in rows:
         lines.append(f"| {name} | " + " | ".join(_fmt(get(o)) for o in outcomes) + " |")
+    for name, keys in CONSTANTS:
+        keys = keys if isinstance(keys, tuple) else (keys,)
+        if all(k in outcomes[0].metrics for k in keys):
+            values = [", ".join(_fmt(o.metrics[k]) for k in keys) for o in outcomes]
+            lines.append(f"| {_cell(name)} | " + " | ".join(values) + " |")
     lines += [""]
     lines += [f"![{p.stem}]({p.relative_to(root).as_posix()})" for p in figures]
     if spec.notes:
