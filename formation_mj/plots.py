@@ -18,6 +18,12 @@ def _columns(outcomes: list[Outcome], title: str):
     return fig, axes[0]
 
 
+def _save(fig: plt.Figure, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def trajectories(outcomes: list[Outcome], path: Path, zoom_s: float = 5.0) -> None:
     """Front-point paths in the plane with the desired trajectory (Fig. 3); below, the first
     seconds, where paths cross and the repulsive fields act."""
@@ -58,9 +64,7 @@ def trajectories(outcomes: list[Outcome], path: Path, zoom_s: float = 5.0) -> No
             aspect="equal",
         )
         zoom.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def errors(outcomes: list[Outcome], path: Path) -> None:
@@ -77,9 +81,7 @@ def errors(outcomes: list[Outcome], path: Path) -> None:
         ax.set(title=f"{o.result.plant} plant", xlabel="t [s]", ylabel="error [m]")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def distances(outcomes: list[Outcome], path: Path) -> None:
@@ -109,9 +111,7 @@ def distances(outcomes: list[Outcome], path: Path) -> None:
         inset.axhline(spec.law.d, color="r", ls="--", lw=0.8)
         inset.set_title("closest pass", fontsize=7)
         inset.tick_params(labelsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path)
 
 
 FIGURES = {"trajectories": trajectories, "errors": errors, "distances": distances}
