@@ -43,23 +43,27 @@ def evaluate(
     Raises:
         KeyError: the claim names a signal or metric the run does not produce.
     """
-    x = series[claim.signal]
+    x = np.atleast_1d(series[claim.signal] if claim.signal in series else metrics[claim.signal])
+    bound = claim.bound - (metrics[claim.allowance] if claim.allowance else 0.0)
     if claim.check == "below_after":
-        bound = claim.bound
-        window = x[t >= claim.after]
+        window = x[t >= claim.after] if x.shape == t.shape else x
         if window.size == 0:
             nan = float("nan")
             return ClaimResult(
                 claim.id, None, nan, bound, nan, claim.source, claim.check, claim.after
             )
         measured = float(window.max())
-        margin = bound - measured
-    else:  # min_at_least
-        bound = claim.bound - (metrics[claim.allowance] if claim.allowance else 0.0)
+        margin, passed = bound - measured, measured <= bound
+    elif claim.check in ("min_at_least", "min_above"):
         measured = float(x.min())
         margin = measured - bound
+        passed = margin >= 0 if claim.check == "min_at_least" else margin > 0
+    else:  # max_at_most, max_below
+        measured = float(x.max())
+        margin = bound - measured
+        passed = margin >= 0 if claim.check == "max_at_most" else margin > 0
     return ClaimResult(
-        claim.id, bool(margin >= 0), measured, bound, margin, claim.source, claim.check, claim.after
+        claim.id, bool(passed), measured, bound, margin, claim.source, claim.check, claim.after
     )
 
 

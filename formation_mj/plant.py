@@ -26,6 +26,96 @@ class Observation:
     velocities: np.ndarray
 
 
+@dataclass(frozen=True)
+class PointObservation:
+    """Controlled points of the team, for laws that command a planar velocity.
+
+    Attributes:
+        positions: (N, 2) x [m], y [m] of each controlled point.
+        velocities: (N, 2) their velocity in the world frame [m/s].
+        poses: (N, 3) axle-midpoint poses of wheeled robots (None for point robots).
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    poses: np.ndarray | None = None
+
+
+class IdealIntegrator:
+    """The single integrator p_i' = u_i (seed 000, eq. (4)), exact for a command held over h."""
+
+    name = "ideal"
+    max_acceleration = float("inf")
+
+    def __init__(self, positions: np.ndarray, period: float) -> None:
+        self.positions = np.array(positions, dtype=float)[:, :2]
+        self.velocities = np.zeros_like(self.positions)
+        self.period, self.time, self.physics_steps = period, 0.0, 0
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return len(self.positions)
+
+    def observe(self) -> PointObservation:
+        """Current positions and the velocities being applied."""
+        return PointObservation(self.positions.copy(), self.velocities.copy())
+
+    def actuate(self, u: np.ndarray) -> np.ndarray:
+        """Apply (N, 2) velocities [m/s]; no limits: returns (N,) ones."""
+        self.velocities = np.array(u, dtype=float)
+        return np.ones(self.n)
+
+    def advance(self) -> None:
+        """Move every robot by u h."""
+        self.positions += self.velocities * self.period
+        self.time += self.period
+        self.physics_steps += 1
+        _check_finite(self.positions, self.physics_steps, self.time, "ideal")
+
+
+class FrontPointDrive:
+    """A planar-velocity law on unicycles through their front points (seed 001, eqs. (2)-(3)).
+
+    The controlled point is l ahead of the axle; its velocity u maps to (v, w) = A(theta)^-1 u,
+    A = [[cos, -l sin], [sin, l cos]], which is never singular (det A = l).
+    """
+
+    def __init__(self, unicycles: "IdealUnicycle | MujocoDiffDrive", front_point: float) -> None:
+        self.inner, self.ell = unicycles, front_point
+        self._theta = unicycles.observe().poses[:, 2]
+        self.name = unicycles.name
+        self.max_acceleration = unicycles.max_acceleration
+
+    def __getattr__(self, attr: str):
+        return getattr(self.inner, attr)  # n, period, time, physics_steps, model ...
+
+    def observe(self) -> PointObservation:
+        """Front points, their velocities, and the underlying poses."""
+        obs = self.inner.observe()
+        self._theta = obs.poses[:, 2]  # actuate() follows observe() in every control period
+        c, s = np.cos(self._theta), np.sin(self._theta)
+        v, w = obs.velocities[:, 0], obs.velocities[:, 1]
+        positions = obs.poses[:, :2] + self.ell * np.stack([c, s], 1)
+        velocities = np.stack([v * c - self.ell * w * s, v * s + self.ell * w * c], 1)
+        return PointObservation(positions, velocities, obs.poses)
+
+    def actuate(self, u: np.ndarray) -> np.ndarray:
+        """(N, 2) front-point velocities [m/s] -> wheel or unicycle commands; returns ratios."""
+        c, s = np.cos(self._theta), np.sin(self._theta)
+        vw = np.stack([c * u[:, 0] + s * u[:, 1], (c * u[:, 1] - s * u[:, 0]) / self.ell], 1)
+        return self.inner.actuate(vw)
+
+
+def _check_finite(state: np.ndarray, step: int, time: float, plant: str) -> None:
+    if not np.isfinite(state).all():
+        bad = int(np.flatnonzero(~np.isfinite(state).reshape(len(state), -1).all(axis=1))[0])
+        raise DivergenceError(
+            f"{plant} plant diverged at step {step}, t = {time:.4f} s, robot R{bad + 1}: "
+            "non-finite state"
+        )
+
+
 class IdealUnicycle:
     """The kinematic model (1), integrated exactly for a command held over each period.
 
@@ -68,15 +158,59 @@ class IdealUnicycle:
         self.poses[:, 2] += w * h
         self.time += h
         self.physics_steps += 1
-        if not np.isfinite(self.poses).all():
-            bad = int(np.flatnonzero(~np.isfinite(self.poses).all(axis=1))[0])
-            raise DivergenceError(
-                f"ideal plant diverged at step {self.physics_steps}, t = {self.time:.4f} s, "
-                f"robot R{bad + 1}: non-finite pose"
-            )
+        _check_finite(self.poses, self.physics_steps, self.time, "ideal")
 
 
-class MujocoDiffDrive:
+class MujocoTeam:
+    """What every MuJoCo plant shares: stepping one control period and stopping on divergence.
+
+    Subclasses set ``model``, ``data``, ``period``, ``substeps`` and ``_dof_robot`` (robot of each
+    degree of freedom, -1 for none).
+    """
+
+    max_acceleration = float("inf")
+    physics_steps = 0
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def _robot_dofs(self, n: int) -> np.ndarray:
+        """(nv,) robot index of each dof, from the root body of ``r{i}/chassis``."""
+        model = self.model
+        owner = np.full(model.nv, -1)
+        for i in range(n):
+            chassis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"r{i + 1}/chassis")
+            owner[model.body_rootid[model.dof_bodyid] == model.body_rootid[chassis]] = i
+        return owner
+
+    def advance(self) -> None:
+        """Step the physics through one control period; stop on a warning or a non-finite state."""
+        before = self.data.warning.number.copy()
+        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+        self.physics_steps += self.substeps
+        fresh = np.flatnonzero(self.data.warning.number > before)
+        finite = np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()
+        if fresh.size == 0 and finite:
+            return
+        if not finite:
+            bad_dofs = np.flatnonzero(~np.isfinite(self.data.qvel))
+            what = "non-finite state"
+        else:
+            kind = int(fresh[0])
+            info = int(self.data.warning.lastinfo[kind])
+            bad_dofs = np.array([info]) if 0 <= info < self.model.nv else np.array([], int)
+            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}"
+        robots = sorted({int(self._dof_robot[k]) for k in bad_dofs if self._dof_robot[k] >= 0})
+        who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
+        raise DivergenceError(
+            f"mujoco plant diverged at physics step {self.physics_steps}, "
+            f"t = {self.time:.4f} s, {who}: {what}"
+        )
+
+
+class MujocoDiffDrive(MujocoTeam):
     """N differential-drive robots of a composed scene, driven through their wheel motors.
 
     (v, w) maps to wheel speeds w_R,L = (v +- w b / 2) / r. Where a wheel would exceed its motor's
@@ -95,7 +229,7 @@ class MujocoDiffDrive:
         self._qpos = np.zeros((n, 7), dtype=int)
         self._qvel = np.zeros((n, 6), dtype=int)
         self._ctrl = np.zeros((n, 2), dtype=int)  # left, right
-        self._dof_robot = np.full(model.nv, -1)
+        self._dof_robot = self._robot_dofs(n)
         for i in range(n):
             prefix = f"r{i + 1}/"
             chassis = mujoco.mj_name2id(model, ids.mjOBJ_BODY, prefix + "chassis")
@@ -108,8 +242,6 @@ class MujocoDiffDrive:
                 self._ctrl[i, k] = mujoco.mj_name2id(
                     model, ids.mjOBJ_ACTUATOR, f"{prefix}{side}_wheel_motor"
                 )
-            root = model.body_rootid[chassis]
-            self._dof_robot[model.body_rootid[model.dof_bodyid] == root] = i
             if i == 0:
                 left = mujoco.mj_name2id(model, ids.mjOBJ_BODY, prefix + "left_wheel")
                 right = mujoco.mj_name2id(model, ids.mjOBJ_BODY, prefix + "right_wheel")
@@ -147,11 +279,6 @@ class MujocoDiffDrive:
         """Number of robots."""
         return len(self._qpos)
 
-    @property
-    def time(self) -> float:
-        """Simulated time [s]."""
-        return float(self.data.time)
-
     def observe(self) -> Observation:
         """Poses and body velocities read from the free joints."""
         qw, qx, qy, qz = self._qpos_view[self._quat]  # (4, N)
@@ -183,26 +310,50 @@ class MujocoDiffDrive:
         self.data.ctrl[self._ctrl] = wheels
         return ratio
 
-    def advance(self) -> None:
-        """Step the physics through one control period; stop on a warning or a non-finite state."""
-        before = self.data.warning.number.copy()
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
-        self.physics_steps += self.substeps
-        fresh = np.flatnonzero(self.data.warning.number > before)
-        finite = np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()
-        if fresh.size == 0 and finite:
-            return
-        if not finite:
-            bad_dofs = np.flatnonzero(~np.isfinite(self.data.qvel))
-            what = "non-finite state"
-        else:
-            kind = int(fresh[0])
-            info = int(self.data.warning.lastinfo[kind])
-            bad_dofs = np.array([info]) if 0 <= info < self.model.nv else np.array([], int)
-            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}"
-        robots = sorted({int(self._dof_robot[k]) for k in bad_dofs if self._dof_robot[k] >= 0})
-        who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
-        raise DivergenceError(
-            f"mujoco plant diverged at physics step {self.physics_steps}, "
-            f"t = {self.time:.4f} s, {who}: {what}"
+
+class MujocoPoint(MujocoTeam):
+    """N point robots (``mjcf/point.xml``): a puck on world-aligned slides x, y with velocity servos.
+
+    The paper's p_i' = u_i in physics: u_i is the servos' command; the position is the placement
+    of the robot's frame plus its slide displacements.
+    """
+
+    name = "mujoco"
+
+    def __init__(self, model: mujoco.MjModel, n: int, period: float, substeps: int) -> None:
+        self.model, self.data = model, mujoco.MjData(model)
+        self.period, self.substeps = period, substeps
+        self.physics_steps = 0
+        ids = mujoco.mjtObj
+        joints = [
+            [mujoco.mj_name2id(model, ids.mjOBJ_JOINT, f"r{i + 1}/slide_{a}") for a in "xy"]
+            for i in range(n)
+        ]
+        self._qpos = model.jnt_qposadr[np.array(joints)]  # (N, 2)
+        self._qvel = model.jnt_dofadr[np.array(joints)]
+        self._ctrl = np.array(
+            [
+                [mujoco.mj_name2id(model, ids.mjOBJ_ACTUATOR, f"r{i + 1}/motor_{a}") for a in "xy"]
+                for i in range(n)
+            ]
         )
+        chassis = [mujoco.mj_name2id(model, ids.mjOBJ_BODY, f"r{i + 1}/chassis") for i in range(n)]
+        mujoco.mj_forward(model, self.data)
+        self._origin = self.data.xpos[chassis, :2].copy()  # where each frame was placed
+        self._dof_robot = self._robot_dofs(n)
+        self.limit = float(model.actuator_ctrlrange[self._ctrl[0, 0], 1])
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return len(self._qpos)
+
+    def observe(self) -> PointObservation:
+        """Positions and world velocities of the pucks."""
+        positions = self._origin + self.data.qpos[self._qpos]
+        return PointObservation(positions, self.data.qvel[self._qvel].copy())
+
+    def actuate(self, u: np.ndarray) -> np.ndarray:
+        """Send (N, 2) velocity commands [m/s]; returns (N,) largest component / servo limit."""
+        self.data.ctrl[self._ctrl] = u
+        return np.abs(u).max(axis=1) / self.limit

@@ -10,10 +10,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from formation_mj import scene
+from formation_mj import laws, scene
 from formation_mj.errors import ScenarioError
-from formation_mj.laws.tvf import TvfLaw, TvfParams
-from formation_mj.plant import IdealUnicycle, MujocoDiffDrive
+from formation_mj.plant import (
+    FrontPointDrive,
+    IdealIntegrator,
+    IdealUnicycle,
+    MujocoDiffDrive,
+    MujocoPoint,
+)
 from formation_mj.spec import ScenarioSpec, period_ratio
 
 SEED_STREAMS = ("initial_poses", "sensors", "network", "disturbances")
@@ -61,33 +66,67 @@ class RunResult:
     physics_steps: int
     sim_time_s: float
     constants: dict[str, float]
+    counts: dict[str, object]
     timestep: float
 
 
-def build_law(spec: ScenarioSpec) -> TvfLaw:
-    """The law a scenario names, with its parameters."""
-    return TvfLaw(TvfParams.from_spec(spec.law, spec.robots.n))
-
-
 def initial_poses(spec: ScenarioSpec, rng: np.random.Generator) -> np.ndarray:
-    """(N, 3) initial poses, perturbed by ``robots.jitter`` when it is positive."""
-    poses = np.array(spec.robots.initial_poses, dtype=float)
-    if spec.robots.jitter > 0:
-        poses += rng.normal(0.0, spec.robots.jitter, poses.shape)
-    return poses
+    """(N, 3) initial poses in the law's label order.
+
+    Given poses are perturbed by ``robots.jitter`` when it is positive; random ones are uniform over
+    the annulus (by area) with uniform headings.
+    """
+    robots = spec.robots
+    if robots.initial_poses is not None:
+        poses = np.array(robots.initial_poses, dtype=float)
+        if robots.jitter > 0:
+            poses += rng.normal(0.0, robots.jitter, poses.shape)
+    else:
+        r = robots.random
+        radius = np.sqrt(rng.uniform(r.radius_min**2, r.radius_max**2, r.count))
+        angle = rng.uniform(0.0, 2 * np.pi, r.count)
+        heading = rng.uniform(-np.pi, np.pi, r.count)
+        poses = np.stack(
+            [r.center[0] + radius * np.cos(angle), r.center[1] + radius * np.sin(angle), heading], 1
+        )
+    return laws.arrange(spec, poses, rng)
 
 
-def build_plant(
-    spec: ScenarioSpec, plant: str, poses: np.ndarray
-) -> IdealUnicycle | MujocoDiffDrive:
-    """The named plant with the team at ``poses``."""
+def build_plant(spec: ScenarioSpec, plant: str, poses: np.ndarray, command: str = "unicycle"):
+    """The named plant with the team at ``poses``, taking the law's kind of command.
+
+    Args:
+        command: ``unicycle`` for (v, w) laws, ``velocity`` for planar-velocity laws (on wheeled
+            robots these drive the front point, ``robots.front_point`` ahead of the axle).
+    """
     period = spec.run.period(plant)
+    point = spec.robots.model == "point"
+    if point and command == "unicycle":
+        raise ScenarioError(spec.source, "robots.model", "this law commands (v, w): needs wheels")
     if plant == "ideal":
-        return IdealUnicycle(poses, period)
-    model = scene.compile_scene(scene.compose(spec.robots.model, poses))
-    key = f"run.plant_periods.{plant}" if plant in spec.run.plant_periods else "run.control_period"
-    substeps = period_ratio(period, model.opt.timestep, spec.source, key)
-    return MujocoDiffDrive(model, spec.robots.n, period, substeps)
+        sim = IdealIntegrator(poses, period) if point else IdealUnicycle(poses, period)
+    else:
+        model = scene.compile_scene(scene.compose(spec.robots.model, poses, freejoint=not point))
+        key = (
+            f"run.plant_periods.{plant}"
+            if plant in spec.run.plant_periods
+            else "run.control_period"
+        )
+        substeps = period_ratio(period, model.opt.timestep, spec.source, key)
+        cls = MujocoPoint if point else MujocoDiffDrive
+        sim = cls(model, spec.robots.n, period, substeps)
+    if command == "velocity" and not point:
+        if spec.robots.front_point is None:
+            raise ScenarioError(
+                spec.source, "robots.front_point", "required to steer wheeled robots"
+            )
+        sim = FrontPointDrive(sim, spec.robots.front_point)
+    return sim
+
+
+def _columns(obs) -> dict[str, np.ndarray]:
+    """The recorded fields of an observation (absent ones skipped)."""
+    return {k: v for k, v in vars(obs).items() if v is not None}
 
 
 def run(
@@ -119,8 +158,8 @@ def run(
     if steps < 1:
         raise ScenarioError(spec.source, "run.duration", "shorter than one control period")
     rngs = seed_streams(seed)
-    law = build_law(spec)
-    sim = build_plant(spec, plant, initial_poses(spec, rngs["initial_poses"]))
+    law = laws.build(spec, period, rngs["network"])
+    sim = build_plant(spec, plant, initial_poses(spec, rngs["initial_poses"]), law.command)
     rec = Recording(t=np.arange(steps) * period)
     tick = max(1, steps // 100)
     start = time.perf_counter()
@@ -129,16 +168,7 @@ def run(
         obs = sim.observe()
         command, signals = law(t, obs)
         ratio = sim.actuate(command)
-        rec.write(
-            k,
-            {
-                "poses": obs.poses,
-                "velocities": obs.velocities,
-                "commands": command,
-                "demand_ratio": ratio,
-                **signals,
-            },
-        )
+        rec.write(k, {**_columns(obs), "commands": command, "demand_ratio": ratio, **signals})
         sim.advance()
         if progress is not None and k % tick == 0:
             progress(k / steps)
@@ -155,9 +185,9 @@ def run(
         wall_time_s=wall,
         physics_steps=sim.physics_steps,
         sim_time_s=steps * period,
+        counts=law.summary() if hasattr(law, "summary") else {},
         constants={
-            "epsilon": law.epsilon,
-            **law.eta,
+            **law.constants,
             "max_acceleration_m_s2": sim.max_acceleration,
         },
         timestep=float(timestep.timestep) if timestep is not None else period,

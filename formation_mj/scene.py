@@ -7,7 +7,9 @@ from dm_control import mjcf
 from formation_mj.resources import mjcf_path
 
 
-def compose(robot: str, poses: np.ndarray, arena: str = "arena") -> mjcf.RootElement:
+def compose(
+    robot: str, poses: np.ndarray, arena: str = "arena", freejoint: bool = True
+) -> mjcf.RootElement:
     """Attach one fresh copy of ``mjcf/ROBOT.xml`` per pose to ``mjcf/ARENA.xml``.
 
     Robot i (from 0) is namespaced ``r{i+1}``, so its elements are ``r1/chassis``,
@@ -18,6 +20,9 @@ def compose(robot: str, poses: np.ndarray, arena: str = "arena") -> mjcf.RootEle
         poses: (N, 3) array of x [m], y [m], theta [rad] of each robot's root body (chassis origin
             at floor height).
         arena: arena file stem under ``mjcf/``.
+        freejoint: add the free joint ``r{i}/root`` (wheeled robots). False for robots that carry
+            their own planar joints (``point``): the frame is then fixed and world-aligned at
+            (x, y, 0) and theta is ignored, so the slide axes are the world axes.
 
     Returns:
         The composed MJCF root element.
@@ -31,8 +36,9 @@ def compose(robot: str, poses: np.ndarray, arena: str = "arena") -> mjcf.RootEle
         model.model = f"r{i + 1}"
         frame = root.worldbody.attach(model)
         frame.pos = [x, y, 0.0]
-        frame.quat = [np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2)]  # yaw about +z
-        frame.add("freejoint", name="root")
+        if freejoint:
+            frame.quat = [np.cos(theta / 2), 0.0, 0.0, np.sin(theta / 2)]  # yaw about +z
+            frame.add("freejoint", name="root")
     return root
 
 

@@ -57,24 +57,51 @@ class Run(_Frozen):
         return self.plant_periods.get(plant, self.control_period)
 
 
+class RandomPlacement(_Frozen):
+    """Initial positions drawn from the seed: uniform over an annulus, headings uniform.
+
+    Attributes:
+        count: number of robots N.
+        center: centre of the annulus [m].
+        radius_min: inner radius [m] (a robot on the target has no direction to circle).
+        radius_max: outer radius [m].
+    """
+
+    count: Annotated[int, Field(ge=1)]
+    center: Vec2 = (0.0, 0.0)
+    radius_min: NonNegative
+    radius_max: Positive
+
+    @model_validator(mode="after")
+    def _annulus(self) -> "RandomPlacement":
+        if self.radius_min >= self.radius_max:
+            raise _KeyError("robots.random.radius_min", "must be below radius_max")
+        return self
+
+
 class Robots(_Frozen):
     """The team: MJCF model and initial poses.
 
     Attributes:
         model: MJCF file name under ``mjcf/`` (without ``.xml``).
-        initial_poses: (N, 3) rows of x [m], y [m], theta [rad].
+        initial_poses: (N, 3) rows of x [m], y [m], theta [rad]; or
+        random: positions drawn from the seed.
         jitter: std. dev. of a Gaussian perturbation of the initial poses drawn from the seed
             [m, m, rad]; 0 keeps them exact.
+        front_point: distance of the controlled point ahead of a diff-drive robot's axle [m],
+            for laws that command a planar velocity (the front-point mapping of seed 001, eq. (3)).
     """
 
     model: str = "diffdrive"
-    initial_poses: tuple[tuple[Finite, Finite, Finite], ...] = Field(min_length=1)
+    initial_poses: tuple[tuple[Finite, Finite, Finite], ...] | None = Field(None, min_length=1)
+    random: RandomPlacement | None = None
     jitter: NonNegative = 0.0
+    front_point: Positive | None = None
 
     @property
     def n(self) -> int:
         """Number of robots."""
-        return len(self.initial_poses)
+        return len(self.initial_poses) if self.initial_poses is not None else self.random.count
 
     @field_validator("model")
     @classmethod
@@ -82,6 +109,12 @@ class Robots(_Frozen):
         if not (data_dir("mjcf") / f"{v}.xml").is_file():
             raise ValueError(f"no MJCF file mjcf/{v}.xml")
         return v
+
+    @model_validator(mode="after")
+    def _one_placement(self) -> "Robots":
+        if (self.initial_poses is None) == (self.random is None):
+            raise _KeyError("robots", "give exactly one of initial_poses and random")
+        return self
 
 
 class Edge(_Frozen):
@@ -126,56 +159,9 @@ class TvfLaw(_Frozen):
     quadrifolium_period: Positive
     mu_amplitude: Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
 
-
-Law = Annotated[TvfLaw, Field(discriminator="kind")]
-
-
-class Claim(_Frozen):
-    """A paper's promise as an executable check over a recorded signal.
-
-    ``below_after``: max of the signal over t >= after is <= bound.
-    ``min_at_least``: min of the signal over the whole run is >= bound - allowance, where
-    ``allowance`` names a metric (e.g. the distance a sampled controller cannot react within).
-    """
-
-    id: str
-    signal: str
-    check: Literal["below_after", "min_at_least"]
-    bound: Finite
-    after: NonNegative = 0.0
-    allowance: str = ""
-    source: str
-    why: str = ""
-
-
-class Published(_Frozen):
-    """A number the paper publishes, beside the metric it is compared with."""
-
-    quantity: str
-    paper: str
-    metric: str
-
-
-class ScenarioSpec(_Frozen):
-    """A named scenario, validated and frozen."""
-
-    name: str
-    title: str
-    tags: tuple[str, ...] = ()
-    plants: tuple[PlantName, ...] = ("ideal", "mujoco")
-    notes: str = ""
-    paper: Paper
-    run: Run
-    robots: Robots
-    law: Law
-    claims: tuple[Claim, ...] = ()
-    published: tuple[Published, ...] = ()
-    source: str = Field(default="", exclude=True)
-
-    @model_validator(mode="after")
-    def _consistent(self) -> "ScenarioSpec":
-        n = self.robots.n
-        law = self.law
+    def check(self, n: int) -> None:
+        """Consistency with the team of ``n`` robots: edges, spanning tree, labels, Remark 1."""
+        law = self
         if law.leader > n:
             raise _KeyError("law.leader", f"robot {law.leader} does not exist (N = {n})")
         pairs = set()
@@ -210,6 +196,104 @@ class ScenarioSpec(_Frozen):
                 f"must be below the smallest distance of the scaled formation "
                 f"{(1 - law.mu_amplitude) * gaps.min():.3f} m (Remark 1)",
             )
+
+
+class CircleLaw(_Frozen):
+    """Seed 000: circular formation of anonymous robots, law (12)-(14) under a trigger.
+
+    Attributes:
+        target: p_0 [m].
+        radius: r of the desired circle [m].
+        phi: varphi of (12) [1/s].
+        k_r: k_r of (12) [1/m^2].
+        desired_angles: alpha*_i, one per robot [rad]; positive, summing to 2 pi (admissible).
+        trigger: ``periodic`` (law (12) at every sample), ``event`` (trigger (23), neighbours'
+            states received every sample) or ``self`` (next event predicted by (45), states sent
+            only at the sender's events).
+        sigma: sigma of (23), in (0, 1).
+        rho: rho of (23) and (34), > 1.
+        b: b of (34), > 0.
+        a: a of condition (35), > 0.
+    """
+
+    kind: Literal["circle"]
+    target: Vec2 = (0.0, 0.0)
+    radius: Positive
+    phi: Positive
+    k_r: Positive
+    desired_angles: tuple[Positive, ...] = Field(min_length=2)
+    trigger: Literal["periodic", "event", "self"]
+    sigma: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.5
+    rho: Annotated[float, Field(gt=1, allow_inf_nan=False)] = 1.5
+    b: Positive = 1.0
+    a: Positive = 0.05
+
+    def check(self, n: int) -> None:
+        """N desired angles summing to 2 pi; condition (35) for every state."""
+        if len(self.desired_angles) != n:
+            raise _KeyError("law.desired_angles", f"{len(self.desired_angles)} angles for N = {n}")
+        total = sum(self.desired_angles)
+        if not math.isclose(total, 2 * math.pi, rel_tol=1e-6):
+            raise _KeyError("law.desired_angles", f"sum to {total:.6f}, not 2 pi (not admissible)")
+        from formation_mj.laws.circle import left_null_vector, spacing_laplacian
+
+        xi = left_null_vector(spacing_laplacian(np.array(self.desired_angles)))
+        # (35): -xi_i + xi_i^2 / (2a) + (b + 1) / (b^3 M) > 0 for every M = min rho e^|l_i| >= rho;
+        # the last term vanishes as |l_i| grows, so it must hold without it: xi_i > 2 a.
+        if self.a >= xi.min() / 2:
+            raise _KeyError("law.a", f"condition (35) needs a < min(xi_i) / 2 = {xi.min() / 2:.4g}")
+
+
+Law = Annotated[TvfLaw | CircleLaw, Field(discriminator="kind")]
+
+
+class Claim(_Frozen):
+    """A paper's promise as an executable check over a recorded signal.
+
+    ``below_after``: max of the signal over t >= after is <= bound.
+    ``min_at_least``: min of the signal over the whole run is >= bound - allowance, where
+    ``allowance`` names a metric (e.g. the distance a sampled controller cannot react within).
+    ``min_above``: min over the run is > bound. ``max_at_most``: max over the run is <= bound.
+    ``max_below``: max over the run is < bound. A signal may also name a scalar metric.
+    """
+
+    id: str
+    signal: str
+    check: Literal["below_after", "min_at_least", "min_above", "max_at_most", "max_below"]
+    bound: Finite
+    after: NonNegative = 0.0
+    allowance: str = ""
+    source: str
+    why: str = ""
+
+
+class Published(_Frozen):
+    """A number the paper publishes, beside the metric it is compared with."""
+
+    quantity: str
+    paper: str
+    metric: str
+
+
+class ScenarioSpec(_Frozen):
+    """A named scenario, validated and frozen."""
+
+    name: str
+    title: str
+    tags: tuple[str, ...] = ()
+    plants: tuple[PlantName, ...] = ("ideal", "mujoco")
+    notes: str = ""
+    paper: Paper
+    run: Run
+    robots: Robots
+    law: Law
+    claims: tuple[Claim, ...] = ()
+    published: tuple[Published, ...] = ()
+    source: str = Field(default="", exclude=True)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> "ScenarioSpec":
+        self.law.check(self.robots.n)
         for k, c in enumerate(self.claims):
             if c.after >= self.run.duration and c.check == "below_after":
                 raise _KeyError(

@@ -151,6 +151,7 @@ class TvfLaw:
     """
 
     TURN = np.array([-1.0, 1.0])
+    command = "unicycle"
 
     def __init__(self, params: TvfParams) -> None:
         self.p = params
@@ -161,6 +162,7 @@ class TvfLaw:
         self.averaging = params.graph.averaging
         self.leader = params.graph.leader
         self.k = params.gains[:, None]
+        self.constants = {"epsilon": self.epsilon, **bounds}
 
     def __call__(self, t: float, obs: Observation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Command for every robot.

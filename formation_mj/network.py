@@ -1,0 +1,152 @@
+"""The communication layer: who sends what to whom and when, and what it costs.
+
+Laws use it rather than write it: a ``Network`` carries broadcasts along the edges of a directed
+graph (optionally losing or delaying them) and counts every transmission; ``Events`` logs every
+control computation (event) of every robot and gives the inter-event times and the Zeno check; the
+``Periodic``, ``EventTriggered`` and ``SelfTriggered`` schedules decide when a robot computes and
+when it sends. Time is counted in samples k of the sampling period h.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+class Network:
+    """Broadcasts over a directed graph, with optional packet loss and delay.
+
+    Args:
+        listens: (N, N) boolean, ``listens[i, j]`` when robot i receives what robot j sends.
+        rng: generator for packet loss (the seed tree's ``network`` stream).
+        loss: probability that one message on one link is lost.
+        delay: samples between a send and its delivery.
+    """
+
+    def __init__(
+        self, listens: np.ndarray, rng: np.random.Generator, loss: float = 0.0, delay: int = 0
+    ) -> None:
+        self.listens = np.asarray(listens, dtype=bool)
+        self.rng, self.loss, self.delay = rng, loss, delay
+        n = len(self.listens)
+        self.inbox = np.full((n, n), np.nan)  # inbox[i, j]: latest value robot i has from robot j
+        self.transmissions = np.zeros(n, dtype=int)  # broadcasts sent, per sender
+        self.delivered = np.zeros(n, dtype=int)  # messages received, per receiver
+        self.lost = np.zeros(n, dtype=int)  # messages lost, per receiver
+        self._pending: list[tuple[int, np.ndarray, np.ndarray]] = []
+
+    def broadcast(self, k: int, senders: np.ndarray, values: np.ndarray) -> None:
+        """Robots where ``senders`` is true send their entry of ``values`` (N,) at sample k."""
+        senders = np.asarray(senders, dtype=bool)
+        if not senders.any():
+            return
+        self.transmissions += senders
+        links = self.listens & senders[None, :]
+        if self.loss > 0:
+            dropped = links & (self.rng.random(links.shape) < self.loss)
+            self.lost += dropped.sum(axis=1)
+            links &= ~dropped
+        self._pending.append((k + self.delay, links, np.array(values, dtype=float)))
+        self._deliver(k)
+
+    def receive(self, k: int) -> np.ndarray:
+        """(N, N) latest values delivered by sample k (NaN: nothing received yet)."""
+        self._deliver(k)
+        return self.inbox
+
+    def _deliver(self, k: int) -> None:
+        due = [m for m in self._pending if m[0] <= k]
+        if not due:
+            return
+        self._pending = [m for m in self._pending if m[0] > k]
+        for _, links, values in due:
+            self.inbox = np.where(links, values[None, :], self.inbox)
+            self.delivered += links.sum(axis=1)
+
+
+@dataclass
+class Events:
+    """Every control computation of every robot, as sample indices.
+
+    Attributes:
+        n: number of robots.
+        samples: list per robot of the samples at which it computed its control.
+    """
+
+    n: int
+    samples: list[list[int]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.samples = [[] for _ in range(self.n)]
+
+    def record(self, k: int, robots: np.ndarray) -> None:
+        """Robots where ``robots`` is true computed at sample k."""
+        for i in np.flatnonzero(robots):
+            self.samples[i].append(k)
+
+    @property
+    def computations(self) -> np.ndarray:
+        """(N,) number of events of each robot."""
+        return np.array([len(s) for s in self.samples])
+
+    def inter_event_times(self, h: float) -> list[np.ndarray]:
+        """Per robot, the times between consecutive events [s]."""
+        return [np.diff(np.array(s)) * h for s in self.samples]
+
+    def max_events_per_sample(self) -> int:
+        """Most events one robot logged in a single sample (Zeno check: must be 1)."""
+        return max(
+            (int(np.unique(s, return_counts=True)[1].max()) for s in self.samples if s), default=0
+        )
+
+
+class Periodic:
+    """Law (12) sampled at h: every robot computes and sends at every sample."""
+
+    sends_every_sample = True
+
+    def __init__(self, n: int) -> None:
+        self._all = np.ones(n, dtype=bool)
+
+    def due(self, k: int, trigger: np.ndarray | None = None) -> np.ndarray:
+        """All robots are due."""
+        return self._all.copy()
+
+
+class EventTriggered:
+    """Trigger checked at every sample on continuously monitored states (Theorem 1).
+
+    A robot computes when its trigger function is positive, and at the first sample. Its state is
+    sent to its neighbours at every sample, because they monitor it to evaluate their triggers.
+    """
+
+    sends_every_sample = True
+
+    def __init__(self, n: int) -> None:
+        self._started = np.zeros(n, dtype=bool)
+
+    def due(self, k: int, trigger: np.ndarray) -> np.ndarray:
+        """Robots whose trigger function f_i(t_k) > 0, or that have not computed yet."""
+        due = (np.asarray(trigger) > 0) | ~self._started
+        self._started |= due
+        return due
+
+
+class SelfTriggered:
+    """Next event predicted at the current one (Theorem 2): no monitoring between events.
+
+    A robot sends its state only at its own events.
+    """
+
+    sends_every_sample = False
+
+    def __init__(self, n: int) -> None:
+        self.next_sample = np.zeros(n, dtype=int)
+
+    def due(self, k: int, trigger: np.ndarray | None = None) -> np.ndarray:
+        """Robots whose predicted event is at or before sample k."""
+        return self.next_sample <= k
+
+    def schedule(self, k: int, robots: np.ndarray, interval: np.ndarray, h: float) -> None:
+        """Set the next event of ``robots`` to the first sample at or after k h + interval [s]."""
+        steps = np.maximum(1, np.ceil(np.asarray(interval) / h - 1e-9)).astype(int)
+        self.next_sample = np.where(robots, k + steps, self.next_sample)
