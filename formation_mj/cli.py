@@ -10,7 +10,7 @@ from pathlib import Path
 
 from formation_mj import outputs, report, spec
 from formation_mj.errors import FormationError, ScenarioError
-from formation_mj.evaluate import Outcome, judge
+from formation_mj.evaluate import Outcome, check_names, judge
 from formation_mj.runner import run
 
 
@@ -59,11 +59,24 @@ def cmd_list(_: argparse.Namespace) -> int:
     return 0
 
 
+def _check_run_args(s: spec.ScenarioSpec, args: argparse.Namespace) -> None:
+    """Everything a run needs, checked before it starts (nothing is written on bad input)."""
+    if getattr(args, "seed", None) is not None and args.seed < 0:
+        raise ScenarioError("--seed", "", "must be a non-negative integer")
+    if args.duration is not None and args.duration < max(s.run.period(p) for p in s.plants):
+        raise ScenarioError("--duration", "", f"must be at least one control period of {s.name}")
+    check_names(s)
+    if args.out:
+        outputs.check_destination(Path(args.out))
+    rrd = getattr(args, "rerun", None)
+    if rrd and not Path(rrd).expanduser().resolve().parent.is_dir():
+        raise ScenarioError("--rerun", rrd, "its folder does not exist")
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """Run one scenario on one plant."""
     s = spec.load(args.scenario, args.set)
-    if args.duration is not None and args.duration <= 0:
-        raise ScenarioError("--duration", "", "must be positive")
+    _check_run_args(s, args)
     result = run(
         s,
         args.plant,
@@ -96,6 +109,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if not names:
         raise ScenarioError("--suite", args.suite, "no built-in scenario carries this tag")
     specs = [spec.load(n) for n in names]
+    for s in specs:
+        _check_run_args(s, args)
     groups = []
     with outputs.staged(Path(args.out)) as folder:
         for s in specs:
@@ -115,10 +130,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0 if passed else 1
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors as one line, like every other bad input."""
+
+    def error(self, message: str) -> None:
+        self.exit(2, f"formation-mj: {message} (see formation-mj --help)\n")
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser."""
-    p = argparse.ArgumentParser(prog="formation-mj", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
+    p = _Parser(prog="formation-mj", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="named scenarios, their papers, plants and tags")
     r = sub.add_parser("run", help="run one scenario headless and print its claims")
     r.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
@@ -144,7 +166,10 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``formation-mj`` console script."""
-    args = parser().parse_args(argv)
+    try:
+        args = parser().parse_args(argv)
+    except SystemExit as exc:  # usage errors (one line, status 2) and --help (status 0)
+        return int(exc.code or 0)
     commands = {"list": cmd_list, "run": cmd_run, "bench": cmd_bench}
     try:
         return commands[args.command](args)

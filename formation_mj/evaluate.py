@@ -6,9 +6,10 @@ import numpy as np
 
 from formation_mj import __version__
 from formation_mj.claims import ClaimResult, evaluate_all
-from formation_mj.metrics import metrics, signals
+from formation_mj.errors import ScenarioError
+from formation_mj.metrics import METRICS, SIGNALS, metrics, signals
 from formation_mj.runner import RunResult
-from formation_mj.spec import to_dict
+from formation_mj.spec import ScenarioSpec, to_dict
 
 
 @dataclass
@@ -66,6 +67,31 @@ def _json_safe(x):
     if isinstance(x, float) and not np.isfinite(x):
         return None
     return x
+
+
+def check_names(spec: ScenarioSpec) -> None:
+    """Every signal, allowance and metric a scenario's claims and published rows name exists.
+
+    Raises:
+        ScenarioError: naming the first unknown one, before any run.
+    """
+    signals_, metrics_ = SIGNALS[spec.law.kind], METRICS[spec.law.kind]
+    for k, c in enumerate(spec.claims):
+        if c.signal not in signals_ | metrics_:
+            raise ScenarioError(
+                spec.source,
+                f"claims.{k}.signal",
+                f"unknown signal {c.signal!r} (known: {', '.join(sorted(signals_ | metrics_))})",
+            )
+        if c.allowance and c.allowance not in metrics_:
+            raise ScenarioError(
+                spec.source, f"claims.{k}.allowance", f"unknown metric {c.allowance!r}"
+            )
+    for k, p in enumerate(spec.published):
+        if p.metric not in metrics_:
+            raise ScenarioError(
+                spec.source, f"published.{k}.metric", f"unknown metric {p.metric!r}"
+            )
 
 
 def judge(result: RunResult) -> Outcome:

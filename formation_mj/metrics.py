@@ -11,9 +11,89 @@ def pair_distances(points: np.ndarray) -> np.ndarray:
     return np.linalg.norm(points[:, i] - points[:, j], axis=-1)
 
 
+_COMMON = {
+    "saturation_time_s",
+    "saturation_time_max_robot_s",
+    "max_demand_ratio",
+    "max_acceleration_m_s2",
+}
+# Names of every signal and metric per law kind, so that scenario files can be checked before a run
+# (tests/test_scenarios.py keeps these equal to what the functions below produce).
+SIGNALS = {
+    "tvf": {"leader_error", "formation_error", "min_pair_distance"},
+    "circle": {"radius_error", "spacing_error", "ccw_order", "min_pair_distance"},
+}
+METRICS = {
+    "tvf": _COMMON
+    | {
+        "leader_error_final_m",
+        "formation_error_final_m",
+        "leader_error_max_after_settling_m",
+        "formation_error_max_after_settling_m",
+        "max_error_after_settling",
+        "min_pair_distance",
+        "min_pair_distance_time_s",
+        "entry_closing_speed_m_s",
+        "entry_allowance_m",
+        "max_command_speed_m_s",
+        "max_command_turn_rate_rad_s",
+        "field_active_time_s",
+        "field_activations",
+        "epsilon",
+        "eta_hat",
+        "norm_A_inv",
+        "eta_m",
+        "eta_c",
+    },
+    "circle": _COMMON
+    | {
+        "average_inter_event_period_s",
+        "min_inter_event_s",
+        "max_events_per_sample",
+        "computations_per_robot",
+        "transmissions_per_robot",
+        "computation_ratio",
+        "transmission_ratio",
+        "samples",
+        "threshold_underflow",
+        "radius_error_final",
+        "spacing_error_final_rad",
+        "order_defect_max_rad",
+        "min_pair_distance",
+        "max_speed_m_s",
+        "norm_Ld",
+        "norm_Upsilon_Ld",
+        "xi_min",
+        "tau_max_s",
+    },
+}
+
+
 def signals(result: RunResult) -> dict[str, np.ndarray]:
-    """Time series (K,) the claims check: ``leader_error``, ``formation_error`` (worst follower),
-    ``min_pair_distance`` of the front points [m]."""
+    """Time series (K,) the claims of the scenario's paper check."""
+    return {"tvf": _tvf_signals, "circle": _circle_signals}[result.spec.law.kind](result)
+
+
+def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Scalar metrics of a run: the paper's own, then the costs every run has."""
+    kind = {"tvf": _tvf_metrics, "circle": _circle_metrics}[result.spec.law.kind]
+    cols, h = result.recording.columns, result.period
+    saturated = cols["demand_ratio"] > 1.0
+    out = kind(result, series)
+    out.update(
+        {
+            "saturation_time_s": float(saturated.any(axis=1).sum() * h),
+            "saturation_time_max_robot_s": float(saturated.sum(axis=0).max() * h),
+            "max_demand_ratio": float(cols["demand_ratio"].max()),
+        }
+    )
+    out.update({k: float(v) for k, v in result.constants.items()})
+    return out
+
+
+def _tvf_signals(result: RunResult) -> dict[str, np.ndarray]:
+    """Seed 001: ``leader_error``, ``formation_error`` (worst follower), ``min_pair_distance`` of
+    the front points [m]."""
     cols = result.recording.columns
     leader = result.spec.law.leader - 1
     error = cols["error"]
@@ -34,16 +114,12 @@ def _max(x: np.ndarray) -> float:
     return float(x.max()) if x.size else float("nan")
 
 
-def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
-    """Scalar metrics of a run.
-
-    Saturation is time during which some wheel was asked for more than its motor's limit.
-    """
+def _tvf_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Seed 001: errors after settling, closest pass, the no-collision allowance, field use."""
     t = result.recording.t
     h = result.period
     cols = result.recording.columns
     after = t >= settling_time(result)
-    saturated = cols["demand_ratio"] > 1.0
     k_min = int(np.argmin(series["min_pair_distance"]))
     dist = pair_distances(cols["alpha"])
     d = result.spec.law.d
@@ -67,9 +143,6 @@ def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float
         "min_pair_distance_time_s": float(t[k_min]),
         "entry_closing_speed_m_s": float(closing_speed.max(initial=0.0)),
         "entry_allowance_m": float(allowance.max(initial=0.0)),
-        "saturation_time_s": float(saturated.any(axis=1).sum() * h),
-        "saturation_time_max_robot_s": float(saturated.sum(axis=0).max() * h),
-        "max_demand_ratio": float(cols["demand_ratio"].max()),
         "max_command_speed_m_s": float(np.abs(cols["commands"][..., 0]).max()),
         "max_command_turn_rate_rad_s": float(np.abs(cols["commands"][..., 1]).max()),
         "field_active_time_s": float(cols["field_active"].any(axis=1).sum() * h),
@@ -78,5 +151,48 @@ def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float
             + cols["field_active"][0].sum()
         ),
     }
-    out.update({k: float(v) for k, v in result.constants.items()})
     return out
+
+
+def _circle_signals(result: RunResult) -> dict[str, np.ndarray]:
+    """Seed 000: ``radius_error`` max_i | ||p_hat_i|| - r | [m], ``spacing_error``
+    max_i |alpha_i - alpha_i*| [rad], ``ccw_order`` 1 where Definition 1 holds (every alpha_i in
+    (0, 2 pi), summing to 2 pi), ``min_pair_distance`` [m]."""
+    cols, law = result.recording.columns, result.spec.law
+    alpha = cols["alpha"]
+    order = (alpha > 0).all(axis=1) & np.isclose(alpha.sum(axis=1), 2 * np.pi, rtol=0, atol=1e-9)
+    return {
+        "radius_error": np.abs(cols["radius"] - law.radius).max(axis=1),
+        "spacing_error": np.abs(alpha - np.array(law.desired_angles)).max(axis=1),
+        "ccw_order": order.astype(float),
+        "min_pair_distance": pair_distances(cols["positions"]).min(axis=1),
+    }
+
+
+def _circle_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Seed 000: Table 2's counts, the Zeno check, convergence at the end of the run.
+
+    Counts are per robot and averaged over the robots, as Table 2 reports them (its computations
+    are the run length over the average inter-event period: shared/notes/seed-000-circle-law.md).
+    """
+    counts = result.counts
+    samples = len(result.recording.t)
+    intervals = np.concatenate(counts["inter_event_times"])
+    computations, transmissions = counts["computations"], counts["transmissions"]
+    alpha_sum = result.recording.columns["alpha"].sum(axis=1)
+    return {
+        "average_inter_event_period_s": float(intervals.mean()) if intervals.size else float("nan"),
+        "min_inter_event_s": float(intervals.min()) if intervals.size else float("inf"),
+        "max_events_per_sample": float(counts["max_events_per_sample"]),
+        "computations_per_robot": float(computations.mean()),
+        "transmissions_per_robot": float(transmissions.mean()),
+        "computation_ratio": float(computations.sum() / (samples * len(computations))),
+        "transmission_ratio": float(transmissions.sum() / (samples * len(transmissions))),
+        "samples": float(samples),
+        "threshold_underflow": float(counts["threshold_underflow"]),
+        "radius_error_final": float(series["radius_error"][-1]),
+        "spacing_error_final_rad": float(series["spacing_error"][-1]),
+        "order_defect_max_rad": float(np.abs(alpha_sum - 2 * np.pi).max()),
+        "min_pair_distance": float(series["min_pair_distance"].min()),
+        "max_speed_m_s": float(np.linalg.norm(result.recording.columns["commands"], axis=-1).max()),
+    }

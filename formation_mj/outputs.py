@@ -14,15 +14,42 @@ from pathlib import Path
 import numpy as np
 
 from formation_mj import plots
+from formation_mj.errors import FormationError
 from formation_mj.evaluate import Outcome
+from formation_mj.runner import decimation
+
+# A folder holding one of these is one of ours, and may be replaced by a new run.
+OUR_FILES = ("summary.json", "report.json")
+
+
+def check_destination(out: Path, flag: str = "--out") -> Path:
+    """``out`` as a folder we may create or replace, or a FormationError saying why not.
+
+    An existing folder is replaced only if it is empty or holds a previous run or report.
+    """
+    out = Path(out).expanduser()
+    resolved = out.resolve()
+    if resolved in (Path.cwd().resolve(), Path.home().resolve(), Path(resolved.anchor)):
+        raise FormationError(f"{flag} {out}: refusing to replace the current, home or root folder")
+    if out.exists() and not out.is_dir():
+        raise FormationError(f"{flag} {out}: exists and is not a folder")
+    if out.is_dir() and any(out.iterdir()) and not any((out / f).is_file() for f in OUR_FILES):
+        raise FormationError(
+            f"{flag} {out}: folder exists and holds no earlier formation-mj output"
+        )
+    return out
 
 
 @contextmanager
 def staged(out: Path) -> Iterator[Path]:
     """A temporary folder that replaces ``out`` when the block completes, and vanishes if it fails."""
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    out = check_destination(out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    except OSError as exc:
+        raise FormationError(f"--out {out}: cannot write there ({exc.strerror})") from None
+    tmp.chmod(0o755)  # mkdtemp makes it private; a report is for others to read
     try:
         yield tmp
     except BaseException:
@@ -36,10 +63,10 @@ def staged(out: Path) -> Iterator[Path]:
 def trajectory(outcome: Outcome) -> dict[str, np.ndarray]:
     """Columns of the run decimated to the scenario's record period, plus the claim signals."""
     r = outcome.result
-    every = max(1, round(r.spec.run.record_period / r.period))
-    cols = {"t": r.recording.t[::every]}
-    cols.update({k: v[::every] for k, v in r.recording.columns.items()})
-    cols.update({k: v[::every] for k, v in outcome.series.items()})
+    k = decimation(r)
+    cols = {"t": r.recording.t[k]}
+    cols.update({name: v[k] for name, v in r.recording.columns.items()})
+    cols.update({name: v[k] for name, v in outcome.series.items()})
     return cols
 
 

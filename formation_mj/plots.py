@@ -76,8 +76,8 @@ def errors(outcomes: list[Outcome], path: Path) -> None:
         for i in range(err.shape[1]):
             ax.semilogy(t, np.maximum(err[:, i], 1e-12), lw=0.9, label=f"e{i + 1}")
         for c in spec.claims:
-            if c.check == "below_after":
-                ax.plot([c.after, t[-1]], [c.bound, c.bound], "r:", lw=1)
+            if c.check == "below_after" and c.signal in ("leader_error", "formation_error"):
+                ax.plot([c.after, t[-1]], [c.bound, c.bound], "r:", lw=1, label=f"{c.id} bound")
         ax.set(title=f"{o.result.plant} plant", xlabel="t [s]", ylabel="error [m]")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
@@ -109,7 +109,9 @@ def distances(outcomes: list[Outcome], path: Path) -> None:
         inset = ax.inset_axes([0.55, 0.62, 0.4, 0.3])
         inset.plot(t[window], dist[window].min(axis=1), "k", lw=0.8)
         inset.axhline(spec.law.d, color="r", ls="--", lw=0.8)
-        inset.set_title("closest pass", fontsize=7)
+        inset.set_title(f"closest pass, t = {t[k]:.2f} s", fontsize=7)
+        inset.set_xlabel("t [s]", fontsize=6)
+        inset.set_ylabel("min distance [m]", fontsize=6)
         inset.tick_params(labelsize=6)
     _save(fig, path)
 

@@ -30,7 +30,7 @@ import numpy as np
 import rerun as rr
 
 from formation_mj.metrics import pair_distances
-from formation_mj.runner import RunResult
+from formation_mj.runner import RunResult, decimation
 
 TIMELINE = "sim_time"
 _PALETTE = np.array(
@@ -50,12 +50,6 @@ _PALETTE = np.array(
 )
 _RED = np.array([230, 30, 30, 255], np.uint8)
 _GREY = np.array([150, 150, 150, 255], np.uint8)
-
-
-def decimation(result: RunResult) -> np.ndarray:
-    """(M,) indices of the recorded rows at the record period, ``spec.run.record_period``."""
-    step = max(1, round(result.spec.run.record_period / result.period))
-    return np.arange(0, len(result.recording.t), step)
 
 
 def _xyz(points: np.ndarray) -> np.ndarray:
@@ -182,13 +176,13 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
     send("plots/distance/d", rr.Scalars.columns(scalars=np.full(m, law.d)))
 
 
-def _stream(result: RunResult) -> rr.RecordingStream:
+def _stream() -> rr.RecordingStream:
     return rr.RecordingStream("formation-mj", recording_id=uuid4())
 
 
 def save(result: RunResult, path: str | Path) -> None:
     """Write a run to an .rrd file that the rerun viewer opens (``rerun run.rrd``)."""
-    rec = _stream(result)
+    rec = _stream()
     rec.save(path)
     log_run(result, rec)
     rec.flush()
@@ -197,7 +191,7 @@ def save(result: RunResult, path: str | Path) -> None:
 
 def spawn(result: RunResult) -> None:
     """Start a rerun viewer and send it a run."""
-    rec = _stream(result)
+    rec = _stream()
     rec.spawn()
     log_run(result, rec)
     rec.flush()

@@ -106,7 +106,15 @@ def build_plant(spec: ScenarioSpec, plant: str, poses: np.ndarray, command: str 
     if plant == "ideal":
         sim = IdealIntegrator(poses, period) if point else IdealUnicycle(poses, period)
     else:
-        model = scene.compile_scene(scene.compose(spec.robots.model, poses, freejoint=not point))
+        try:
+            model = scene.compile_scene(
+                scene.compose(spec.robots.model, poses, freejoint=not point)
+            )
+        except ValueError as exc:  # MuJoCo's compiler and dm_control's parser raise ValueError
+            first = str(exc).strip().splitlines()[0]
+            raise ScenarioError(
+                spec.source, "robots.model", f"cannot build the scene: {first}"
+            ) from None
         key = (
             f"run.plant_periods.{plant}"
             if plant in spec.run.plant_periods
@@ -122,6 +130,12 @@ def build_plant(spec: ScenarioSpec, plant: str, poses: np.ndarray, command: str 
             )
         sim = FrontPointDrive(sim, spec.robots.front_point)
     return sim
+
+
+def decimation(result: RunResult) -> np.ndarray:
+    """(M,) indices of the recorded rows at the scenario's record period."""
+    step = max(1, round(result.spec.run.record_period / result.period))
+    return np.arange(0, len(result.recording.t), step)
 
 
 def _columns(obs) -> dict[str, np.ndarray]:

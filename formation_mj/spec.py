@@ -9,16 +9,26 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    Strict,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from formation_mj.errors import ScenarioError
 from formation_mj.graph import FormationGraph, static_formation
 from formation_mj.resources import data_dir
 
 PlantName = Literal["ideal", "mujoco"]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Strict: "2" or true is not a number here (a strict float still takes an integer).
+Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+Count = Annotated[int, Strict(), Field(ge=1)]
 Vec2 = tuple[Finite, Finite]
 
 
@@ -47,7 +57,7 @@ class Run(_Frozen):
     """
 
     duration: Positive
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: Annotated[int, Strict(), Field(ge=0)] = 0
     control_period: Positive
     plant_periods: dict[PlantName, Positive] = {}
     record_period: Positive = 0.05
@@ -67,7 +77,7 @@ class RandomPlacement(_Frozen):
         radius_max: outer radius [m].
     """
 
-    count: Annotated[int, Field(ge=1)]
+    count: Count
     center: Vec2 = (0.0, 0.0)
     radius_min: NonNegative
     radius_max: Positive
@@ -126,8 +136,8 @@ class Edge(_Frozen):
         c: c_ji = R_i - R_j, desired position of i relative to j in the static formation [m].
     """
 
-    source: Annotated[int, Field(ge=1, alias="from")]
-    to: Annotated[int, Field(ge=1)]
+    source: Annotated[int, Strict(), Field(ge=1, alias="from")]
+    to: Count
     c: Vec2
 
 
@@ -142,7 +152,7 @@ class TvfLaw(_Frozen):
         epsilon_factor: epsilon = epsilon_factor * (2 eta_hat / d); the paper uses 4.
         leader: index n of the leader robot, 1-based.
         edges: formation graph with labels c_ji.
-        quadrifolium_radius: a in m(t) = a sin(2 w t) [cos w t, sin w t] [m].
+        quadrifolium_amplitude: a in m(t) = a sin(2 w t) [cos w t, sin w t] (a lobe's length) [m].
         quadrifolium_period: 2 pi / w [s].
         mu_amplitude: mu(t) = 1 + mu_amplitude sin(w t).
     """
@@ -152,16 +162,16 @@ class TvfLaw(_Frozen):
     k_m: Positive
     k_f: Positive
     d: Positive
-    epsilon_factor: Annotated[float, Field(ge=0, allow_inf_nan=False)]
-    leader: Annotated[int, Field(ge=1)]
+    epsilon_factor: NonNegative
+    leader: Count
     edges: tuple[Edge, ...] = Field(min_length=1)
-    quadrifolium_radius: Positive
+    quadrifolium_amplitude: Positive
     quadrifolium_period: Positive
-    mu_amplitude: Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False)]
+    mu_amplitude: Annotated[float, Strict(), Field(ge=0, lt=1, allow_inf_nan=False)]
 
-    def check(self, n: int) -> None:
-        """Consistency with the team of ``n`` robots: edges, spanning tree, labels, Remark 1."""
-        law = self
+    def check(self, robots: Robots) -> None:
+        """Consistency with the team: edges, spanning tree, labels, Remark 1, Assumption 2."""
+        law, n = self, robots.n
         if law.leader > n:
             raise _KeyError("law.leader", f"robot {law.leader} does not exist (N = {n})")
         pairs = set()
@@ -196,6 +206,13 @@ class TvfLaw(_Frozen):
                 f"must be below the smallest distance of the scaled formation "
                 f"{(1 - law.mu_amplitude) * gaps.min():.3f} m (Remark 1)",
             )
+        if robots.initial_poses is not None:
+            gap = min_front_point_gap(np.array(robots.initial_poses), law.front_point)
+            if gap < law.d:
+                raise _KeyError(
+                    "robots.initial_poses",
+                    f"two front points start {gap:.3f} m apart, closer than d (Assumption 2)",
+                )
 
 
 class CircleLaw(_Frozen):
@@ -223,13 +240,14 @@ class CircleLaw(_Frozen):
     k_r: Positive
     desired_angles: tuple[Positive, ...] = Field(min_length=2)
     trigger: Literal["periodic", "event", "self"]
-    sigma: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False)] = 0.5
-    rho: Annotated[float, Field(gt=1, allow_inf_nan=False)] = 1.5
+    sigma: Annotated[float, Strict(), Field(gt=0, lt=1, allow_inf_nan=False)] = 0.5
+    rho: Annotated[float, Strict(), Field(gt=1, allow_inf_nan=False)] = 1.5
     b: Positive = 1.0
     a: Positive = 0.05
 
-    def check(self, n: int) -> None:
+    def check(self, robots: Robots) -> None:
         """N desired angles summing to 2 pi; condition (35) for every state."""
+        n = robots.n
         if len(self.desired_angles) != n:
             raise _KeyError("law.desired_angles", f"{len(self.desired_angles)} angles for N = {n}")
         total = sum(self.desired_angles)
@@ -293,7 +311,7 @@ class ScenarioSpec(_Frozen):
 
     @model_validator(mode="after")
     def _consistent(self) -> "ScenarioSpec":
-        self.law.check(self.robots.n)
+        self.law.check(self.robots)
         for k, c in enumerate(self.claims):
             if c.after >= self.run.duration and c.check == "below_after":
                 raise _KeyError(
@@ -307,6 +325,14 @@ class ScenarioSpec(_Frozen):
                 key = f"run.plant_periods.{plant}" if plant else "run.control_period"
                 raise _KeyError(key, "run.record_period is not a whole multiple of it")
         return self
+
+
+def min_front_point_gap(poses: np.ndarray, ell: float) -> float:
+    """Smallest distance between the front points l ahead of (N, 3) poses [m] (inf for N = 1)."""
+    th = poses[:, 2]
+    alpha = poses[:, :2] + ell * np.stack([np.cos(th), np.sin(th)], 1)
+    i, j = np.triu_indices(len(poses), 1)
+    return float(np.linalg.norm(alpha[i] - alpha[j], axis=1).min()) if len(i) else math.inf
 
 
 class _KeyError(ValueError):
@@ -415,10 +441,15 @@ def _scenario_error(exc: ValidationError, source: str, overridden: dict[str, str
         message = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
             err["type"], err["msg"]
         )
-    for okey, text in overridden.items():
-        if key == okey or key.startswith(okey + ".") or okey.startswith(key + "."):
-            source = f"{source} (--set {text})"
-            break
+    related = [
+        t
+        for k, t in overridden.items()
+        if key == k or key.startswith(k + ".") or k.startswith(key + ".")
+    ]
+    # an override can break a check on another key (a leader beyond N): then name them all
+    named = related or list(overridden.values())
+    if named:
+        source = f"{source} (" + ", ".join(f"--set {t}" for t in named) + ")"
     return ScenarioError(source, key, message)
 
 

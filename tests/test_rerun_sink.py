@@ -46,7 +46,7 @@ def test_memory_recording_is_not_empty(result):
 
 def test_saved_rrd_round_trips(result, chunks):
     k = np.arange(0, 2000, 100)  # 1 s of 0.5 ms control steps, kept every record_period 0.05 s
-    np.testing.assert_array_equal(rerun_sink.decimation(result), k)
+    np.testing.assert_array_equal(runner.decimation(result), k)
     cols = result.recording.columns
     n = cols["alpha"].shape[1]
     expected_ns = np.arange(20) * 50_000_000

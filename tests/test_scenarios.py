@@ -83,3 +83,27 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
         for png in ("trajectories", "errors", "distances"):
             assert f"({group['scenario']}-{png}.png)" in md
             assert (out / f"{group['scenario']}-{png}.png").is_file()
+
+
+def test_metric_and_signal_names_are_the_ones_produced():
+    from formation_mj.evaluate import judge
+    from formation_mj.metrics import METRICS, SIGNALS
+    from formation_mj.runner import run
+
+    kinds = {}
+    for name in NAMES:
+        kinds.setdefault(spec.load(name).law.kind, name)
+    for kind, name in kinds.items():
+        outcome = judge(run(spec.load(name), "ideal", duration=0.5))
+        assert set(outcome.series) == SIGNALS[kind]
+        assert set(outcome.metrics) == METRICS[kind]
+
+
+@pytest.mark.parametrize(("plant", "duration"), [("ideal", 40.0), ("mujoco", None)])
+def test_tvf_claims_pass_as_shipped(plant, duration):
+    """The issue's promise: every claim of tvf-quadrifolium holds (MuJoCo at its full 160 s)."""
+    from formation_mj.evaluate import judge
+    from formation_mj.runner import run
+
+    outcome = judge(run(spec.load("tvf-quadrifolium"), plant, duration=duration))
+    assert [c.id for c in outcome.claims if c.passed is not True] == []

@@ -4,6 +4,7 @@ import copy
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 from pydantic import ValidationError
 
@@ -137,6 +138,17 @@ def test_not_toml(tmp_path):
         ["run", "tvf-quadrifolium", "--set", "run.control_period=0.005", "--duration", "0.1"],
         ["run", "tvf-quadrifolium", "--duration", "-1"],
         ["bench", "--suite", "no-such-tag"],
+        ["run", "tvf-quadrifolium", "--seed", "-1"],
+        ["run", "tvf-quadrifolium", "--seed", "1.5"],
+        ["run", "tvf-quadrifolium", "--plant", "foo"],
+        ["run", "tvf-quadrifolium", "--set", "law.k_m=true"],
+        ["run", "tvf-quadrifolium", "--set", "law.leader=5.0"],
+        ["run", "tvf-quadrifolium", "--set", "claims.0.signal=nothing"],
+        ["run", "tvf-quadrifolium", "--set", "published.0.metric=nothing"],
+        ["run", "tvf-quadrifolium", "--set", "robots.model=arena", "--duration", "0.1"],
+        ["run", "tvf-quadrifolium", "--set", "robots.initial_poses.1=[-1.4, 0.5, -1.5708]"],
+        ["run", "tvf-quadrifolium", "--duration", "0.001"],
+        ["run", "tvf-quadrifolium", "--rerun", "/no/such/folder/x.rrd", "--duration", "0.1"],
     ],
 )
 def test_cli_bad_input_is_one_line_exit_2_nothing_written(argv, tmp_path, capsys):
@@ -164,3 +176,42 @@ def test_cli_bad_file_in_a_real_process(tvf_raw, write_scenario, tmp_path):
         f"formation-mj: {file}: law.k_m: Input should be greater than 0"
     ]
     assert not (tmp_path / "o").exists()
+
+
+def test_out_never_replaces_a_folder_that_is_not_ours(tmp_path, capsys):
+    precious = tmp_path / "thesis"
+    precious.mkdir()
+    (precious / "chapter1.tex").write_text("years of work")
+    args = ["run", "tvf-quadrifolium", "--plant", "ideal", "--duration", "0.1"]
+    assert main([*args, "--out", str(precious)]) == 2
+    assert "holds no earlier formation-mj output" in capsys.readouterr().err
+    assert (precious / "chapter1.tex").read_text() == "years of work"
+    ours = tmp_path / "run"
+    assert main([*args, "--out", str(ours)]) == 0
+    assert main([*args, "--out", str(ours)]) == 0  # an earlier run of ours is replaced
+    assert (ours / "summary.json").is_file()
+
+
+def test_usage_errors_are_one_line(capsys):
+    assert main(["run"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_jitter_that_breaks_assumption_2_is_refused():
+    from formation_mj.runner import initial_poses, seed_streams
+    from formation_mj.spec import min_front_point_gap
+
+    s = spec.load("tvf-quadrifolium", ["robots.jitter=0.3"])
+    refused = 0
+    for seed in range(20):
+        poses = np.array(s.robots.initial_poses) + seed_streams(seed)["initial_poses"].normal(
+            0.0, 0.3, (5, 3)
+        )
+        if min_front_point_gap(poses, s.law.front_point) < s.law.d:
+            refused += 1
+            with pytest.raises(ScenarioError, match="Assumption 2") as err:
+                initial_poses(s, seed_streams(seed)["initial_poses"])
+            assert err.value.key == "robots.jitter"
+        else:
+            initial_poses(s, seed_streams(seed)["initial_poses"])
+    assert refused > 0

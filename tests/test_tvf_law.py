@@ -39,11 +39,12 @@ def _front(poses, ell):
 
 def test_leader_command_moves_its_front_point_as_eq_23_asks():
     """A_n(theta_n) [v_n, w_n] = -k_m tanh(alpha_n - m) + m' (no robot within d), eqs. (3), (23)."""
+    from formation_mj import laws
     from formation_mj.plant import Observation
-    from formation_mj.runner import build_law
 
     s = spec.load("tvf-quadrifolium")
-    law, ell, h, t = build_law(s), s.law.front_point, 1e-7, 3.0
+    law = laws.build(s, 0.01, np.random.default_rng(0))
+    ell, h, t = s.law.front_point, 1e-7, 3.0
     rng = np.random.default_rng(1)
     poses = np.array(s.robots.initial_poses) + rng.normal(0, 0.05, (5, 3))
     poses[4] += [0.4, 0.7, 2.0]  # the leader far from the others, turned
@@ -125,3 +126,56 @@ def test_ideal_closed_loop_follows_theorem_1_error_dynamics():
         np.testing.assert_allclose(e[:, i], _closed_form(e[0, i], k, t), atol=tol)
     # and the errors really fell: by exp(-k T) while below 1 (tanh ~ linear)
     assert np.abs(e[-1]).max() < 1e-3 * np.abs(e[0]).max()
+
+
+def test_converged_formation_has_the_papers_shape():
+    """After convergence alpha_i - alpha_j = mu(t) R(theta_n) c_ji on every edge, eq. (7)."""
+    s = spec.load("tvf-quadrifolium", [NEAR_SLOTS, "run.plant_periods.ideal=0.001"])
+    r = run(s, "ideal", duration=12.0)
+    cols, t = r.recording.columns, r.recording.t[-1]
+    alpha, theta_n = cols["alpha"][-1], cols["poses"][-1, s.law.leader - 1, 2]
+    mu = 1 + s.law.mu_amplitude * np.sin(2 * np.pi / s.law.quadrifolium_period * t)
+    rot = np.array([[np.cos(theta_n), -np.sin(theta_n)], [np.sin(theta_n), np.cos(theta_n)]])
+    for e in s.law.edges:
+        # errors fell below 1e-4 m (the tanh law at this sampling): the shape holds to that
+        np.testing.assert_allclose(
+            alpha[e.to - 1] - alpha[e.source - 1], mu * rot @ np.array(e.c), atol=5e-4
+        )
+
+
+def test_eta_c_bounds_the_rate_of_every_label():
+    """eta_c >= ||dC_ji/dt|| along m(t), by finite differences of C_ji = mu R(psi) c_ji (eq. (9))."""
+    s = spec.load("tvf-quadrifolium")
+    p = TvfParams.from_spec(s.law, 5)
+    bounds = eta_hat(p)
+    ts = np.linspace(0, 80, 8001)
+    dm = np.array([quadrifolium(t, 4.0, p.w)[1] for t in ts])
+    psi = np.unwrap(np.arctan2(dm[:, 1], dm[:, 0]))  # the leader's heading once it tracks m(t)
+    mu = 1 + 0.2 * np.sin(p.w * ts)
+    rates = []
+    for e in s.law.edges:
+        c = (
+            np.array(
+                [
+                    np.cos(psi) * e.c[0] - np.sin(psi) * e.c[1],
+                    np.sin(psi) * e.c[0] + np.cos(psi) * e.c[1],
+                ]
+            ).T
+            * mu[:, None]
+        )
+        rates.append(np.linalg.norm(np.gradient(c, ts, axis=0), axis=1).max())
+    # a bound (R and dR/w_n are isometries: ||dC|| <= (|dmu| + mu |w_n|) ||c||), and a close one:
+    # the two terms are orthogonal, so the sum exceeds the norm by at most |dmu| ||c|| (about 3 %)
+    assert max(rates) <= bounds["eta_c"] * (1 + 1e-3)
+    assert max(rates) >= bounds["eta_c"] * 0.95
+
+
+def test_no_collision_fails_without_the_repulsive_field():
+    """The claim can fail: with epsilon = 0 the crossing robots pass through each other."""
+    from formation_mj.evaluate import judge
+
+    s = spec.load("tvf-quadrifolium", ["law.epsilon_factor=0.0"])
+    outcome = judge(run(s, "ideal", duration=3.0))
+    claim = next(c for c in outcome.claims if c.id == "no-collision")
+    assert not claim.passed
+    assert outcome.metrics["min_pair_distance"] < s.law.d - 0.1  # deep inside, not a sampling dip

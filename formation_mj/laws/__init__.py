@@ -2,9 +2,10 @@
 
 import numpy as np
 
+from formation_mj.errors import ScenarioError
 from formation_mj.laws.circle import CircleFormation, CircleParams, label_anonymous
 from formation_mj.laws.tvf import TvfLaw, TvfParams
-from formation_mj.spec import ScenarioSpec
+from formation_mj.spec import ScenarioSpec, min_front_point_gap
 
 
 def build(spec: ScenarioSpec, period: float, rng: np.random.Generator) -> TvfLaw | CircleFormation:
@@ -37,7 +38,13 @@ def arrange(spec: ScenarioSpec, poses: np.ndarray, rng: np.random.Generator) -> 
     Seed 000's robots are anonymous: labels come from the initial positions of the controlled
     points by the rules of §II.B. Seed 001 names its robots in the scenario file.
     """
-    if spec.law.kind != "circle":
+    if spec.law.kind == "tvf":
+        if min_front_point_gap(poses, spec.law.front_point) < spec.law.d:
+            raise ScenarioError(
+                spec.source,
+                "robots.jitter",
+                "this seed's jitter puts two front points closer than d (Assumption 2)",
+            )
         return poses
     points = poses[:, :2]
     if spec.robots.model != "point":

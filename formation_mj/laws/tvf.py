@@ -104,7 +104,7 @@ class TvfParams:
             k_f=law.k_f,
             d=law.d,
             epsilon_factor=law.epsilon_factor,
-            radius=law.quadrifolium_radius,
+            radius=law.quadrifolium_amplitude,
             w=2 * np.pi / law.quadrifolium_period,
             mu_amplitude=law.mu_amplitude,
         )
