@@ -20,7 +20,7 @@ _COMMON = {
 # Names of every signal and metric per law kind, so that scenario files can be checked before a run
 # (tests/test_scenarios.py keeps these equal to what the functions below produce).
 SIGNALS = {
-    "tvf": {"leader_error", "formation_error", "min_pair_distance"},
+    "tvf": {"leader_error", "formation_error", "min_pair_distance", "min_axle_distance"},
     "circle": {"radius_error", "spacing_error", "ccw_order", "min_pair_distance"},
 }
 METRICS = {
@@ -102,6 +102,7 @@ def _tvf_signals(result: RunResult) -> dict[str, np.ndarray]:
         "leader_error": error[:, leader],
         "formation_error": followers.max(axis=1),
         "min_pair_distance": pair_distances(cols["alpha"]).min(axis=1),
+        "min_axle_distance": pair_distances(cols["poses"][..., :2]).min(axis=1),
     }
 
 
