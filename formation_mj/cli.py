@@ -100,6 +100,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"{result.wall_time_s:.1f} s wall, {result.physics_steps} physics steps"
     )
     print(claims_table(outcome))
+    for row in outcome.summary()["published"]:
+        print(
+            f"published: {row['quantity']}: paper {row['paper']}, measured {row['measured']:.4g}"
+            if isinstance(row["measured"], float)
+            else f"published: {row['quantity']}: paper {row['paper']}, measured {row['measured']}"
+        )
     return 0
 
 

@@ -32,7 +32,44 @@ CONSTANTS = [
     ("plant acceleration limit [m/s^2]", "max_acceleration_m_s2"),
     ("closing speed entering a field [m/s]", "entry_closing_speed_m_s"),
     ("no-collision allowance [m]", "entry_allowance_m"),
+    ("||L_d^T||, ||Upsilon L_d^T|| of (23), (45)", ("norm_Ld", "norm_Upsilon_Ld")),
+    ("longest self-triggered interval (45) at l_i = 0 [s]", "tau_max_s"),
+    ("samples where e^|l_i| zeroed a threshold", "threshold_underflow"),
 ]
+
+# Table 2 of seed 000: its columns, and the metrics that regenerate them.
+TABLE2 = [
+    ("average inter-event period (s)", "average_inter_event_period_s"),
+    ("number of computation times", "computations_per_robot"),
+    ("number of data transmission times", "transmissions_per_robot"),
+]
+
+
+def table2(groups: list[list[Outcome]]) -> list[str]:
+    """Table 2 regenerated: each triggered circle scenario and plant beside the paper's row."""
+    rows = []
+    for outcomes in groups:
+        spec = outcomes[0].result.spec
+        if spec.law.kind != "circle" or spec.law.trigger == "periodic":
+            continue
+        paper = {p.metric: p.paper for p in spec.published}
+        for o in outcomes:
+            cells = [f"{_fmt(o.metrics[m])} ({paper.get(m, '-')})" for _, m in TABLE2]
+            rows.append(f"| {spec.name} | {o.result.plant} | " + " | ".join(cells) + " |")
+    if not rows:
+        return []
+    head = "| scenario | plant | " + " | ".join(name for name, _ in TABLE2) + " |"
+    return [
+        "## Table 2 of seed 000, regenerated: measured (paper)",
+        "",
+        "Per robot, averaged over the six robots; the paper's initial positions and its sigma, "
+        "rho, b are not published, so magnitudes and relations compare, not digits.",
+        "",
+        head,
+        "|---|---|" + "---|" * len(TABLE2),
+        *rows,
+        "",
+    ]
 
 
 def _limited(o: Outcome, value: float) -> float | str:
@@ -89,15 +126,19 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
         ("wall time [s]", lambda o: o.result.wall_time_s),
         ("simulated s per wall s", lambda o: o.result.sim_time_s / o.result.wall_time_s),
         ("physics steps per wall s", lambda o: o.result.physics_steps / o.result.wall_time_s),
-        ("time with a wheel saturated [s]", lambda o: o.metrics["saturation_time_s"]),
+        ("time with an actuator saturated [s]", lambda o: o.metrics["saturation_time_s"]),
         (
-            "largest wheel demand / wheel limit",
+            "largest actuator demand / limit",
             lambda o: _limited(o, o.metrics["max_demand_ratio"]),
         ),
         ("time inside a repulsive field [s]", lambda o: o.metrics["field_active_time_s"]),
     ]
     for name, get in rows:
-        lines.append(f"| {name} | " + " | ".join(_fmt(get(o)) for o in outcomes) + " |")
+        try:
+            values = [_fmt(get(o)) for o in outcomes]
+        except KeyError:  # a cost this paper's runs do not have
+            continue
+        lines.append(f"| {name} | " + " | ".join(values) + " |")
     for name, keys in CONSTANTS:
         keys = keys if isinstance(keys, tuple) else (keys,)
         if all(k in outcomes[0].metrics for k in keys):
@@ -126,6 +167,7 @@ def write(groups: list[list[Outcome]], out: Path, suite: str) -> bool:
         figures = plots.write_all(outcomes, out, prefix=f"{name}-")
         lines += scenario_section(outcomes, figures, out)
         data.append({"scenario": name, "runs": [o.summary() for o in outcomes]})
+    lines += table2(groups)
     passed = all(o.passed for g in groups for o in g)
     lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
     (out / "report.md").write_text("\n".join(lines))

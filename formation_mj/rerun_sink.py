@@ -61,119 +61,163 @@ def _join(root: str, path: str) -> str:
     return f"{root.rstrip('/')}/{path}" if root else path
 
 
+class _Sink:
+    """One recording, one entity root, one decimated timeline; static and columnar sends."""
+
+    def __init__(self, result: RunResult, rec: rr.RecordingStream, root: str) -> None:
+        self.rec, self.root = rec, root
+        self.k = decimation(result)
+        self.times = [rr.TimeColumn(TIMELINE, duration=result.recording.t[self.k])]
+        self.n = result.spec.robots.n
+        self.colors = _PALETTE[np.arange(self.n) % len(_PALETTE)]
+        self.labels = [f"R{i + 1}" for i in range(self.n)]
+
+    def static(self, path: str, archetype) -> None:
+        rr.log(_join(self.root, path), archetype, static=True, recording=self.rec)
+
+    def send(self, path: str, columns: rr.ComponentColumnList) -> None:
+        rr.send_columns(
+            _join(self.root, path), indexes=self.times, columns=columns, recording=self.rec
+        )
+
+    def per_frame(self, count: int) -> np.ndarray:
+        return np.full(len(self.k), count)
+
+    def points(self, path: str, xy: np.ndarray, radius: float) -> None:
+        """(M, N, 2) points, one per robot per frame, coloured and labelled per robot."""
+        self.static(
+            path, rr.Points3D.from_fields(colors=self.colors, labels=self.labels, radii=radius)
+        )
+        self.send(
+            path,
+            rr.Points3D.columns(positions=_xyz(xy).reshape(-1, 3)).partition(
+                self.per_frame(self.n)
+            ),
+        )
+
+    def segments(
+        self, path: str, xy: np.ndarray, pairs: list[tuple[int, int]], labels: list[str]
+    ) -> None:
+        """A segment xy[:, j] -> xy[:, i] per (j, i) pair per frame (graph edges)."""
+        src, dst = np.array([j for j, _ in pairs]), np.array([i for _, i in pairs])
+        self.static(
+            path, rr.LineStrips3D.from_fields(colors=[[90, 90, 90]], radii=0.005, labels=labels)
+        )
+        strips = np.stack([xy[:, src], xy[:, dst]], axis=2)  # (M, E, 2 ends, 2)
+        self.send(
+            path,
+            rr.LineStrips3D.columns(strips=_xyz(strips).reshape(-1, 2, 3)).partition(
+                self.per_frame(len(pairs))
+            ),
+        )
+
+    def series(self, path: str, values: np.ndarray, names: list[str], colors=None) -> None:
+        """(M, S) scalars as S lines under ``path/NAME``."""
+        colors = self.colors if colors is None else colors
+        for s, name in enumerate(names):
+            self.static(
+                f"{path}/{name}", rr.SeriesLines(colors=colors[s % len(colors)], names=name)
+            )
+            self.send(f"{path}/{name}", rr.Scalars.columns(scalars=values[:, s]))
+
+
 def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -> None:
     """Send a run to ``rec``, decimated to the record period, in column batches.
 
     Args:
-        result: a finished run; reads ``recording.t`` (K,) [s] and the columns ``poses`` (K, N, 3),
-            ``alpha`` and ``alpha_star`` (K, N, 2) [m], ``error`` (K,N) [m], ``field_active`` (K,N).
+        result: a finished run (its recorded columns, see ``runner.Recording``).
         rec: destination recording stream.
         entity_root: prefix of every entity path ("" for the top level).
     """
-    law = result.spec.law
-    cols = result.recording.columns
-    k = decimation(result)
-    m = len(k)
-    poses, alpha = cols["poses"][k], cols["alpha"][k]
-    n = alpha.shape[1]
-    colors = _PALETTE[np.arange(n) % len(_PALETTE)]
-    labels = [f"R{i + 1}" for i in range(n)]
-    times = [rr.TimeColumn(TIMELINE, duration=result.recording.t[k])]
-    per_frame = np.full(m, n)
-
-    def path(p: str) -> str:
-        return _join(entity_root, p)
-
-    def send(p: str, columns: rr.ComponentColumnList) -> None:
-        rr.send_columns(path(p), indexes=times, columns=columns, recording=rec)
-
-    # Static styling and the time-independent geometry.
-    rr.log(path("world"), rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True, recording=rec)
-    for p, radius in (("world/bodies", 0.05), ("world/front_points", 0.02)):
-        rr.log(
-            path(p),
-            rr.Points3D.from_fields(colors=colors, labels=labels, radii=radius),
-            static=True,
-            recording=rec,
+    sink = _Sink(result, rec, entity_root)
+    cols, k = result.recording.columns, sink.k
+    sink.static("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP)
+    if "poses" in cols:  # wheeled robots: bodies and headings
+        poses = cols["poses"][k]
+        sink.points("world/bodies", poses[..., :2], 0.05)
+        ell = (
+            result.spec.law.front_point
+            if result.spec.law.kind == "tvf"
+            else (result.spec.robots.front_point)
         )
-    rr.log(
-        path("world/heading"), rr.Arrows3D.from_fields(colors=colors), static=True, recording=rec
+        heading = np.stack([np.cos(poses[..., 2]), np.sin(poses[..., 2])], -1) * ell
+        sink.static("world/heading", rr.Arrows3D.from_fields(colors=sink.colors))
+        sink.send(
+            "world/heading",
+            rr.Arrows3D.columns(
+                origins=_xyz(poses[..., :2]).reshape(-1, 3), vectors=_xyz(heading).reshape(-1, 3)
+            ).partition(sink.per_frame(sink.n)),
+        )
+    points = (
+        cols["alpha"][k]
+        if "alpha" in cols and result.spec.law.kind == "tvf"
+        else (cols["positions"][k])
     )
-    rr.log(
-        path("world/paths"),
-        rr.LineStrips3D(_xyz(alpha.transpose(1, 0, 2)), colors=colors, radii=0.01, labels=labels),
-        static=True,
-        recording=rec,
+    sink.points("world/front_points", points, 0.02)
+    sink.static(
+        "world/paths",
+        rr.LineStrips3D(
+            _xyz(points.transpose(1, 0, 2)), colors=sink.colors, radii=0.01, labels=sink.labels
+        ),
     )
-    rr.log(
-        path("world/desired"),
+    {"tvf": _log_tvf, "circle": _log_circle}[result.spec.law.kind](sink, result, points)
+
+
+def _log_tvf(sink: _Sink, result: RunResult, alpha: np.ndarray) -> None:
+    """Seed 001: m(t), the formation graph, the safety discs, errors and the closest pair."""
+    law, cols, k = result.spec.law, result.recording.columns, sink.k
+    sink.static(
+        "world/desired",
         rr.LineStrips3D(
             [_xyz(cols["alpha_star"][k, law.leader - 1])],
             colors=[[0, 0, 0]],
             radii=0.01,
             labels=["m(t)"],
         ),
-        static=True,
-        recording=rec,
     )
-    edge_labels = [f"{e.source}->{e.to}" for e in law.edges]
-    rr.log(
-        path("world/edges"),
-        rr.LineStrips3D.from_fields(colors=[[90, 90, 90]], radii=0.005, labels=edge_labels),
-        static=True,
-        recording=rec,
-    )
-
-    # Temporal geometry: each row of a column holds that frame's instances (N robots, E edges).
-    send(
-        "world/bodies",
-        rr.Points3D.columns(positions=_xyz(poses[..., :2]).reshape(-1, 3)).partition(per_frame),
-    )
-    heading = np.stack([np.cos(poses[..., 2]), np.sin(poses[..., 2])], -1) * law.front_point
-    send(
-        "world/heading",
-        rr.Arrows3D.columns(
-            origins=_xyz(poses[..., :2]).reshape(-1, 3), vectors=_xyz(heading).reshape(-1, 3)
-        ).partition(per_frame),
-    )
-    send(
-        "world/front_points",
-        rr.Points3D.columns(positions=_xyz(alpha).reshape(-1, 3)).partition(per_frame),
+    sink.segments(
+        "world/edges",
+        alpha,
+        [(e.source - 1, e.to - 1) for e in law.edges],
+        [f"{e.source}->{e.to}" for e in law.edges],
     )
     active = cols["field_active"][k].reshape(-1)
-    send(
+    sink.send(
         "world/safety",
         rr.Ellipsoids3D.columns(
             centers=_xyz(alpha).reshape(-1, 3),
-            half_sizes=np.tile([law.d / 2, law.d / 2, 1e-3], (m * n, 1)),
+            half_sizes=np.tile([law.d / 2, law.d / 2, 1e-3], (active.size, 1)),
             colors=np.where(active[:, None], _RED, _GREY),
-        ).partition(per_frame),
+        ).partition(sink.per_frame(sink.n)),
     )
-    src = np.array([e.source - 1 for e in law.edges])
-    dst = np.array([e.to - 1 for e in law.edges])
-    segments = np.stack([alpha[:, src], alpha[:, dst]], axis=2)  # (M, E, 2 ends, 2)
-    send(
-        "world/edges",
-        rr.LineStrips3D.columns(strips=_xyz(segments).reshape(-1, 2, 3)).partition(
-            np.full(m, len(law.edges))
-        ),
-    )
+    sink.series("plots/error", cols["error"][k], sink.labels)
+    distance = np.stack([pair_distances(alpha).min(axis=1), np.full(len(k), law.d)], 1)
+    sink.series("plots/distance", distance, ["min_pair", "d"], colors=[_GREY, _RED])
 
-    # Time series, one scalar per frame.
-    error = cols["error"][k]
-    for i in range(n):
-        rr.log(
-            path(f"plots/error/{labels[i]}"),
-            rr.SeriesLines(colors=colors[i], names=labels[i]),
-            static=True,
-            recording=rec,
-        )
-        send(f"plots/error/{labels[i]}", rr.Scalars.columns(scalars=error[:, i]))
-    rr.log(
-        path("plots/distance/d"), rr.SeriesLines(colors=_RED, names="d"), static=True, recording=rec
+
+def _log_circle(sink: _Sink, result: RunResult, points: np.ndarray) -> None:
+    """Seed 000: the desired circle, the ring of neighbours, spacing and radius errors, events."""
+    law, cols, k = result.spec.law, result.recording.columns, sink.k
+    phase = np.linspace(0, 2 * np.pi, 181)
+    circle = np.array(law.target) + law.radius * np.stack([np.cos(phase), np.sin(phase)], 1)
+    sink.static(
+        "world/desired",
+        rr.LineStrips3D([_xyz(circle)], colors=[[0, 0, 0]], radii=0.002 * law.radius, labels=["r"]),
     )
-    send("plots/distance/min_pair", rr.Scalars.columns(scalars=pair_distances(alpha).min(axis=1)))
-    send("plots/distance/d", rr.Scalars.columns(scalars=np.full(m, law.d)))
+    n = sink.n
+    sink.segments(
+        "world/edges",
+        points,
+        [((i + 1) % n, i) for i in range(n)],
+        [f"{(i + 1) % n + 1}->{i + 1}" for i in range(n)],
+    )
+    sink.series(
+        "plots/spacing_error", np.abs(cols["alpha"][k] - np.array(law.desired_angles)), sink.labels
+    )
+    sink.series("plots/radius", cols["radius"][k], sink.labels)
+    # events are counted per record period, so none between two logged frames is lost
+    events = np.add.reduceat(cols["event"].astype(int), k, axis=0)
+    sink.series("plots/events_per_record_period", events, sink.labels)
 
 
 def _stream() -> rr.RecordingStream:

@@ -82,14 +82,24 @@ def initial_poses(spec: ScenarioSpec, rng: np.random.Generator) -> np.ndarray:
         if robots.jitter > 0:
             poses += rng.normal(0.0, robots.jitter, poses.shape)
     else:
-        r = robots.random
-        radius = np.sqrt(rng.uniform(r.radius_min**2, r.radius_max**2, r.count))
-        angle = rng.uniform(0.0, 2 * np.pi, r.count)
-        heading = rng.uniform(-np.pi, np.pi, r.count)
-        poses = np.stack(
-            [r.center[0] + radius * np.cos(angle), r.center[1] + radius * np.sin(angle), heading], 1
-        )
+        poses = _random_poses(robots.random, rng, spec.source)
     return laws.arrange(spec, poses, rng)
+
+
+def _random_poses(r, rng: np.random.Generator, source: str, tries: int = 10_000) -> np.ndarray:
+    """(N, 3) poses uniform (by area) over an annulus, ``min_separation`` apart, uniform headings."""
+    poses: list[np.ndarray] = []
+    for _ in range(tries):
+        radius = np.sqrt(rng.uniform(r.radius_min**2, r.radius_max**2))
+        angle, heading = rng.uniform(0.0, 2 * np.pi), rng.uniform(-np.pi, np.pi)
+        xy = np.array(r.center) + radius * np.array([np.cos(angle), np.sin(angle)])
+        if all(np.hypot(*(xy - q[:2])) >= r.min_separation for q in poses):
+            poses.append(np.array([xy[0], xy[1], heading]))
+            if len(poses) == r.count:
+                return np.array(poses)
+    raise ScenarioError(
+        "robots.random", "min_separation", f"cannot place {r.count} robots so far apart"
+    )
 
 
 def build_plant(spec: ScenarioSpec, plant: str, poses: np.ndarray, command: str = "unicycle"):

@@ -75,12 +75,15 @@ class RandomPlacement(_Frozen):
         center: centre of the annulus [m].
         radius_min: inner radius [m] (a robot on the target has no direction to circle).
         radius_max: outer radius [m].
+        min_separation: draws closer than this to an earlier robot are redrawn [m] (bodies must
+            not start inside each other).
     """
 
     count: Count
     center: Vec2 = (0.0, 0.0)
     radius_min: NonNegative
     radius_max: Positive
+    min_separation: NonNegative = 0.0
 
     @model_validator(mode="after")
     def _annulus(self) -> "RandomPlacement":
@@ -231,6 +234,9 @@ class CircleLaw(_Frozen):
         rho: rho of (23) and (34), > 1.
         b: b of (34), > 0.
         a: a of condition (35), > 0.
+        trigger_length_unit: the length unit [m] in which l_i enters e^{|l_i|} of (23), (34), (45).
+            The exponent is not scale-free: a run scaled down from the paper's r = 100 keeps the
+            paper's triggers only if l_i is measured in the paper's unit (0.01 m for r = 1 m).
     """
 
     kind: Literal["circle"]
@@ -244,6 +250,7 @@ class CircleLaw(_Frozen):
     rho: Annotated[float, Strict(), Field(gt=1, allow_inf_nan=False)] = 1.5
     b: Positive = 1.0
     a: Positive = 0.05
+    trigger_length_unit: Positive = 1.0
 
     def check(self, robots: Robots) -> None:
         """N desired angles summing to 2 pi; condition (35) for every state."""
@@ -436,7 +443,9 @@ def _scenario_error(exc: ValidationError, source: str, overridden: dict[str, str
     if isinstance(ctx_err, _KeyError):
         key, message = ctx_err.key, ctx_err.message
     else:
-        loc = [str(p) for p in err["loc"] if not (isinstance(p, str) and p == "tvf")]
+        loc = [str(p) for p in err["loc"]]
+        if loc[:1] == ["law"] and len(loc) > 1 and loc[1] in ("tvf", "circle"):
+            del loc[1]  # the discriminator's tag is not a key of the file
         key = ".".join(loc) or "(top level)"
         message = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(
             err["type"], err["msg"]

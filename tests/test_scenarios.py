@@ -8,6 +8,7 @@ import pytest
 
 from formation_mj import scene, spec
 from formation_mj.cli import main
+from formation_mj.plots import FIGURES
 
 NAMES = spec.builtin_names()
 OBJECTS = [
@@ -22,8 +23,13 @@ OBJECTS = [
 
 @pytest.mark.parametrize("name", NAMES)
 def test_scene_compiles_steps_cleanly_and_names_everything(name):
+    from formation_mj.runner import initial_poses, seed_streams
+
     s = spec.load(name)
-    model = scene.compile_scene(scene.compose(s.robots.model, np.array(s.robots.initial_poses)))
+    poses = initial_poses(s, seed_streams(0)["initial_poses"])
+    model = scene.compile_scene(
+        scene.compose(s.robots.model, poses, freejoint=s.robots.model != "point")
+    )
     for obj, count in OBJECTS:
         for k in range(getattr(model, count)):
             if obj == mujoco.mjtObj.mjOBJ_BODY and k == 0:
@@ -66,8 +72,9 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     traj = np.load(out / "trajectory.npz")
     every = round(s.run.record_period / s.run.period(plant))
     assert traj["t"].shape == (round(2.0 / s.run.period(plant) / every),)
-    assert traj["poses"].shape == (len(traj["t"]), s.robots.n, 3)
-    for png in ("trajectories", "errors", "distances"):
+    state = "poses" if s.robots.model != "point" else "positions"
+    assert traj[state].shape == (len(traj["t"]), s.robots.n, 3 if state == "poses" else 2)
+    for png in FIGURES[s.law.kind]:
         assert (out / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -80,7 +87,7 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
     for group in report["scenarios"]:
         s = spec.load(group["scenario"])
         assert [r["plant"] for r in group["runs"]] == list(s.plants)
-        for png in ("trajectories", "errors", "distances"):
+        for png in FIGURES[s.law.kind]:
             assert f"({group['scenario']}-{png}.png)" in md
             assert (out / f"{group['scenario']}-{png}.png").is_file()
 

@@ -28,6 +28,7 @@ def build(spec: ScenarioSpec, period: float, rng: np.random.Generator) -> TvfLaw
         sigma=law.sigma,
         rho=law.rho,
         b=law.b,
+        length_unit=law.trigger_length_unit,
     )
     return CircleFormation(params, law.trigger, period, rng)
 

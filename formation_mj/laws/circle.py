@@ -87,6 +87,7 @@ class CircleParams:
     sigma: float
     rho: float
     b: float
+    length_unit: float = 1.0  # l_i / unit^2 is what enters e^{|l_i|}
 
 
 class CircleFormation:
@@ -169,8 +170,8 @@ class CircleFormation:
         return u, signals
 
     def _log_scale(self, l_now: np.ndarray) -> np.ndarray:
-        """log(rho e^{|l_i|}), which never overflows."""
-        return math.log(self.p.rho) + np.abs(l_now)
+        """log(rho e^{|l_i|}), which never overflows; l_i in the trigger's length unit."""
+        return math.log(self.p.rho) + np.abs(l_now) / self.p.length_unit**2
 
     def _trigger_23(self, k: int, delta: np.ndarray, l_now: np.ndarray) -> np.ndarray | None:
         """f_i(t) of (23): |e_i| - sigma |gamma_i delta_bar_i| / (||Upsilon L_d^T|| rho e^|l_i|)."""

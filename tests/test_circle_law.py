@@ -1,0 +1,157 @@
+"""Seed 000: the circle law's parts, the communication layer, and the sampled loop's exact identities."""
+
+import math
+
+import numpy as np
+import pytest
+
+from formation_mj import spec
+from formation_mj.errors import ScenarioError
+from formation_mj.laws.circle import (
+    ccw_angles,
+    label_anonymous,
+    left_null_vector,
+    spacing_laplacian,
+)
+from formation_mj.network import Events, Network, SelfTriggered
+from formation_mj.runner import run
+
+NONUNIFORM = np.array(
+    [np.pi / 4, np.pi / 3, 3 * np.pi / 8, 7 * np.pi / 24, np.pi / 3, 5 * np.pi / 12]
+)
+
+
+def test_ccw_angles_sum_to_two_pi_exactly_when_in_order():
+    angles = np.array([0.1, 1.0, 2.0, 3.5, 5.0, 6.0])
+    p_hat = np.stack([np.cos(angles), np.sin(angles)], 1) * np.arange(1, 7)[:, None]
+    alpha = ccw_angles(p_hat)
+    assert alpha.sum() == pytest.approx(2 * np.pi, abs=1e-12)
+    np.testing.assert_allclose(alpha[:-1], np.diff(angles))
+    swapped = p_hat[[0, 2, 1, 3, 4, 5]]  # R2 and R3 exchanged: the order is broken
+    assert ccw_angles(swapped).sum() == pytest.approx(4 * np.pi, abs=1e-12)
+
+
+def test_labels_follow_the_three_rules():
+    rng = np.random.default_rng(0)
+    target = np.array([1.0, 1.0])
+    pts = target + np.array([[0.0, 2.0], [2.0, 0.0], [1.0, 0.0], [-1.0, -1.0], [0.0, 2.0]])
+    order = label_anonymous(pts, target, rng)
+    # angle 0 (two on one ray: nearer first), then pi/2 (two at one point: either), then 5 pi/4
+    assert list(order[:2]) == [2, 1]
+    assert set(order[2:4]) == {0, 4}
+    assert order[4] == 3
+
+
+def test_spacing_laplacian_is_the_papers_ld_transposed():
+    lt = spacing_laplacian(NONUNIFORM)
+    np.testing.assert_allclose(lt.sum(axis=1), 0, atol=1e-15)  # a Laplacian: rows sum to 0
+    a = NONUNIFORM
+    # the paper's printed L_d, first row: [a2/(a2+a1) + aN/(aN+a1), -a1/(a2+a1), 0, .., -a1/(aN+a1)]
+    ld_row1 = np.zeros(6)
+    ld_row1[[0, 1, 5]] = [
+        a[1] / (a[1] + a[0]) + a[5] / (a[5] + a[0]),
+        -a[0] / (a[1] + a[0]),
+        -a[0] / (a[5] + a[0]),
+    ]
+    np.testing.assert_allclose(lt.T[0], ld_row1)
+    xi = left_null_vector(lt)
+    np.testing.assert_allclose(xi @ lt, 0, atol=1e-14)
+    assert xi.sum() == pytest.approx(1) and (xi > 0).all()
+    np.testing.assert_allclose(left_null_vector(spacing_laplacian(np.full(6, np.pi / 3))), 1 / 6)
+
+
+def test_network_counts_loses_and_delays():
+    listens = np.array([[0, 1, 1], [1, 0, 0], [1, 1, 0]], dtype=bool)
+    net = Network(listens, np.random.default_rng(0), delay=2)
+    net.broadcast(0, np.array([True, True, False]), np.array([10.0, 20.0, 30.0]))
+    assert np.isnan(net.receive(1)).all()  # not yet: two samples of delay
+    inbox = net.receive(2)
+    assert inbox[0, 1] == 20.0 and inbox[1, 0] == 10.0 and inbox[2, 0] == 10.0
+    assert inbox[2, 1] == 20.0 and np.isnan(inbox[0, 2])
+    np.testing.assert_array_equal(net.transmissions, [1, 1, 0])
+    np.testing.assert_array_equal(net.delivered, [1, 1, 2])
+    deaf = Network(listens, np.random.default_rng(0), loss=1.0)
+    deaf.broadcast(0, np.ones(3, dtype=bool), np.ones(3))
+    assert np.isnan(deaf.receive(5)).all() and deaf.lost.sum() == listens.sum()
+
+
+def test_events_zeno_check_sees_two_events_in_one_sample():
+    events = Events(2)
+    events.record(3, np.array([True, False]))
+    events.record(7, np.array([True, True]))
+    assert events.max_events_per_sample() == 1
+    np.testing.assert_allclose(events.inter_event_times(0.01)[0], [0.04])
+    events.record(7, np.array([False, True]))
+    assert events.max_events_per_sample() == 2
+
+
+def test_self_trigger_waits_for_the_first_sample_after_the_interval():
+    schedule = SelfTriggered(3)
+    assert schedule.due(0).all()
+    schedule.schedule(0, np.array([True, True, True]), np.array([0.0, 0.025, 0.03]), h=0.01)
+    np.testing.assert_array_equal(schedule.next_sample, [1, 3, 3])
+
+
+def test_periodic_sampled_loop_turns_each_robot_by_the_exact_zoh_angle():
+    """Under (12) with a zero-order hold, p_{k+1} = (I + h M) p_k, M = phi g [[k l, -1], [1, k l]]:
+    robot i turns about the target by atan2(h phi g_i, 1 + h phi g_i k_r l_i) per sample, exactly."""
+    s = spec.load("circle-periodic-uniform")
+    r = run(s, "ideal", duration=0.5)
+    cols, law = r.recording.columns, s.law
+    p_hat = cols["positions"] - np.array(law.target)
+    theta = np.unwrap(np.arctan2(p_hat[..., 1], p_hat[..., 0]), axis=0)
+    alpha = cols["alpha"]
+    a, a_minus = np.array(law.desired_angles), np.roll(law.desired_angles, 1)
+    g = 1 + (a_minus / (a + a_minus) * alpha - a / (a + a_minus) * np.roll(alpha, 1, axis=1)) / (
+        2 * np.pi
+    )  # eq. (13)
+    kl = law.k_r * (law.radius**2 - (p_hat**2).sum(-1))
+    h = r.period
+    expected = np.arctan2(h * law.phi * g, 1 + h * law.phi * g * kl)[:-1]
+    np.testing.assert_allclose(np.diff(theta, axis=0), expected, atol=1e-12)
+
+
+def test_counts_follow_the_schedules():
+    periodic = run(spec.load("circle-periodic-uniform"), "ideal", duration=2.0)
+    event = run(spec.load("circle-et-uniform"), "ideal", duration=2.0)
+    selft = run(spec.load("circle-st-uniform"), "ideal", duration=2.0)
+    samples = len(periodic.recording.t)
+    np.testing.assert_array_equal(periodic.counts["computations"], samples)
+    np.testing.assert_array_equal(periodic.counts["transmissions"], samples)
+    np.testing.assert_array_equal(event.counts["transmissions"], samples)  # monitored every sample
+    assert (event.counts["computations"] <= samples).all()
+    np.testing.assert_array_equal(selft.counts["transmissions"], selft.counts["computations"])
+    for r in (periodic, event, selft):  # the recorded event flags are the layer's log
+        np.testing.assert_array_equal(
+            r.recording.columns["event"].sum(axis=0), r.counts["computations"]
+        )
+
+
+def test_log_space_thresholds_equal_the_formulas_where_they_do_not_overflow():
+    from formation_mj import laws
+
+    s = spec.load("circle-et-nonuniform", ["law.trigger_length_unit=1.0"])
+    law = laws.build(s, 0.01, np.random.default_rng(0))
+    l_now = np.array([0.5, -1.0, 2.0, 0.0, -3.0, 1.5])
+    tau = law._interval_45(l_now)
+    p = law.p
+    direct = 2 * math.pi / (p.phi * (p.b + 1) * law.norm_lt * p.rho * np.exp(np.abs(l_now)))
+    np.testing.assert_allclose(tau, direct, rtol=1e-12)  # (45)
+    assert law._interval_45(np.array([1e4]))[0] == 0.0  # e^{1e4} overflows: zero, not NaN
+
+
+@pytest.mark.parametrize(
+    ("override", "key", "words"),
+    [
+        ("law.a=0.2", "law.a", "condition (35)"),
+        ("law.desired_angles=[1.0, 1.0, 1.0, 1.0, 1.0, 1.0]", "law.desired_angles", "not 2 pi"),
+        ("law.desired_angles=[3.14159265358979, 3.14159265358979]", "law.desired_angles", "N = 6"),
+        ("law.sigma=1.0", "law.sigma", "less than 1"),
+        ("law.rho=1.0", "law.rho", "greater than 1"),
+        ("robots.random.radius_min=200.0", "robots.random.radius_min", "below radius_max"),
+    ],
+)
+def test_impossible_circle_parameters(override, key, words):
+    with pytest.raises(ScenarioError) as err:
+        spec.load("circle-et-uniform", [override])
+    assert err.value.key == key and words in err.value.message
