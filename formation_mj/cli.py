@@ -4,13 +4,14 @@ Every FormationError becomes one line on stderr and exit status 2, before any ou
 """
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
 
 from formation_mj import outputs, report, spec
 from formation_mj.errors import FormationError, ScenarioError
-from formation_mj.evaluate import Outcome, check_names, judge
+from formation_mj.evaluate import Outcome, check_names, json_safe, judge
 from formation_mj.runner import run
 
 
@@ -143,6 +144,71 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"formation-mj: {message} (see formation-mj --help)\n")
 
 
+def sweep_table(summary: list[dict]) -> str:
+    """Plain-text table of a sweep's pass rates and worst cases."""
+    lines = [
+        f"{'grid point':28s} {'claim':22s} {'pass':>9s}  {'worst measured':>14s} "
+        f"{'bound':>9s} {'margin':>10s}  seed"
+    ]
+    for row in summary:
+        point = " ".join(row["overrides"]) or "(as shipped)"
+        if row["runs"] == 0:
+            lines.append(f"{point:28s} {row['claim']:22s} {'n/a':>9s}")
+            continue
+        lines.append(
+            f"{point:28s} {row['claim']:22s} {row['passed']:>4d}/{row['runs']:<4d}  "
+            f"{row['worst_measured']:14.4g} {row['bound']:9.4g} {row['worst_margin']:+10.3g}  "
+            f"{row['worst_seed']}"
+        )
+    return "\n".join(lines)
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """Run a scenario over many seeds (and a grid), in parallel; print pass rates."""
+    from formation_mj import sweep
+
+    s = spec.load(args.scenario, args.set)
+    _check_run_args(s, args)
+    if args.seeds < 1 or args.seed_start < 0:
+        raise ScenarioError("--seeds", "", "need at least one seed, starting at 0 or above")
+    workers = args.workers or sweep.default_workers()
+    seeds = list(range(args.seed_start, args.seed_start + args.seeds))
+    start = time.perf_counter()
+    rows = sweep.sweep(
+        args.scenario,
+        args.plant,
+        seeds,
+        workers,
+        tuple(args.set),
+        args.grid,
+        args.duration,
+        progress=Progress(f"sweep {s.name} [{args.plant}]"),
+    )
+    wall = time.perf_counter() - start
+    summary = sweep.summarize(rows)
+    table = sweep_table(summary)
+    print(f"{s.name} on {args.plant}: {len(rows)} runs on {workers} workers in {wall:.1f} s wall")
+    print(table)
+    if args.out:
+        with outputs.staged(Path(args.out)) as folder:
+            record = {
+                "scenario": s.name,
+                "plant": args.plant,
+                "seeds": seeds,
+                "workers": workers,
+                "wall_time_s": wall,
+                "summary": summary,
+                "runs": rows,
+            }
+            (folder / "sweep.json").write_text(json.dumps(json_safe(record), indent=1) + "\n")
+            (folder / "sweep.md").write_text(
+                f"# Sweep of {s.name} on {args.plant}\n\n{len(rows)} runs, seeds "
+                f"{seeds[0]}..{seeds[-1]}, {workers} workers, {wall:.1f} s wall.\n\n"
+                f"```\n{table}\n```\n"
+            )
+    return 0
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser."""
     p = _Parser(prog="formation-mj", description=__doc__.splitlines()[0])
@@ -167,6 +233,18 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--suite", default="paper", help="scenario tag selecting the suite")
     b.add_argument("--out", default="reports")
     b.add_argument("--duration", type=float, default=None, help="shorten every run (smoke tests)")
+    w = sub.add_parser(
+        "sweep", help="Monte Carlo over seeds (and a grid of overrides), in parallel"
+    )
+    w.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
+    w.add_argument("--plant", choices=["ideal", "mujoco"], default="ideal")
+    w.add_argument("--seeds", type=int, default=8, help="number of seeds")
+    w.add_argument("--seed-start", type=int, default=0)
+    w.add_argument("--workers", type=int, default=0, help="processes (default: the cores)")
+    w.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...")
+    w.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    w.add_argument("--duration", type=float, default=None, help="simulated seconds")
+    w.add_argument("--out", help="folder for sweep.json and sweep.md")
     return p
 
 
@@ -176,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser().parse_args(argv)
     except SystemExit as exc:  # usage errors (one line, status 2) and --help (status 0)
         return int(exc.code or 0)
-    commands = {"list": cmd_list, "run": cmd_run, "bench": cmd_bench}
+    commands = {"list": cmd_list, "run": cmd_run, "bench": cmd_bench, "sweep": cmd_sweep}
     try:
         return commands[args.command](args)
     except FormationError as exc:

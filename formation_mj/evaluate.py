@@ -29,7 +29,7 @@ class Outcome:
     def summary(self) -> dict:
         """The ``summary.json`` contract (see README)."""
         r = self.result
-        return _json_safe(
+        return json_safe(
             {
                 "scenario": r.spec.name,
                 "version": __version__,
@@ -58,12 +58,12 @@ class Outcome:
         )
 
 
-def _json_safe(x):
+def json_safe(x):
     """NaN and infinities become null: JSON has no such numbers."""
     if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
+        return {k: json_safe(v) for k, v in x.items()}
     if isinstance(x, list | tuple):
-        return [_json_safe(v) for v in x]
+        return [json_safe(v) for v in x]
     if isinstance(x, float) and not np.isfinite(x):
         return None
     return x

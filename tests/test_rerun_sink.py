@@ -85,3 +85,31 @@ def test_saved_rrd_round_trips(result, chunks):
 
     _, d = column(chunks, "/plots/distance/d", "Scalars:scalars")
     assert np.concatenate(d).tolist() == [result.spec.law.d] * len(k)
+
+
+def test_circle_run_logs_its_own_entities(tmp_path):
+    """Seed 000's runs: positions, the desired circle, the ring, spacing and radius series."""
+    r = runner.run(spec.load("circle-et-uniform"), "ideal", duration=1.0)
+    path = tmp_path / "circle.rrd"
+    rerun_sink.save(r, path)
+    temporal, static = {}, set()
+    for chunk in rr.chunk.RrdReader(path).stream():
+        if chunk.is_static:
+            static.add(chunk.entity_path)
+        else:
+            temporal.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    assert {"/world/desired", "/world/paths"} <= static
+    expected = {
+        "/world/front_points",
+        "/world/edges",
+        "/plots/spacing_error/R1",
+        "/plots/radius/R6",
+        "/plots/events_per_record_period/R3",
+    }
+    assert expected <= set(temporal)
+    k = runner.decimation(r)
+    _, events = column(temporal, "/plots/events_per_record_period/R3", "Scalars:scalars")
+    # every event is counted once, in the record period it falls in
+    assert sum(np.concatenate(events)) == r.recording.columns["event"][:, 2].sum()
+    _, radius = column(temporal, "/plots/radius/R6", "Scalars:scalars")
+    np.testing.assert_allclose(np.concatenate(radius), r.recording.columns["radius"][k, 5])
