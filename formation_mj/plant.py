@@ -5,6 +5,7 @@ digital controller), and return the same observation. The MuJoCo adapter is the 
 MjData.
 """
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import mujoco
@@ -41,37 +42,59 @@ class PointObservation:
     poses: np.ndarray | None = None
 
 
-class IdealIntegrator:
-    """The single integrator p_i' = u_i (seed 000, eq. (4)), exact for a command held over h."""
+class _Kinematic(ABC):
+    """What the paper's ideal models share: a command held over each period, integrated exactly.
+
+    Subclasses move ``state`` in ``_move`` and say what they observe.
+    """
 
     name = "ideal"
-    max_acceleration = float("inf")
+    max_acceleration = float("inf")  # a kinematic model changes velocity at once
 
-    def __init__(self, positions: np.ndarray, period: float) -> None:
-        self.positions = np.array(positions, dtype=float)[:, :2]
-        self.velocities = np.zeros_like(self.positions)
+    def __init__(self, state: np.ndarray, period: float) -> None:
+        self.state = np.array(state, dtype=float)
+        self.velocities = np.zeros((len(self.state), 2))
         self.period, self.time, self.physics_steps = period, 0.0, 0
 
     @property
     def n(self) -> int:
         """Number of robots."""
-        return len(self.positions)
+        return len(self.state)
 
-    def observe(self) -> PointObservation:
-        """Current positions and the velocities being applied."""
-        return PointObservation(self.positions.copy(), self.velocities.copy())
-
-    def actuate(self, u: np.ndarray) -> np.ndarray:
-        """Apply (N, 2) velocities [m/s]; no limits: returns (N,) ones."""
-        self.velocities = np.array(u, dtype=float)
+    def actuate(self, command: np.ndarray) -> np.ndarray:
+        """Hold (N, 2) commands over the next period; no limits: returns (N,) ones."""
+        self.velocities = np.array(command, dtype=float)
         return np.ones(self.n)
 
     def advance(self) -> None:
-        """Move every robot by u h."""
-        self.positions += self.velocities * self.period
+        """Integrate one control period; stop on a non-finite state."""
+        self._move(self.period)
         self.time += self.period
         self.physics_steps += 1
-        _check_finite(self.positions, self.physics_steps, self.time, "ideal")
+        _check_finite(self.state, self.physics_steps, self.time, "ideal")
+
+    @abstractmethod
+    def _move(self, h: float) -> None:
+        """Integrate the held command over h [s], in place."""
+
+
+class IdealIntegrator(_Kinematic):
+    """The single integrator p_i' = u_i (seed 000, eq. (4)): u [m/s] held over h moves u h."""
+
+    def __init__(self, positions: np.ndarray, period: float) -> None:
+        super().__init__(np.asarray(positions, dtype=float)[:, :2], period)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(N, 2) positions [m]."""
+        return self.state
+
+    def observe(self) -> PointObservation:
+        """Current positions and the velocities being applied."""
+        return PointObservation(self.state.copy(), self.velocities.copy())
+
+    def _move(self, h: float) -> None:
+        self.state += self.velocities * h
 
 
 class FrontPointDrive:
@@ -116,49 +139,29 @@ def _check_finite(state: np.ndarray, step: int, time: float, plant: str) -> None
         )
 
 
-class IdealUnicycle:
+class IdealUnicycle(_Kinematic):
     """The kinematic model (1), integrated exactly for a command held over each period.
 
     For constant (v, w) over h the unicycle moves on an arc; the chord is
     v h sinc(w h / 2) along theta + w h / 2, exact for every w (no integration error).
     """
 
-    name = "ideal"
-    max_acceleration = float("inf")  # the kinematic model changes velocity at once
-
-    def __init__(self, poses: np.ndarray, period: float) -> None:
-        self.poses = np.array(poses, dtype=float)
-        self.velocities = np.zeros((len(self.poses), 2))
-        self.period = period
-        self.time = 0.0
-        self.physics_steps = 0
-
     @property
-    def n(self) -> int:
-        """Number of robots."""
-        return len(self.poses)
+    def poses(self) -> np.ndarray:
+        """(N, 3) poses x [m], y [m], theta [rad]."""
+        return self.state
 
     def observe(self) -> Observation:
-        """Current poses and the velocities being applied."""
-        return Observation(self.poses.copy(), self.velocities.copy())
+        """Current poses and the velocities (v, w) being applied."""
+        return Observation(self.state.copy(), self.velocities.copy())
 
-    def actuate(self, vw: np.ndarray) -> np.ndarray:
-        """Apply (N, 2) commands [m/s, rad/s]; the ideal model has no limits: returns (N,) ones."""
-        self.velocities = np.array(vw, dtype=float)
-        return np.ones(self.n)
-
-    def advance(self) -> None:
-        """Move every robot along its arc for one control period."""
-        h = self.period
+    def _move(self, h: float) -> None:
         v, w = self.velocities[:, 0], self.velocities[:, 1]
-        half = self.poses[:, 2] + 0.5 * w * h
+        half = self.state[:, 2] + 0.5 * w * h
         chord = v * h * np.sinc(w * h / (2 * np.pi))  # np.sinc(x) = sin(pi x) / (pi x)
-        self.poses[:, 0] += chord * np.cos(half)
-        self.poses[:, 1] += chord * np.sin(half)
-        self.poses[:, 2] += w * h
-        self.time += h
-        self.physics_steps += 1
-        _check_finite(self.poses, self.physics_steps, self.time, "ideal")
+        self.state[:, 0] += chord * np.cos(half)
+        self.state[:, 1] += chord * np.sin(half)
+        self.state[:, 2] += w * h
 
 
 class MujocoTeam:
