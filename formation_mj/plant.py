@@ -180,8 +180,13 @@ class MujocoTeam:
         return float(self.data.time)
 
     def _robot_dofs(self, n: int) -> np.ndarray:
-        """(nv,) robot index of each dof, from the root body of ``r{i}/chassis``."""
+        """(nv,) robot index of each dof, from the root body of ``r{i}/chassis``.
+
+        Also turns off MuJoCo's auto-reset: on a bad state MuJoCo would silently put the robots back
+        at their initial pose and the clock at 0, hiding when and where the run diverged.
+        """
         model = self.model
+        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         owner = np.full(model.nv, -1)
         for i in range(n):
             chassis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"r{i + 1}/chassis")
@@ -191,26 +196,43 @@ class MujocoTeam:
     def advance(self) -> None:
         """Step the physics through one control period; stop on a warning or a non-finite state."""
         before = self.data.warning.number.copy()
+        start_qvel = self.data.qvel.copy()  # to name the culprit if the period blows up
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         self.physics_steps += self.substeps
         fresh = np.flatnonzero(self.data.warning.number > before)
         finite = np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()
         if fresh.size == 0 and finite:
             return
-        if not finite:
-            bad_dofs = np.flatnonzero(~np.isfinite(self.data.qvel))
-            what = "non-finite state"
-        else:
+        if finite:
             kind = int(fresh[0])
-            info = int(self.data.warning.lastinfo[kind])
-            bad_dofs = np.array([info]) if 0 <= info < self.model.nv else np.array([], int)
+            bad_dofs = self._warning_dofs(kind, int(self.data.warning.lastinfo[kind]))
             what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}"
+        else:
+            # a NaN spreads to every body the constraint solver couples within one step, so name
+            # the robot whose state was already bad, or else the fastest one, at the period's start
+            bad = ~np.isfinite(start_qvel)
+            bad_dofs = (
+                np.flatnonzero(bad) if bad.any() else np.array([np.argmax(np.abs(start_qvel))])
+            )
+            what = "non-finite state"
         robots = sorted({int(self._dof_robot[k]) for k in bad_dofs if self._dof_robot[k] >= 0})
         who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
         raise DivergenceError(
             f"mujoco plant diverged at physics step {self.physics_steps}, "
             f"t = {self.time:.4f} s, {who}: {what}"
         )
+
+    def _warning_dofs(self, kind: int, info: int) -> np.ndarray:
+        """Dofs a warning's ``lastinfo`` points at: its meaning depends on the warning."""
+        model, w = self.model, mujoco.mjtWarning
+        if kind == w.mjWARN_BADQPOS and 0 <= info < model.nq:  # a qpos address
+            joint = np.flatnonzero(model.jnt_qposadr <= info).max()
+            return np.array([model.jnt_dofadr[joint]])
+        if kind == w.mjWARN_BADCTRL and 0 <= info < model.nu:  # an actuator
+            return np.array([model.jnt_dofadr[model.actuator_trnid[info, 0]]])
+        if kind in (w.mjWARN_BADQVEL, w.mjWARN_BADQACC) and 0 <= info < model.nv:  # a dof
+            return np.array([info])
+        return np.array([], dtype=int)
 
 
 class MujocoDiffDrive(MujocoTeam):

@@ -49,7 +49,17 @@ def test_mujoco_divergence_names_step_time_and_robot():
     plant.actuate(np.zeros((5, 2)))
     plant.advance()
     plant.data.qvel[plant._qvel[3, 0]] = np.inf  # robot R4 blows up
-    with pytest.raises(DivergenceError, match=r"physics step (\d+), t = 0\.0\d+ s, R4"):
+    # no auto-reset: the clock reports the end of the second period, not a reset to 0
+    with pytest.raises(DivergenceError, match=r"physics step 10, t = 0\.0200 s, R4"):
+        plant.advance()
+
+
+def test_mujoco_warning_on_a_bad_control_names_its_robot():
+    s = spec.load("tvf-quadrifolium")
+    plant = build_plant(s, "mujoco", np.array(s.robots.initial_poses))
+    plant.actuate(np.zeros((5, 2)))
+    plant.data.ctrl[plant._ctrl[2, 1]] = np.nan  # R3's right wheel motor
+    with pytest.raises(DivergenceError, match=r"R3: MuJoCo warning mjWARN_BADCTRL"):
         plant.advance()
 
 
