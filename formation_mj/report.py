@@ -10,7 +10,9 @@ from formation_mj.evaluate import Outcome
 
 def _fmt(x: float) -> str:
     if isinstance(x, float):
-        return "n/a" if math.isnan(x) else f"{x:.4g}"
+        if math.isnan(x):
+            return "n/a"
+        return str(int(x)) if x.is_integer() and abs(x) < 1e12 else f"{x:.4g}"
     return str(x)
 
 
