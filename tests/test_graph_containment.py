@@ -14,7 +14,7 @@ import pytest
 from formation_mj.graph import FormationGraph, containment_weights
 
 M, N = 6, 14  # masters, robots (leader excluded)
-NOTES = Path("/work/shared/notes/seed-004-topologies.md")
+NOTES = Path(__file__).resolve().parents[2] / "shared" / "notes" / "seed-004-topologies.md"
 
 # Shared by all three cases: the leader pins every master (b_i = 1), masters in a directed ring.
 _PIN = [(0, i, 1.0) for i in range(1, 7)]

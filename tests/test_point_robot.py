@@ -6,7 +6,6 @@ the massless attachment body does not even compile). ``_compose`` below is that 
 ``scene.compose`` takes ``freejoint=False`` it is used instead, and checked to give the same scene.
 """
 
-import inspect
 import os
 import xml.etree.ElementTree as ET
 
@@ -29,7 +28,6 @@ OBJECTS = {  # object type -> count attribute of MjModel
     mujoco.mjtObj.mjOBJ_SENSOR: "nsensor",
     mujoco.mjtObj.mjOBJ_LIGHT: "nlight",
 }
-HAS_FREEJOINT_FLAG = "freejoint" in inspect.signature(scene.compose).parameters
 
 
 def _local_compose(positions: np.ndarray) -> mjcf.RootElement:
@@ -46,12 +44,8 @@ def _local_compose(positions: np.ndarray) -> mjcf.RootElement:
 def _compose(positions: np.ndarray) -> mujoco.MjModel:
     """Compiled scene of point robots at positions (N, 2) x [m], y [m]."""
     positions = np.asarray(positions, dtype=float)
-    if HAS_FREEJOINT_FLAG:
-        poses = np.column_stack([positions, np.zeros(len(positions))])
-        root = scene.compose("point", poses, freejoint=False)
-    else:
-        root = _local_compose(positions)
-    return scene.compile_scene(root)
+    poses = np.column_stack([positions, np.zeros(len(positions))])
+    return scene.compile_scene(scene.compose("point", poses, freejoint=False))
 
 
 def _servo(model: mujoco.MjModel) -> tuple[float, float, float]:
@@ -233,7 +227,6 @@ def test_composed_robots_sit_where_asked():
     assert _clean(data)
 
 
-@pytest.mark.skipif(not HAS_FREEJOINT_FLAG, reason="scene.compose has no freejoint flag yet")
 def test_scene_compose_without_freejoint_matches_the_local_attachment():
     positions = np.array([[1.0, 2.0], [-3.0, 4.0]])
     ours = scene.compile_scene(_local_compose(positions))
