@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 import pytest
+from naming import unnamed_elements
 
 from formation_mj import scene
 from formation_mj.arms import ArmObservation, IdealArms, MujocoArms, compose_arms
@@ -70,17 +71,7 @@ def _flat(joints) -> np.ndarray:
 def test_paper_team_compiles_every_element_named_and_plants_agree_on_the_interface():
     model = compose_arms(MODELS)
     assert model.nq == model.nv == model.nu == sum(DOFS) == 35
-    for obj, count in (
-        (mujoco.mjtObj.mjOBJ_BODY, "nbody"),
-        (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),
-        (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"),
-        (mujoco.mjtObj.mjOBJ_SITE, "nsite"),
-        (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"),
-        (mujoco.mjtObj.mjOBJ_MATERIAL, "nmat"),
-    ):
-        start = 1 if obj == mujoco.mjtObj.mjOBJ_BODY else 0  # the world body
-        for k in range(start, getattr(model, count)):
-            assert mujoco.mj_id2name(model, obj, k), f"unnamed {obj.name} {k}"
+    assert unnamed_elements(model) == []
     for i, name in enumerate(MODELS):  # robot i is the model asked for
         assert model.joint(f"r{i + 1}/joint{ARM[name].n}").id >= 0
     # the arms' geoms never collide: not with each other, not with the floor

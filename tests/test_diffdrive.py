@@ -8,19 +8,10 @@ os.environ.setdefault("MUJOCO_GL", "disable")
 import mujoco
 import numpy as np
 import pytest
+from naming import unnamed_elements
 
 from formation_mj.resources import mjcf_path
 from formation_mj.scene import compile_scene, compose
-
-OBJECTS = {  # object type -> count attribute of MjModel
-    mujoco.mjtObj.mjOBJ_BODY: "nbody",
-    mujoco.mjtObj.mjOBJ_JOINT: "njnt",
-    mujoco.mjtObj.mjOBJ_GEOM: "ngeom",
-    mujoco.mjtObj.mjOBJ_SITE: "nsite",
-    mujoco.mjtObj.mjOBJ_ACTUATOR: "nu",
-    mujoco.mjtObj.mjOBJ_SENSOR: "nsensor",
-    mujoco.mjtObj.mjOBJ_LIGHT: "nlight",
-}
 
 
 def _geometry(model: mujoco.MjModel, prefix: str = "r1/") -> tuple[float, float]:
@@ -113,9 +104,7 @@ def test_scene_names_everything_and_steps_10_s_cleanly():
     model = compile_scene(compose("diffdrive", np.array([[0, 0, 0], [3, 0, np.pi / 2]])))
     assert model.opt.timestep == 0.002
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-    for obj, count in OBJECTS.items():
-        for i in range(getattr(model, count)):
-            assert mujoco.mj_id2name(model, obj, i), f"unnamed {obj.name} {i}"
+    assert unnamed_elements(model) == []
     data = mujoco.MjData(model)
     r, b = _geometry(model)
     commands = np.r_[_wheel_speeds(0.8, 1.5, r, b), _wheel_speeds(-0.8, -2.0, r, b)]

@@ -15,19 +15,10 @@ import mujoco
 import numpy as np
 import pytest
 from dm_control import mjcf
+from naming import unnamed_elements
 
 from formation_mj import scene
 from formation_mj.resources import mjcf_path
-
-OBJECTS = {  # object type -> count attribute of MjModel
-    mujoco.mjtObj.mjOBJ_BODY: "nbody",
-    mujoco.mjtObj.mjOBJ_JOINT: "njnt",
-    mujoco.mjtObj.mjOBJ_GEOM: "ngeom",
-    mujoco.mjtObj.mjOBJ_SITE: "nsite",
-    mujoco.mjtObj.mjOBJ_ACTUATOR: "nu",
-    mujoco.mjtObj.mjOBJ_SENSOR: "nsensor",
-    mujoco.mjtObj.mjOBJ_LIGHT: "nlight",
-}
 
 
 def _local_compose(positions: np.ndarray) -> mjcf.RootElement:
@@ -108,11 +99,7 @@ def test_every_element_is_named():
             if el.tag not in (section, "inertial"):  # inertial takes no name
                 assert el.get("name"), f"unnamed <{el.tag}> in point.xml <{section}>"
     model = _compose([[0.0, 0.0], [3.0, 0.0]])
-    for obj, count in OBJECTS.items():
-        for i in range(getattr(model, count)):
-            if obj == mujoco.mjtObj.mjOBJ_BODY and i == 0:
-                continue  # the world body
-            assert mujoco.mj_id2name(model, obj, i), f"unnamed {obj.name} {i}"
+    assert unnamed_elements(model) == []
 
 
 def test_pucks_touch_each_other_not_the_floor():

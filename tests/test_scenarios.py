@@ -5,20 +5,13 @@ import json
 import mujoco
 import numpy as np
 import pytest
+from naming import unnamed_elements
 
 from formation_mj import scene, spec
 from formation_mj.cli import main
 from formation_mj.plots import FIGURES
 
 NAMES = spec.builtin_names()
-OBJECTS = [
-    (mujoco.mjtObj.mjOBJ_BODY, "nbody"),
-    (mujoco.mjtObj.mjOBJ_JOINT, "njnt"),
-    (mujoco.mjtObj.mjOBJ_GEOM, "ngeom"),
-    (mujoco.mjtObj.mjOBJ_SITE, "nsite"),
-    (mujoco.mjtObj.mjOBJ_ACTUATOR, "nu"),
-    (mujoco.mjtObj.mjOBJ_SENSOR, "nsensor"),
-]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -30,11 +23,7 @@ def test_scene_compiles_steps_cleanly_and_names_everything(name):
     model = scene.compile_scene(
         scene.compose(s.robots.model, poses, freejoint=s.robots.model != "point")
     )
-    for obj, count in OBJECTS:
-        for k in range(getattr(model, count)):
-            if obj == mujoco.mjtObj.mjOBJ_BODY and k == 0:
-                continue  # the world body
-            assert mujoco.mj_id2name(model, obj, k), f"unnamed {obj.name} {k}"
+    assert unnamed_elements(model) == []
     data = mujoco.MjData(model)
     mujoco.mj_step(model, data, nstep=500)
     assert not any(w.number for w in data.warning)
