@@ -102,11 +102,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     )
     print(claims_table(outcome))
     for row in outcome.summary()["published"]:
-        print(
-            f"published: {row['quantity']}: paper {row['paper']}, measured {row['measured']:.4g}"
-            if isinstance(row["measured"], float)
-            else f"published: {row['quantity']}: paper {row['paper']}, measured {row['measured']}"
-        )
+        measured = row["measured"]
+        shown = "n/a (the run ends too early)" if measured is None else f"{measured:.4g}"
+        print(f"published: {row['quantity']}: paper {row['paper']}, measured {shown}")
     return 0
 
 
