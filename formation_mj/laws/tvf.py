@@ -59,6 +59,8 @@ def repulsion(alpha: np.ndarray, d: float, epsilon: float) -> tuple[np.ndarray, 
     diff = alpha[:, None, :] - alpha[None, :, :]  # alpha_i - alpha_j
     dist2 = (diff * diff).sum(-1)
     delta = (dist2 <= d * d) & (dist2 > 0)  # eq. (22), j != i (the pair i, i adds 0 anyway)
+    if not delta.any():  # the usual case: nobody within d, no field
+        return np.zeros_like(alpha), delta
     beta = epsilon * (diff * delta[..., None]).sum(1) @ FOCUS.T
     return beta, delta
 
@@ -196,9 +198,10 @@ class TvfLaw:
         e = alpha - alpha_star  # eqs. (14)-(15)
         beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
         u = -self.k * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
+        c, s = heading[:, 0], heading[:, 1]
         command = np.empty_like(u)  # A_i^-1 u = [heading . u, normal . u / l]
-        command[:, 0] = np.einsum("ij,ij->i", heading, u)
-        command[:, 1] = np.einsum("ij,ij->i", normal, u) / ell
+        command[:, 0] = c * u[:, 0] + s * u[:, 1]
+        command[:, 1] = (c * u[:, 1] - s * u[:, 0]) / ell
         signals = {
             "alpha": alpha,
             "alpha_star": alpha_star,
