@@ -5,6 +5,7 @@ Every FormationError becomes one line on stderr and exit status 2, before any ou
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -258,6 +259,9 @@ def main(argv: list[str] | None = None) -> int:
     except FormationError as exc:
         print(f"formation-mj: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (| head): stop quietly, as Unix tools do
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":
