@@ -45,15 +45,20 @@ def evaluate(
     """
     x = np.atleast_1d(series[claim.signal] if claim.signal in series else metrics[claim.signal])
     bound = claim.bound - (metrics[claim.allowance] if claim.allowance else 0.0)
-    if claim.check == "below_after":
+    if claim.check in ("below_after", "above_after"):
         window = x[t >= claim.after] if x.shape == t.shape else x
         if window.size == 0:
             nan = float("nan")
             return ClaimResult(
                 claim.id, None, nan, bound, nan, claim.source, claim.check, claim.after
             )
-        measured = float(window.max())
-        margin, passed = bound - measured, measured <= bound
+        if claim.check == "below_after":
+            measured = float(window.max())
+            margin = bound - measured
+        else:
+            measured = float(window.min())
+            margin = measured - bound
+        passed = margin >= 0
     elif claim.check in ("min_at_least", "min_above"):
         measured = float(x.min())
         margin = measured - bound

@@ -18,6 +18,9 @@ class ScenarioError(FormationError):
         self.source, self.key, self.message = source, key, message
         super().__init__(f"{source}: {key}: {message}" if key else f"{source}: {message}")
 
+    def __reduce__(self):  # so that a worker process can send it back to a sweep
+        return type(self), (self.source, self.key, self.message)
+
 
 class DivergenceError(FormationError):
     """The simulation produced a MuJoCo warning or a non-finite value."""

@@ -21,7 +21,14 @@ _COMMON = {
 # (tests/test_scenarios.py keeps these equal to what the functions below produce).
 SIGNALS = {
     "tvf": {"leader_error", "formation_error", "min_pair_distance", "min_axle_distance"},
-    "circle": {"radius_error", "spacing_error", "ccw_order", "min_pair_distance"},
+    "circle": {
+        "radius_error",
+        "spacing_error",
+        "ccw_order",
+        "min_pair_distance",
+        "min_body_distance",
+        "zeno_bound",
+    },
 }
 METRICS = {
     "tvf": _COMMON
@@ -65,6 +72,9 @@ METRICS = {
         "norm_Upsilon_Ld",
         "xi_min",
         "tau_max_s",
+        "zeno_bound_min_s",
+        "zeno_bound_min_after_20s_s",
+        "intervals_at_h_floor",
     },
 }
 
@@ -113,6 +123,10 @@ def settling_time(result: RunResult) -> float:
 
 def _max(x: np.ndarray) -> float:
     return float(x.max()) if x.size else float("nan")
+
+
+def _min(x: np.ndarray) -> float:
+    return float(x.min()) if x.size else float("nan")
 
 
 def _tvf_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
@@ -167,6 +181,11 @@ def _circle_signals(result: RunResult) -> dict[str, np.ndarray]:
         "spacing_error": np.abs(alpha - np.array(law.desired_angles)).max(axis=1),
         "ccw_order": order.astype(float),
         "min_pair_distance": pair_distances(cols["positions"]).min(axis=1),
+        # bodies: axle midpoints of wheeled robots, the pucks' centres otherwise
+        "min_body_distance": pair_distances(cols.get("poses", cols["positions"])[..., :2]).min(
+            axis=1
+        ),
+        "zeno_bound": cols["zeno_bound"].min(axis=1),
     }
 
 
@@ -196,4 +215,11 @@ def _circle_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[st
         "order_defect_max_rad": float(np.abs(alpha_sum - 2 * np.pi).max()),
         "min_pair_distance": float(series["min_pair_distance"].min()),
         "max_speed_m_s": float(np.linalg.norm(result.recording.columns["commands"], axis=-1).max()),
+        "zeno_bound_min_s": float(series["zeno_bound"].min()),
+        "zeno_bound_min_after_20s_s": _min(series["zeno_bound"][result.recording.t >= 20.0]),
+        # share of inter-event intervals at the sampling floor h: where the sampling, not the law,
+        # kept the events apart
+        "intervals_at_h_floor": float(np.mean(intervals <= 1.5 * result.period))
+        if intervals.size
+        else float("nan"),
     }

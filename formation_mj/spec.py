@@ -279,12 +279,15 @@ class Claim(_Frozen):
     ``min_at_least``: min of the signal over the whole run is >= bound - allowance, where
     ``allowance`` names a metric (e.g. the distance a sampled controller cannot react within).
     ``min_above``: min over the run is > bound. ``max_at_most``: max over the run is <= bound.
-    ``max_below``: max over the run is < bound. A signal may also name a scalar metric.
+    ``max_below``: max over the run is < bound. ``above_after``: min over t >= after is >= bound.
+    A signal may also name a scalar metric.
     """
 
     id: str
     signal: str
-    check: Literal["below_after", "min_at_least", "min_above", "max_at_most", "max_below"]
+    check: Literal[
+        "below_after", "above_after", "min_at_least", "min_above", "max_at_most", "max_below"
+    ]
     bound: Finite
     after: NonNegative = 0.0
     allowance: str = ""
@@ -320,7 +323,7 @@ class ScenarioSpec(_Frozen):
     def _consistent(self) -> "ScenarioSpec":
         self.law.check(self.robots)
         for k, c in enumerate(self.claims):
-            if c.after >= self.run.duration and c.check == "below_after":
+            if c.after >= self.run.duration and c.check in ("below_after", "above_after"):
                 raise _KeyError(
                     f"claims.{k}.after", "settling time is not before the end of the run"
                 )

@@ -62,3 +62,20 @@ def test_cli_sweep_writes_its_files(tmp_path, capsys):
     record = json.loads((out / "sweep.json").read_text())
     assert record["seeds"] == [0, 1] and len(record["runs"]) == 2
     assert (out / "sweep.md").read_text().startswith("# Sweep of circle-st-uniform")
+
+
+def test_a_run_that_fails_in_a_worker_is_reported_not_hung():
+    """Errors raised inside pool workers travel back (they pickle) and stop the sweep."""
+    import pickle
+
+    err = ScenarioError("f.toml", "law.k", "bad")
+    assert str(pickle.loads(pickle.dumps(err))) == str(err)
+    with pytest.raises(ScenarioError, match="min_separation"):
+        sweep(
+            "circle-et-uniform",
+            "ideal",
+            [0, 1],
+            2,
+            ("robots.random.min_separation=500.0",),
+            duration=0.1,
+        )

@@ -130,6 +130,12 @@ class CircleFormation:
         self.held_g = np.zeros(n)  # g_i(t_k)
         self.held_delta = np.zeros(n)  # delta_hat_i = delta_i(t_k)
         self.underflow = 0
+        self.tau_45 = np.full(n, h)  # the interval (45) predicted at each robot's last event
+        norm_upsilon_inv = float(1 / self.gamma.min())  # ||Upsilon^-1||
+        # (33): tau_m = 2 pi sigma / (phi (sqrt(N) rho e^|l| + sigma) ||Upsilon L_d^T|| ||Upsilon^-1||)
+        self._log_33 = math.log(
+            TWO_PI * p.sigma / (p.phi * self.norm_upsilon_lt * norm_upsilon_inv)
+        )
         self.constants = {
             "norm_Ld": self.norm_lt,
             "norm_Upsilon_Ld": self.norm_upsilon_lt,
@@ -156,7 +162,9 @@ class CircleFormation:
             self.held_delta = np.where(due, delta, self.held_delta)
             if isinstance(self.schedule, SelfTriggered):
                 self.network.broadcast(k, due, delta)  # sent only at the sender's events
-                self.schedule.schedule(k, due, self._interval_45(l_now), self.h)
+                tau = self._interval_45(l_now)
+                self.tau_45 = np.where(due, tau, self.tau_45)
+                self.schedule.schedule(k, due, tau, self.h)
         kl = p.k_r * self.held_l
         x, y = p_hat[:, 0], p_hat[:, 1]
         u = np.empty_like(p_hat)  # eq. (14)
@@ -166,8 +174,24 @@ class CircleFormation:
             "alpha": alpha,
             "radius": np.sqrt((p_hat * p_hat).sum(1)),
             "event": due,
+            "zeno_bound": self._zeno_bound(l_now),
         }
         return u, signals
+
+    def _zeno_bound(self, l_now: np.ndarray) -> np.ndarray:
+        """(N,) the paper's own lower bound on the next inter-event time [s]: tau_m of (33) at the
+        current |l_i| (event-triggered), the interval (45) last predicted (self-triggered), h
+        (periodic). The sampled run never triggers faster than h; this says how fast the law asks."""
+        if isinstance(self.schedule, SelfTriggered):
+            return self.tau_45.copy()
+        if isinstance(self.schedule, EventTriggered):
+            n = len(l_now)
+            scale = np.abs(l_now) / self.p.length_unit**2
+            log_den = np.logaddexp(
+                math.log(math.sqrt(n) * self.p.rho) + scale, math.log(self.p.sigma)
+            )
+            return np.exp(self._log_33 - log_den)
+        return np.full(len(l_now), self.h)
 
     def _log_scale(self, l_now: np.ndarray) -> np.ndarray:
         """log(rho e^{|l_i|}), which never overflows; l_i in the trigger's length unit."""
