@@ -104,7 +104,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(claims_table(outcome))
     for row in outcome.summary()["published"]:
         measured = row["measured"]
-        shown = "n/a (the run ends too early)" if measured is None else f"{measured:.4g}"
+        shown = "n/a (the run ends too early)" if measured is None else f"{measured:.6g}"
         print(f"published: {row['quantity']}: paper {row['paper']}, measured {shown}")
     return 0
 
