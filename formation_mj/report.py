@@ -103,7 +103,11 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
                 continue
             mark = "PASS" if c.passed else "**FAIL**"
             cells.append(f"{mark} {_fmt(c.measured)} / {_fmt(c.bound)} ({_fmt(c.margin)})")
-        when = f" (t >= {claim.after:g} s)" if claim.check == "below_after" else " (whole run)"
+        when = (
+            f" (t >= {claim.after:g} s)"
+            if claim.check in ("below_after", "above_after")
+            else " (whole run)"
+        )
         lines.append(f"| `{claim.id}`{when} | {_cell(claim.source)} | " + " | ".join(cells) + " |")
     lines += [""] + [f"- `{c.id}` bound: {_cell(c.why)}" for c in spec.claims if c.why]
     lines += [
