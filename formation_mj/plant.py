@@ -61,6 +61,10 @@ class _Kinematic(ABC):
         """Number of robots."""
         return len(self.state)
 
+    def observe(self) -> "Observation | PointObservation":
+        """Current state and the commands being applied, as the subclass's observation."""
+        return self.observation(self.state.copy(), self.velocities.copy())
+
     def actuate(self, command: np.ndarray) -> np.ndarray:
         """Hold (N, 2) commands over the next period; no limits: returns (N,) ones."""
         self.velocities = np.array(command, dtype=float)
@@ -81,6 +85,8 @@ class _Kinematic(ABC):
 class IdealIntegrator(_Kinematic):
     """The single integrator p_i' = u_i (seed 000, eq. (4)): u [m/s] held over h moves u h."""
 
+    observation = PointObservation  # positions (N, 2), velocities (N, 2)
+
     def __init__(self, positions: np.ndarray, period: float) -> None:
         super().__init__(np.asarray(positions, dtype=float)[:, :2], period)
 
@@ -88,10 +94,6 @@ class IdealIntegrator(_Kinematic):
     def positions(self) -> np.ndarray:
         """(N, 2) positions [m]."""
         return self.state
-
-    def observe(self) -> PointObservation:
-        """Current positions and the velocities being applied."""
-        return PointObservation(self.state.copy(), self.velocities.copy())
 
     def _move(self, h: float) -> None:
         self.state += self.velocities * h
@@ -146,14 +148,12 @@ class IdealUnicycle(_Kinematic):
     v h sinc(w h / 2) along theta + w h / 2, exact for every w (no integration error).
     """
 
+    observation = Observation  # poses (N, 3), velocities (v, w) (N, 2)
+
     @property
     def poses(self) -> np.ndarray:
         """(N, 3) poses x [m], y [m], theta [rad]."""
         return self.state
-
-    def observe(self) -> Observation:
-        """Current poses and the velocities (v, w) being applied."""
-        return Observation(self.state.copy(), self.velocities.copy())
 
     def _move(self, h: float) -> None:
         v, w = self.velocities[:, 0], self.velocities[:, 1]
