@@ -20,16 +20,19 @@ Units: angles [rad], rates [rad/s], accelerations [rad/s^2], torques [N m], posi
 velocities [m/s], times [s].
 """
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import mujoco
 import numpy as np
+from scipy.integrate import solve_ivp
 
 from formation_mj import scene
 from formation_mj.dynamics import ArmModel
 from formation_mj.errors import DivergenceError
 from formation_mj.plant import MujocoTeam
+from formation_mj.resources import mjcf_path
 
 Joints = Sequence[np.ndarray] | Sequence[Sequence[float]]
 
@@ -51,6 +54,95 @@ class ArmObservation:
     dx: np.ndarray
 
 
+class Feedback(Protocol):
+    """A continuous-time controller with states of its own, closed around a plant by
+    :func:`integrate_closed_loop` (the paper's controllers are continuous-time)."""
+
+    def controller_state(self, i: int) -> np.ndarray:
+        """(c_i,) the controller states of robot i (adaptive estimates)."""
+
+    def rates(
+        self,
+        i: int,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        x: np.ndarray,
+        dx: np.ndarray,
+        state: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Torque u_i (n_i,) [N m] and the rate of the controller states at time t [s]."""
+
+    def set_controller_state(self, i: int, state: np.ndarray) -> None:
+        """Store the controller states of robot i at the end of a period."""
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Error control of the closed-loop integrator (scipy's LSODA)."""
+
+    rtol: float = 1e-6
+    atol: float = 1e-8
+
+
+def integrate_closed_loop(
+    robot: int,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    feedback: Feedback,
+    sense: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
+    accelerate: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
+    t_eval: np.ndarray,
+    tolerance: Tolerance,
+) -> tuple[np.ndarray, int]:
+    """Integrate (1b) closed by a continuous-time law for one robot, from t_eval[0] to t_eval[-1].
+
+    The state is (q, dq, controller states); the plant senses the end effector x, dx at (q, dq)
+    and gives the joint accelerations under u (its disturbance mu added). LSODA (scipy) switches
+    between Adams and BDF steps with error control: the paper's gains make the start-up transient
+    a matter of microseconds and stiff, the rest of the run smooth.
+
+    Args:
+        robot: 0-based index.
+        q0, dq0: (n,) joint angles [rad] and rates [rad/s] at t_eval[0].
+        feedback: the law.
+        sense: (q, dq) -> (x, dx) [m, m/s], the plant's measurement of the end effector.
+        accelerate: (q, dq, u) -> ddq [rad/s^2], the plant's dynamics (1b) with u + mu.
+        t_eval: (K,) increasing times at which the state is returned [s].
+        tolerance: error control.
+
+    Returns:
+        (K, 2 n + c) states at t_eval, and the number of right-hand-side evaluations.
+
+    Raises:
+        DivergenceError: the integrator failed or the state became non-finite, with the time.
+    """
+    n = len(q0)
+    z0 = np.concatenate([q0, dq0, feedback.controller_state(robot)])
+
+    def rhs(tau: float, z: np.ndarray) -> np.ndarray:
+        qq, vv = z[:n], z[n : 2 * n]
+        x, dx = sense(qq, vv)
+        u, dc = feedback.rates(robot, tau, qq, vv, x, dx, z[2 * n :])
+        return np.concatenate([vv, accelerate(qq, vv, u), dc])
+
+    if len(t_eval) < 2:  # nothing to integrate
+        return z0[None, :].copy(), 0
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), z0, method="LSODA", t_eval=t_eval,
+                        rtol=tolerance.rtol, atol=tolerance.atol)  # fmt: skip
+    done = sol.y.shape[1] if sol.y.ndim == 2 else 0
+    bad = ~np.isfinite(sol.y).all(axis=0) if done else np.array([True])
+    if not sol.success or done < len(t_eval) or bad.any():
+        k = int(np.argmax(bad)) if bad.any() else done
+        when = t_eval[min(k, len(t_eval) - 1)]
+        raise DivergenceError(
+            f"closed loop diverged near t = {when:.4f} s, robot R{robot + 1}: "
+            f"{sol.message if not sol.success else 'non-finite state'}"
+        )
+    return sol.y.T.copy(), int(sol.nfev)
+
+
 def _per_robot(values: Joints | None, dofs: Sequence[int], what: str) -> list[np.ndarray]:
     """N arrays (n_i,) of floats from ``values`` (None: zeros), checking every length."""
     if values is None:
@@ -66,10 +158,14 @@ def _per_robot(values: Joints | None, dofs: Sequence[int], what: str) -> list[np
     return out
 
 
-def compose_arms(models: str | Sequence[str], bases: np.ndarray | None = None) -> mujoco.MjModel:
+def compose_arms(
+    models: str | Sequence[str], bases: np.ndarray | None = None, arena: str = "arena"
+) -> mujoco.MjModel:
     """Compiled scene of arms on the arena, for :class:`MujocoArms`.
 
     Args:
+        arena: arena file stem under ``mjcf/`` (``arena_arms``: the fine step of digital arm
+            controllers).
         models: arm file stem (``"arm2"``, ``"arm3"``) for all robots, or one per robot; with a
             single stem, ``bases`` fixes N.
         bases: (N, 2) x [m], y [m] of each arm's attachment frame on the floor (its shoulder is
@@ -87,7 +183,7 @@ def compose_arms(models: str | Sequence[str], bases: np.ndarray | None = None) -
     if bases.ndim != 2 or bases.shape[1] != 2:
         raise ValueError(f"bases must have shape (N, 2), got {bases.shape}")
     poses = np.column_stack([bases, np.zeros(len(bases))])
-    return scene.compile_scene(scene.compose(models, poses, freejoint=False))
+    return scene.compile_scene(scene.compose(models, poses, arena=arena, freejoint=False))
 
 
 class IdealArms:
@@ -181,6 +277,30 @@ class IdealArms:
         self.torque = _per_robot(command, self.dofs, "torques")
         return np.ones(self.n)
 
+    def sense(self, i: int, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """End effector x = h(q) and dx = J(q) dq of robot i at (q, dq), (1a)."""
+        arm = self.arms[i]
+        return arm.end_effector(q), arm.jacobian(q) @ dq
+
+    def solve_closed_loop(
+        self, i: int, feedback: Feedback, t_eval: np.ndarray, tolerance: Tolerance
+    ) -> np.ndarray:
+        """Robot i under a continuous-time law over t_eval (no hold): (1b) with Pinocchio's forward
+        dynamics, :func:`integrate_closed_loop`.
+
+        Returns:
+            (K, 2 n + c) states (q, dq, controller states) at t_eval.
+        """
+        arm, mu = self.arms[i], self.disturbance[i]
+        z, nfev = integrate_closed_loop(
+            i, self.q[i], self.dq[i], feedback, lambda q, dq: self.sense(i, q, dq),
+            lambda q, dq, u: arm.forward_dynamics(q, dq, u + mu), t_eval, tolerance,
+        )  # fmt: skip
+        n = arm.n
+        self.q[i], self.dq[i] = z[-1, :n].copy(), z[-1, n : 2 * n].copy()
+        self.physics_steps += nfev
+        return z
+
     def advance(self) -> None:
         """Integrate one control period; stop on a non-finite state, naming the robot."""
         h = self.period / self.substeps
@@ -245,6 +365,7 @@ class MujocoArms(MujocoTeam):
         q0: Joints | None = None,
         dq0: Joints | None = None,
         disturbance: Joints | None = None,
+        arm_files: Sequence[str] | None = None,
     ) -> None:
         """Resolve names once and place the team at its initial state.
 
@@ -257,7 +378,10 @@ class MujocoArms(MujocoTeam):
             q0: N arrays (n_i,) of initial joint angles [rad]; None for the model's qpos0 (zeros).
             dq0: N arrays (n_i,) of initial joint rates [rad/s]; None for rest.
             disturbance: N arrays (n_i,) of constant joint disturbances mu_i [N m]; None for none.
+            arm_files: the MJCF file stem of each arm, for :meth:`solve_closed_loop`.
         """
+        self.arm_files = None if arm_files is None else tuple(arm_files)
+        self._singles: dict[str, tuple[mujoco.MjModel, mujoco.MjData]] = {}
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.model, self.data = model, mujoco.MjData(model)
         self.period, self.substeps = period, int(substeps)
@@ -352,6 +476,89 @@ class MujocoArms(MujocoTeam):
         return ArmObservation(
             tuple(np.split(q, self._split)), tuple(np.split(dq, self._split)), x, dx
         )
+
+    def _slices(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """qpos addresses, dof addresses and actuators of robot i."""
+        mask = self._robot_of_joint == i
+        return self._qpos[mask], self._qvel[mask], self._ctrl[mask]
+
+    def sense(self, i: int, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """End effector of robot i at (q, dq) from MuJoCo's kinematics of the scene."""
+        qa, va, _ = self._slices(i)
+        self.data.qpos[qa], self.data.qvel[va] = q, dq
+        mujoco.mj_kinematics(self.model, self.data)
+        return self._end_effector(i, dq)
+
+    def solve_closed_loop(
+        self, i: int, feedback: Feedback, t_eval: np.ndarray, tolerance: Tolerance
+    ) -> np.ndarray:
+        """Robot i under a continuous-time law over t_eval (no hold).
+
+        MuJoCo supplies the physics: the forward dynamics (``mj_forward``: ``qacc`` under ``ctrl``
+        and the disturbance in ``qfrc_applied``) and the kinematics of the end effector;
+        :func:`integrate_closed_loop` integrates, because MuJoCo's fixed-step integrators hold the
+        torque over a step and the paper's law is continuous. The arms do not interact, so each is
+        integrated alone, on MuJoCo's compilation of its own MJCF file (the file the scene
+        attaches; ``arm_files``), a fifth of the cost of the 14-arm scene per evaluation; the
+        scene then takes the final state.
+
+        Returns:
+            (K, 2 n + c) states (q, dq, controller states) at t_eval.
+        """
+        if self.arm_files is None:
+            raise ValueError("continuous integration needs the arms' MJCF files (arm_files)")
+        model, data = self._single_arm(self.arm_files[i])
+        qa, va, _ = self._slices(i)
+        data.qfrc_applied[:] = self.data.qfrc_applied[va]
+        warned = data.warning.number.copy()
+        ee = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
+        base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
+
+        def sense(q, dq):
+            data.qpos[:], data.qvel[:] = q, dq
+            mujoco.mj_kinematics(model, data)
+            rot = data.xmat[base].reshape(3, 3)
+            tip = data.site_xpos[ee]
+            vel = (dq[:, None] * np.cross(data.xaxis, tip - data.xanchor)).sum(axis=0)
+            return (rot.T @ (tip - data.xpos[base]))[[0, 2]], (rot.T @ vel)[[0, 2]]
+
+        def accelerate(q, dq, u):
+            data.qpos[:], data.qvel[:], data.ctrl[:] = q, dq, u
+            mujoco.mj_forward(model, data)
+            return data.qacc.copy()
+
+        q0, dq0 = self.data.qpos[qa].copy(), self.data.qvel[va].copy()
+        z, nfev = integrate_closed_loop(i, q0, dq0, feedback, sense, accelerate, t_eval, tolerance)
+        if (fresh := np.flatnonzero(data.warning.number > warned)).size:
+            raise DivergenceError(
+                f"mujoco plant diverged in [{t_eval[0]:.4f}, {t_eval[-1]:.4f}] s, robot R{i + 1}: "
+                f"MuJoCo warning {mujoco.mjtWarning(int(fresh[0])).name}"
+            )
+        n = len(qa)
+        self.data.qpos[qa], self.data.qvel[va] = z[-1, :n], z[-1, n : 2 * n]
+        self.data.time = t_eval[-1]
+        mujoco.mj_forward(self.model, self.data)
+        self.physics_steps += nfev
+        return z
+
+    def _single_arm(self, name: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
+        """MuJoCo's compilation of one arm's MJCF file alone (cached per file)."""
+        if name not in self._singles:
+            model = mujoco.MjModel.from_xml_path(str(mjcf_path(name)))
+            model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+            if model.nq != model.nv or model.nv != model.nu:
+                raise ValueError(f"{name}: expected hinges with one motor each")
+            self._singles[name] = (model, mujoco.MjData(model))
+        return self._singles[name]
+
+    def _end_effector(self, i: int, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """x, dx of robot i from MuJoCo's kinematics (computed), joint rates dq."""
+        data = self.data
+        joints = self._joint_ids[self._robot_of_joint == i]
+        rot = data.xmat[self._chassis[i]].reshape(3, 3)
+        ee = data.site_xpos[self._site[i]]
+        vel = (dq[:, None] * np.cross(data.xaxis[joints], ee - data.xanchor[joints])).sum(axis=0)
+        return (rot.T @ (ee - data.xpos[self._chassis[i]]))[[0, 2]], (rot.T @ vel)[[0, 2]]
 
     def actuate(self, command: Joints) -> np.ndarray:
         """Send joint torques to the motors for the next period.

@@ -5,12 +5,13 @@ Every FormationError becomes one line on stderr and exit status 2, before any ou
 
 import argparse
 import json
+import multiprocessing
 import os
 import sys
 import time
 from pathlib import Path
 
-from formation_mj import outputs, report, spec
+from formation_mj import outputs, report, spec, sweep
 from formation_mj.errors import FormationError, ScenarioError
 from formation_mj.evaluate import Outcome, check_names, json_safe, judge
 from formation_mj.runner import run
@@ -109,6 +110,20 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench_one(job: tuple[str, str, float | None]) -> Outcome:
+    name, plant, duration = job
+    return judge(run(spec.load(name), plant, duration=duration))
+
+
+def _bench_line(outcome: Outcome) -> None:
+    r = outcome.result
+    print(
+        f"{r.spec.name} on {r.plant}: {'all claims pass' if outcome.passed else 'CLAIMS FAIL'}"
+        f" ({r.wall_time_s:.1f} s wall)",
+        flush=True,
+    )
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
     names = [n for n in spec.builtin_names() if args.suite in spec.load(n).tags]
@@ -117,20 +132,22 @@ def cmd_bench(args: argparse.Namespace) -> int:
     specs = [spec.load(n) for n in names]
     for s in specs:
         _check_run_args(s, args)
-    groups = []
+    jobs = [(s.name, plant, args.duration) for s in specs for plant in s.plants]
+    workers = min(args.workers or sweep.default_workers(), len(jobs))
     with outputs.staged(Path(args.out)) as folder:
-        for s in specs:
-            outcomes = []
-            for plant in s.plants:
-                outcome = judge(
-                    run(s, plant, duration=args.duration, progress=Progress(f"{s.name} [{plant}]"))
-                )
-                print(
-                    f"{s.name} on {plant}: {'all claims pass' if outcome.passed else 'CLAIMS FAIL'}"
-                    f" ({outcome.result.wall_time_s:.1f} s wall)"
-                )
-                outcomes.append(outcome)
-            groups.append(outcomes)
+        done: list[Outcome] = []
+        if workers <= 1:
+            for name, plant, duration in jobs:
+                s = next(x for x in specs if x.name == name)
+                progress = Progress(f"{name} [{plant}]")
+                done.append(judge(run(s, plant, duration=duration, progress=progress)))
+                _bench_line(done[-1])
+        else:  # independent runs, seeded from the files: the same bits whatever the pool size
+            with multiprocessing.get_context("spawn").Pool(workers) as pool:
+                for outcome in pool.imap(_bench_one, jobs):
+                    done.append(outcome)
+                    _bench_line(outcome)
+        groups = [[o for o in done if o.result.spec.name == s.name] for s in specs]
         passed = report.write(groups, folder, args.suite)
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
@@ -164,7 +181,6 @@ def sweep_table(summary: list[dict]) -> str:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a scenario over many seeds (and a grid), in parallel; print pass rates."""
-    from formation_mj import sweep
 
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
@@ -232,6 +248,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--suite", default="paper", help="scenario tag selecting the suite")
     b.add_argument("--out", default="reports")
     b.add_argument("--duration", type=float, default=None, help="shorten every run (smoke tests)")
+    b.add_argument("--workers", type=int, default=0, help="processes (default: the cores)")
     w = sub.add_parser(
         "sweep", help="Monte Carlo over seeds (and a grid of overrides), in parallel"
     )

@@ -127,6 +127,11 @@ class ArmModel:
             [self.model.inertias[k].toDynamicParameters() for k in range(1, self.n + 1)]
         )
         self._choose_basis()
+        self._link_rates = self._angular_map(np.zeros(self.n))
+        probe = np.random.default_rng(_BASIS_SEED).uniform(-np.pi, np.pi, (4, self.n))
+        if any(not np.allclose(self._angular_map(q), self._link_rates, atol=1e-12) for q in probe):
+            raise ValueError(f"{path}: not a planar chain (link rates depend on q)")
+        self._link_rates.setflags(write=False)
         self._zero = np.zeros(self.n)
         self._y_full = np.empty((self.n, 10 * self.n))
         self._points = np.empty((self.n + 1, 3))
@@ -270,6 +275,44 @@ class ArmModel:
         u[0] *= s
         u[1] *= -s
         return u[::-1].copy()
+
+    def link_frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Link directions and link rates of the planar chain, the pieces of Y_k and J-hat.
+
+        With u_k the unit vector along link k and S the map from joint rates to link angular rates
+        (about the plane normal), column k of Y_k(q, y) is rot90(u_k) (S y)_k, so that
+        Y_k(q, y) = rot90(U) diag(S y), J-hat(q) = rot90(U) diag(theta_k-hat) S for any length
+        estimates, and d/dt rot90(u_k) = -u_k (S dq)_k. U comes from Pinocchio's forward
+        kinematics; S from its angular Jacobians, which do not depend on q for a planar chain
+        (checked at construction), so it is computed once.
+
+        Args:
+            q: (n,) joint angles [rad].
+
+        Returns:
+            U (2, n) unit link directions in task coordinates, and S (n, n) [rad/rad] (for a
+            serial planar chain, ones on and below the diagonal). S is shared: do not modify it.
+        """
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        tips = self._points
+        for k in range(1, self.n + 1):
+            tips[k - 1] = data.oMi[k].translation
+        tips[self.n] = pin.updateFramePlacement(model, data, self._ee).translation
+        u = self._task_rows @ (tips[1:] - tips[:-1]).T
+        u /= np.sqrt(u[0] ** 2 + u[1] ** 2)
+        return u, self._link_rates
+
+    def _angular_map(self, q: np.ndarray) -> np.ndarray:
+        """(n, n) joint rates -> link angular rates about the plane normal, at q (Pinocchio)."""
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        return np.array(
+            [
+                self._normal @ pin.getJointJacobian(model, data, k, pin.LOCAL_WORLD_ALIGNED)[3:]
+                for k in range(1, self.n + 1)
+            ]
+        )
 
     # ------------------------------------------------------------------ dynamic regressor
 

@@ -29,6 +29,15 @@ SIGNALS = {
         "min_body_distance",
         "zeno_bound",
     },
+    "taskspace": {
+        "position_agreement",
+        "velocity_agreement",
+        "formation_error",
+        "master_formation_error",
+        "slave_formation_error",
+        "estimate_error",
+        "lyapunov_ratio",
+    },
 }
 METRICS = {
     "tvf": _COMMON
@@ -76,17 +85,40 @@ METRICS = {
         "zeno_bound_min_after_20s_s",
         "intervals_at_h_floor",
     },
+    "taskspace": _COMMON
+    | {
+        "estimator_settling_s",
+        "position_agreement_settling_s",
+        "velocity_agreement_settling_s",
+        "formation_settling_s",
+        "position_agreement_at_15s_m",
+        "velocity_agreement_at_15s_m_s",
+        "formation_error_at_23s_m",
+        "formation_error_final_m",
+        "lyapunov_ratio_max",
+        "max_torque_Nm",
+        "max_beta",
+        "link_length_error_final_m",
+        "max_theta_d_norm",
+        "max_mu_hat_norm",
+        "clipped_estimator_steps",
+        "rhs_evaluations_per_s",
+        "estimator_step_s",
+    },
 }
 
 
 def signals(result: RunResult) -> dict[str, np.ndarray]:
     """Time series (K,) the claims of the scenario's paper check."""
-    return {"tvf": _tvf_signals, "circle": _circle_signals}[result.spec.law.kind](result)
+    kinds = {"tvf": _tvf_signals, "circle": _circle_signals, "taskspace": _taskspace_signals}
+    return kinds[result.spec.law.kind](result)
 
 
 def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """Scalar metrics of a run: the paper's own, then the costs every run has."""
-    kind = {"tvf": _tvf_metrics, "circle": _circle_metrics}[result.spec.law.kind]
+    kind = {"tvf": _tvf_metrics, "circle": _circle_metrics, "taskspace": _taskspace_metrics}[
+        result.spec.law.kind
+    ]
     cols, h = result.recording.columns, result.period
     saturated = cols["demand_ratio"] > 1.0
     out = kind(result, series)
@@ -222,4 +254,118 @@ def _circle_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[st
         "intervals_at_h_floor": float(np.mean(intervals <= 1.5 * result.period))
         if intervals.size
         else float("nan"),
+    }
+
+
+def surface_time(result: RunResult) -> float:
+    """t_1 (t_2) of Theorems 2-3: the first instant from which every estimator of every robot stays
+    on its sliding surface (sigma_i = 0, eps_i = 0 in all three layers) [s]; inf if never."""
+    on = result.recording.columns["on_surface"].all(axis=1)
+    t = result.recording.t
+    stays = np.flip(np.logical_and.accumulate(np.flip(on)))  # on from k to the end
+    return float(t[np.argmax(stays)]) if stays.any() else float("inf")
+
+
+def lyapunov_v1(result: RunResult) -> np.ndarray:
+    """(K, N) V_1i of (16) (V*_3i of (22a) for slaves) with the true H_i(q), theta_d, mu_i.
+
+    V_1i = s^T H s / 2 + theta-tilde_d^T theta-tilde_d / (2 Gamma_d) + mu-tilde^T mu-tilde /
+    (2 Gamma_mu); the baseline (24) has no disturbance observer, and its V drops the mu term.
+    The true parameters are the oracle's: the arm's base parameters (Pinocchio, from its MJCF) and
+    the disturbances the run drew.
+    """
+    from formation_mj.laws import arm_models
+
+    spec, cols = result.spec, result.recording.columns
+    law = spec.law
+    arms = arm_models(spec.robots.models)
+    observer = law.variant != "baseline"
+    v = np.zeros(cols["q"].shape[:2])
+    for i, arm in enumerate(arms):
+        n, p = arm.n, len(arm.columns)
+        q, s = cols["q"][:, i, :n], cols["s"][:, i, :n]
+        d_err = cols["theta_d"][:, i, :p] - arm.theta_d
+        v[:, i] = 0.5 * (d_err * d_err).sum(axis=1) / law.gamma_d
+        if observer:
+            m_err = cols["mu_hat"][:, i, :n] - result.disturbances[i]
+            v[:, i] += 0.5 * (m_err * m_err).sum(axis=1) / law.gamma_mu
+        for k in range(len(q)):
+            v[k, i] += 0.5 * s[k] @ arm.mass_matrix(q[k]) @ s[k]
+    return v
+
+
+def _taskspace_signals(result: RunResult) -> dict[str, np.ndarray]:
+    """Seed 004: the agreement errors max_i ||x-tilde_i|| [m] and max_i ||x-tilde dot_i|| [m/s] of
+    Figs. 5-6, the formation errors of Definitions 1-2 [m] (all, masters, slaves), the estimators'
+    own formation error [m], and ``lyapunov_ratio``: max_i V_1i(t) / V_1i(t_1) from the estimators'
+    surface time t_1 on (0 before it, where Theorem 2 promises nothing)."""
+    cols = result.recording.columns
+    m = result.spec.law.masters
+    form = cols["formation_error"]
+    v1 = lyapunov_v1(result)
+    t1 = surface_time(result)
+    t = result.recording.t
+    ratio = np.zeros(len(t))
+    after = t >= t1
+    if after.any():
+        base = v1[np.argmax(after)]
+        ratio[after] = (v1[after] / np.where(base > 0, base, np.inf)).max(axis=1)
+    return {
+        "position_agreement": np.linalg.norm(cols["x_tilde"], axis=-1).max(axis=1),
+        "velocity_agreement": np.linalg.norm(cols["x_tilde_dot"], axis=-1).max(axis=1),
+        "formation_error": form.max(axis=1),
+        "master_formation_error": form[:, :m].max(axis=1),
+        "slave_formation_error": form[:, m:].max(axis=1),
+        "estimate_error": cols["estimate_error"].max(axis=1),
+        "lyapunov_ratio": ratio,
+    }
+
+
+def settling(t: np.ndarray, signal: np.ndarray, bound: float) -> float:
+    """First time from which ``signal`` stays at or below ``bound`` [s]; inf if it never does."""
+    ok = np.flip(np.logical_and.accumulate(np.flip(signal <= bound)))
+    return float(t[np.argmax(ok)]) if ok.any() else float("inf")
+
+
+def _at(t: np.ndarray, signal: np.ndarray, when: float) -> float:
+    """The signal at the first sample at or after ``when`` (NaN when the run is shorter)."""
+    k = np.searchsorted(t, when - 1e-9)
+    return float(signal[k]) if k < len(t) else float("nan")
+
+
+def _taskspace_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Seed 004: settling of agreement and formation (at the claims' bounds), the values at the
+    paper's 15 s and 23 s, the estimates' sizes, and the integrator's work."""
+    from formation_mj.laws import arm_models
+
+    spec, t, cols = result.spec, result.recording.t, result.recording.columns
+    bounds = {c.signal: c.bound for c in spec.claims}
+    arms = arm_models(spec.robots.models)
+    lengths = max(
+        float(np.abs(cols["theta_k"][-1, i, : arm.n] - arm.link_lengths).max())
+        for i, arm in enumerate(arms)
+    )
+    return {
+        "estimator_settling_s": surface_time(result),
+        "position_agreement_settling_s": settling(
+            t, series["position_agreement"], bounds.get("position_agreement", 0.01)
+        ),
+        "velocity_agreement_settling_s": settling(
+            t, series["velocity_agreement"], bounds.get("velocity_agreement", 0.01)
+        ),
+        "formation_settling_s": settling(
+            t, series["formation_error"], bounds.get("formation_error", 0.01)
+        ),
+        "position_agreement_at_15s_m": _at(t, series["position_agreement"], 15.0),
+        "velocity_agreement_at_15s_m_s": _at(t, series["velocity_agreement"], 15.0),
+        "formation_error_at_23s_m": _at(t, series["formation_error"], 23.0),
+        "formation_error_final_m": float(series["formation_error"][-1]),
+        "lyapunov_ratio_max": float(series["lyapunov_ratio"].max()),
+        "max_torque_Nm": float(np.nanmax(np.abs(cols["torque"]))),
+        "max_beta": float(cols["beta"].max()),
+        "link_length_error_final_m": lengths,
+        "max_theta_d_norm": float(np.sqrt(np.nansum(cols["theta_d"] ** 2, axis=-1)).max()),
+        "max_mu_hat_norm": float(np.sqrt(np.nansum(cols["mu_hat"] ** 2, axis=-1)).max()),
+        "clipped_estimator_steps": float(result.counts.get("clipped_estimator_steps", 0)),
+        "rhs_evaluations_per_s": float(result.physics_steps / result.sim_time_s),
     }

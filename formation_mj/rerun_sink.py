@@ -148,11 +148,8 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
                 origins=_xyz(poses[..., :2]).reshape(-1, 3), vectors=_xyz(heading).reshape(-1, 3)
             ).partition(sink.per_frame(sink.n)),
         )
-    points = (
-        cols["alpha"][k]
-        if "alpha" in cols and result.spec.law.kind == "tvf"
-        else (cols["positions"][k])
-    )
+    kind = result.spec.law.kind
+    points = cols[{"tvf": "alpha", "circle": "positions", "taskspace": "x"}[kind]][k]
     sink.points("world/front_points", points, 0.02)
     sink.static(
         "world/paths",
@@ -160,7 +157,9 @@ def log_run(result: RunResult, rec: rr.RecordingStream, entity_root: str = "") -
             _xyz(points.transpose(1, 0, 2)), colors=sink.colors, radii=0.01, labels=sink.labels
         ),
     )
-    {"tvf": _log_tvf, "circle": _log_circle}[result.spec.law.kind](sink, result, points)
+    {"tvf": _log_tvf, "circle": _log_circle, "taskspace": _log_taskspace}[kind](
+        sink, result, points
+    )
 
 
 def _log_tvf(sink: _Sink, result: RunResult, alpha: np.ndarray) -> None:
@@ -218,6 +217,44 @@ def _log_circle(sink: _Sink, result: RunResult, points: np.ndarray) -> None:
     # events are counted per record period, so none between two logged frames is lost
     events = np.add.reduceat(cols["event"].astype(int), k, axis=0)
     sink.series("plots/events_per_record_period", events, sink.labels)
+
+
+def _log_taskspace(sink: _Sink, result: RunResult, x: np.ndarray) -> None:
+    """Seed 004, in the arms' task plane (the paper's (x, y) on the ground plane of the viewer):
+    x_0(t), the arms as polylines of their joints, the estimates, and the error series."""
+    from formation_mj.laws import arm_models
+
+    spec, cols, k = result.spec, result.recording.columns, sink.k
+    law, t = spec.law, result.recording.t[k]
+    c, r, w = law.leader_center, law.leader_radius, law.leader_rate
+    ref = np.column_stack([c[0] + r * np.sin(w * t), c[1] - r * np.cos(w * t)])
+    sink.static(
+        "world/desired",
+        rr.LineStrips3D([_xyz(ref)], colors=[[0, 0, 0]], radii=0.01, labels=["x_0"]),
+    )
+    sink.static(
+        "world/leader", rr.Points3D.from_fields(colors=[[0, 0, 0]], radii=0.04, labels=["x_0"])
+    )
+    sink.send("world/leader", rr.Points3D.columns(positions=_xyz(ref)).partition(sink.per_frame(1)))
+    sink.points("world/estimates", cols["x_hat"][k], 0.015)
+    # each arm: base, joints, end effector, from q and the true link lengths (Pinocchio's model)
+    arms = arm_models(spec.robots.models)
+    links = max(arm.n for arm in arms)
+    joints = np.zeros((len(k), sink.n, links + 1, 2))
+    for i, arm in enumerate(arms):
+        phi = np.cumsum(cols["q"][k, i, : arm.n], axis=1)
+        steps = arm.link_lengths * np.stack([np.cos(phi), np.sin(phi)], -1)  # (M, n, 2)
+        joints[:, i, 1 : arm.n + 1] = np.cumsum(steps, axis=1)
+        joints[:, i, arm.n + 1 :] = joints[:, i, arm.n : arm.n + 1]  # pad 2-link arms
+    strips = _xyz(joints).reshape(-1, links + 1, 3)
+    sink.static("world/arms", rr.LineStrips3D.from_fields(colors=sink.colors, radii=0.01))
+    sink.send(
+        "world/arms",
+        rr.LineStrips3D.columns(strips=strips).partition(sink.per_frame(sink.n)),
+    )
+    sink.series("plots/x_tilde", np.linalg.norm(cols["x_tilde"][k], axis=-1), sink.labels)
+    sink.series("plots/x_tilde_dot", np.linalg.norm(cols["x_tilde_dot"][k], axis=-1), sink.labels)
+    sink.series("plots/formation_error", cols["formation_error"][k], sink.labels)
 
 
 def _stream() -> rr.RecordingStream:

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from formation_mj import laws, scene
+from formation_mj.arms import ArmObservation, IdealArms, MujocoArms, Tolerance, compose_arms
 from formation_mj.errors import ScenarioError
 from formation_mj.plant import (
     FrontPointDrive,
@@ -68,6 +69,30 @@ class RunResult:
     constants: dict[str, float]
     counts: dict[str, object]
     timestep: float
+    disturbances: list[np.ndarray] | None = None
+
+
+def disturbances(spec: ScenarioSpec, rng: np.random.Generator) -> list[np.ndarray]:
+    """Constant joint disturbances mu_i of (1b), elements uniform in [-bound, bound] (seed 004)."""
+    bound = spec.law.disturbance_bound
+    dofs = [len(q) for q in spec.robots.initial_q]
+    return [rng.uniform(-bound, bound, n) for n in dofs]
+
+
+def build_arms(spec: ScenarioSpec, plant: str, mu: list[np.ndarray]):
+    """The arm team of seed 004 at its initial joint state, with its disturbances."""
+    period = spec.run.period(plant)
+    robots = spec.robots
+    if plant == "ideal":
+        return IdealArms(
+            laws.arm_models(robots.models), robots.initial_q, robots.initial_dq, period, 1, mu
+        )
+    model = compose_arms(list(robots.models), arena="arena_arms")
+    key = f"run.plant_periods.{plant}" if plant in spec.run.plant_periods else "run.control_period"
+    substeps = period_ratio(period, model.opt.timestep, spec.source, key)
+    return MujocoArms(
+        model, robots.n, period, substeps, robots.initial_q, robots.initial_dq, mu, robots.models
+    )
 
 
 def initial_poses(spec: ScenarioSpec, rng: np.random.Generator) -> np.ndarray:
@@ -149,8 +174,57 @@ def decimation(result: RunResult) -> np.ndarray:
 
 
 def _columns(obs) -> dict[str, np.ndarray]:
-    """The recorded fields of an observation (absent ones skipped)."""
-    return {k: v for k, v in vars(obs).items() if v is not None}
+    """The recorded array fields of an observation (absent ones and per-robot tuples skipped: a
+    law that has those records them padded)."""
+    return {k: v for k, v in vars(obs).items() if isinstance(v, np.ndarray)}
+
+
+def _run_continuous(law, sim, rec: Recording, progress: Callable[[float], None] | None) -> None:
+    """A continuous-time law (seed 004): estimators first, then each arm in one adaptive solve.
+
+    The estimators take nothing from the arms (Remark 6), so they run over the whole run first;
+    masters are integrated before slaves, and under Remark 8 the slaves' estimators are run again
+    with the masters' measured end effectors at every estimator step. Signals are evaluated at
+    the control instants from the solutions.
+    """
+    t = rec.t
+    duration = t[-1] + law.period if len(t) else 0.0
+    grid = law.estimate(duration)
+    tol = Tolerance(law.p.rtol, law.p.atol)
+    n, m = law.n, law.m
+    on_grid = np.rint(t / law.step).astype(int)  # sample instants on the estimator grid
+    states: list[np.ndarray | None] = [None] * n
+    dofs = [c.arm.n for c in law.controllers]
+    if law.p.measured_masters:  # masters first, on the estimator grid, then Remark 8's slaves
+        for i in range(m):
+            states[i] = sim.solve_closed_loop(i, law, grid, tol)
+            if progress is not None:
+                progress(0.9 * (i + 1) / n)
+        meas = [
+            [sim.sense(i, z[:d], z[d : 2 * d]) for z in states[i]]
+            for i, d in zip(range(m), dofs[:m], strict=True)
+        ]
+        x_m = np.array([[x for x, _ in robot] for robot in meas]).transpose(1, 0, 2)
+        v_m = np.array([[v for _, v in robot] for robot in meas]).transpose(1, 0, 2)
+        law.estimate(duration, x_m, v_m)
+        for i in range(m):
+            states[i] = states[i][on_grid]
+        todo = range(m, n)
+    else:
+        todo = range(n)
+    for i in todo:
+        states[i] = sim.solve_closed_loop(i, law, t, tol)
+        if progress is not None:
+            progress(0.9 * (i + 1) / n)
+    for k, tk in enumerate(t):
+        q = tuple(states[i][k, : dofs[i]] for i in range(n))
+        dq = tuple(states[i][k, dofs[i] : 2 * dofs[i]] for i in range(n))
+        sensed = [sim.sense(i, q[i], dq[i]) for i in range(n)]
+        obs = ArmObservation(
+            q, dq, np.array([x for x, _ in sensed]), np.array([v for _, v in sensed])
+        )
+        _, signals = law.signals(tk, obs, [states[i][k, 2 * dofs[i] :] for i in range(n)])
+        rec.write(k, {**_columns(obs), "demand_ratio": np.ones(n), **signals})
 
 
 def run(
@@ -183,16 +257,25 @@ def run(
         raise ScenarioError(spec.source, "run.duration", "shorter than one control period")
     rngs = seed_streams(seed)
     law = laws.build(spec, period, rngs["network"])
-    sim = build_plant(spec, plant, initial_poses(spec, rngs["initial_poses"]), law.command)
+    if spec.robots.arms:
+        mu = disturbances(spec, rngs["disturbances"])
+        sim = build_arms(spec, plant, mu)
+    else:
+        mu = None
+        sim = build_plant(spec, plant, initial_poses(spec, rngs["initial_poses"]), law.command)
     rec = Recording(t=np.arange(steps) * period)
     tick = max(1, steps // 100)
     start = time.perf_counter()
-    for k in range(steps):
+    if getattr(law, "continuous", False):
+        _run_continuous(law, sim, rec, progress)
+    for k in range(steps if not getattr(law, "continuous", False) else 0):
         t = k * period
         obs = sim.observe()
         command, signals = law(t, obs)
         ratio = sim.actuate(command)
-        rec.write(k, {**_columns(obs), "commands": command, "demand_ratio": ratio, **signals})
+        if isinstance(command, np.ndarray):
+            signals = {"commands": command, **signals}
+        rec.write(k, {**_columns(obs), "demand_ratio": ratio, **signals})
         sim.advance()
         if progress is not None and k % tick == 0:
             progress(k / steps)
@@ -214,5 +297,6 @@ def run(
             **law.constants,
             "max_acceleration_m_s2": sim.max_acceleration,
         },
+        disturbances=mu,
         timestep=float(timestep.timestep) if timestep is not None else period,
     )

@@ -93,12 +93,15 @@ class RandomPlacement(_Frozen):
 
 
 class Robots(_Frozen):
-    """The team: MJCF model and initial poses.
+    """The team: MJCF model and initial poses (mobile robots) or joint states (arms).
 
     Attributes:
         model: MJCF file name under ``mjcf/`` (without ``.xml``).
+        models: one MJCF file name per robot, for a heterogeneous team of arms.
+        initial_q: N rows of initial joint angles [rad], one per arm (with ``models``); or
         initial_poses: (N, 3) rows of x [m], y [m], theta [rad]; or
         random: positions drawn from the seed.
+        initial_dq: N rows of initial joint rates [rad/s] (arms; default rest).
         jitter: std. dev. of a Gaussian perturbation of the initial poses drawn from the seed
             [m, m, rad]; 0 keeps them exact.
         front_point: distance of the controlled point ahead of a diff-drive robot's axle [m],
@@ -106,6 +109,9 @@ class Robots(_Frozen):
     """
 
     model: str = "diffdrive"
+    models: tuple[str, ...] | None = Field(None, min_length=1)
+    initial_q: tuple[tuple[Finite, ...], ...] | None = Field(None, min_length=1)
+    initial_dq: tuple[tuple[Finite, ...], ...] | None = None
     initial_poses: tuple[tuple[Finite, Finite, Finite], ...] | None = Field(None, min_length=1)
     random: RandomPlacement | None = None
     jitter: NonNegative = 0.0
@@ -114,7 +120,14 @@ class Robots(_Frozen):
     @property
     def n(self) -> int:
         """Number of robots."""
+        if self.initial_q is not None:
+            return len(self.initial_q)
         return len(self.initial_poses) if self.initial_poses is not None else self.random.count
+
+    @property
+    def arms(self) -> bool:
+        """A team of arms (joint states), not of mobile robots (poses)."""
+        return self.models is not None
 
     @field_validator("model")
     @classmethod
@@ -125,6 +138,31 @@ class Robots(_Frozen):
 
     @model_validator(mode="after")
     def _one_placement(self) -> "Robots":
+        if self.models is not None:
+            for k, name in enumerate(self.models):
+                if not (data_dir("mjcf") / f"{name}.xml").is_file():
+                    raise _KeyError(f"robots.models.{k}", f"no MJCF file mjcf/{name}.xml")
+            if self.initial_q is None or self.initial_poses is not None or self.random is not None:
+                raise _KeyError("robots", "arms (models) take initial_q, not poses")
+            if len(self.initial_q) != len(self.models):
+                raise _KeyError(
+                    "robots.initial_q", f"{len(self.initial_q)} rows for {len(self.models)} arms"
+                )
+            rows = self.initial_dq if self.initial_dq is not None else self.initial_q
+            if len(rows) != len(self.models):
+                raise _KeyError(
+                    "robots.initial_dq", f"{len(rows)} rows for {len(self.models)} arms"
+                )
+            for key, table in (("initial_q", self.initial_q), ("initial_dq", rows)):
+                for k, (row, name) in enumerate(zip(table, self.models, strict=True)):
+                    if len(row) != arm_dof(name):
+                        raise _KeyError(
+                            f"robots.{key}.{k}",
+                            f"{name} has {arm_dof(name)} joints, got {len(row)}",
+                        )
+            return self
+        if self.initial_q is not None or self.initial_dq is not None:
+            raise _KeyError("robots", "initial_q and initial_dq are for arms: give models")
         if (self.initial_poses is None) == (self.random is None):
             raise _KeyError("robots", "give exactly one of initial_poses and random")
         return self
@@ -269,7 +307,163 @@ class CircleLaw(_Frozen):
             raise _KeyError("law.a", f"condition (35) needs a < min(xi_i) / 2 = {xi.min() / 2:.4g}")
 
 
-Law = Annotated[TvfLaw | CircleLaw, Field(discriminator="kind")]
+class WeightedEdge(_Frozen):
+    """Edge (j, i) of a communication graph: robot ``to`` hears robot ``from`` with weight w_ij."""
+
+    source: Annotated[int, Strict(), Field(ge=1, alias="from")]
+    to: Count
+    w: Positive = 1.0
+
+
+class MasterFailure(_Frozen):
+    """A master that stops sending at ``time``: its neighbours drop its edges (Corollary 2).
+
+    Attributes:
+        master: 1-based master index.
+        time: when it falls silent [s].
+    """
+
+    master: Count
+    time: NonNegative
+
+
+class TaskspaceLaw(_Frozen):
+    """Seed 004: task-space formation tracking of arms, masters behind a virtual leader, slaves
+    behind the masters: estimators (9)-(10), (18)-(19) and law (12)-(14), (20)-(21); or the
+    comparison law (24)-(25) of Example 2 (``variant = "baseline"``).
+
+    Robots are 1-based, masters first (1..masters), slaves after.
+
+    Attributes:
+        variant: ``adaptive`` (the paper's law) or ``baseline`` (Example 2).
+        controller: ``continuous``: the law integrated with the plant, as the paper's; ``digital``:
+            sampled at the control period with a zero-order hold.
+        masters: m of Assumption 1.
+        pinning: b_i of each master (the virtual leader's weights).
+        edges: w_ij among robots.
+        offsets: delta_i of the masters then eta_i of the slaves, one per robot [m].
+        leader_center, leader_radius, leader_rate: x_0(t) = c + r [sin(w t); -cos(w t)].
+        alpha_master, alpha_slave: alpha_1 of (12), alpha_2 of (20a) [1/s].
+        gamma_beta: Gamma of (10) and (19), each layer (times I_2) (adaptive variant).
+        beta_constant: constant beta_1, beta_2, beta_3 of (25) (baseline).
+        k_mu: K_mu of (24), times I [N m] (baseline).
+        boundary_layer: phi of sat(s / phi) standing in for sgn(s) of (24) [rad/s]; 0: sgn.
+        K, gamma_k, gamma_d, gamma_mu: K_i, Gamma_ki, Gamma_di, Gamma_mui (times I).
+        theta_k0: initial kinematic estimates theta-hat_k(0) per arm model [m].
+        redundancy_gain, redundancy_target: lambda_i = [0; gain (target - q_i2); 0] (3-link).
+        estimator_scheme, estimator_step: discretisation of the sgn estimators and its step [s].
+        slave_reference: ``estimates`` ((18)) or ``measured`` (Remark 8).
+        regressor_rates: ``reference`` Y_k(q, dq_r) ((14b)) or ``measured`` Y_k(q, dq) (Corollary 1).
+        jdot_adaptation: dJ-hat/dt in (13b) includes the rate of theta-hat_k.
+        disturbance_bound: elements of mu_i are drawn uniformly from [-bound, bound] [N m].
+        failure: a master that falls silent (beyond the paper).
+        rtol, atol: error control of the continuous closed-loop integrator.
+    """
+
+    kind: Literal["taskspace"]
+    variant: Literal["adaptive", "baseline"] = "adaptive"
+    controller: Literal["continuous", "digital"] = "continuous"
+    masters: Count
+    pinning: tuple[Positive, ...] = Field(min_length=1)
+    edges: tuple[WeightedEdge, ...] = Field(min_length=1)
+    offsets: tuple[Vec2, ...] = Field(min_length=1)
+    leader_center: Vec2 = (1.0, -1.0)
+    leader_radius: Positive = 1.0
+    leader_rate: Positive = 0.2
+    alpha_master: Positive
+    alpha_slave: Positive
+    gamma_beta: Positive | None = None
+    beta_constant: tuple[Positive, Positive, Positive] | None = None
+    k_mu: Positive | None = None
+    boundary_layer: NonNegative = 0.0
+    K: Positive
+    gamma_k: Positive
+    gamma_d: Positive
+    gamma_mu: Positive
+    theta_k0: dict[str, tuple[Positive, ...]]
+    redundancy_gain: NonNegative = 0.9
+    redundancy_target: Finite = math.pi / 3
+    estimator_scheme: Literal["implicit", "explicit"] = "implicit"
+    estimator_step: Positive = 0.001
+    slave_reference: Literal["estimates", "measured"] = "estimates"
+    regressor_rates: Literal["reference", "measured"] = "reference"
+    jdot_adaptation: bool = True
+    disturbance_bound: NonNegative = 1.0
+    failure: MasterFailure | None = None
+    rtol: Positive = 1e-6
+    atol: Positive = 1e-8
+
+    def adjacency(self, n: int) -> np.ndarray:
+        """(N, N) w_ij, 0-based (row i hears column j)."""
+        a = np.zeros((n, n))
+        for e in self.edges:
+            a[e.to - 1, e.source - 1] = e.w
+        return a
+
+    def check(self, robots: Robots) -> None:
+        """A team of arms; the graph of Assumptions 1-2 and Lemma 1; the variant's gains."""
+        from formation_mj.graph import containment_weights
+
+        if not robots.arms:
+            raise _KeyError(
+                "robots.models", "seed 004's law drives arms: give models and initial_q"
+            )
+        n, m = robots.n, self.masters
+        if m >= n:
+            raise _KeyError("law.masters", f"needs at least one slave (N = {n})")
+        if len(self.pinning) != m:
+            raise _KeyError("law.pinning", f"{len(self.pinning)} weights b_i for {m} masters")
+        if len(self.offsets) != n:
+            raise _KeyError("law.offsets", f"{len(self.offsets)} offsets for N = {n}")
+        pairs = set()
+        for k, e in enumerate(self.edges):
+            for end, v in (("from", e.source), ("to", e.to)):
+                if v > n:
+                    raise _KeyError(f"law.edges.{k}.{end}", f"robot {v} does not exist (N = {n})")
+            if e.source == e.to:
+                raise _KeyError(f"law.edges.{k}", "self-loop")
+            if (e.source, e.to) in pairs:
+                raise _KeyError(f"law.edges.{k}", "duplicate edge")
+            if e.to <= m < e.source:
+                raise _KeyError(
+                    f"law.edges.{k}",
+                    "a master hears a slave (Lemma 1: L is block lower-triangular)",
+                )
+            pairs.add((e.source, e.to))
+        try:
+            containment_weights(self.adjacency(n), m)
+        except ValueError as exc:
+            raise _KeyError("law.edges", f"no spanning tree from the masters: {exc}") from None
+        if self.failure is not None:
+            if self.failure.master > m:
+                raise _KeyError(
+                    "law.failure.master", f"robot {self.failure.master} is not a master"
+                )
+            from formation_mj.laws.taskspace import without_master
+
+            try:
+                containment_weights(without_master(self.adjacency(n), self.failure.master - 1), m)
+            except ValueError as exc:
+                raise _KeyError(
+                    "law.failure.master", f"the slaves lose every path to the other masters: {exc}"
+                ) from None
+        for k, name in enumerate(robots.models):
+            if name not in self.theta_k0:
+                raise _KeyError("law.theta_k0", f"no initial estimate for {name} (robot {k + 1})")
+            if len(self.theta_k0[name]) != arm_dof(name):
+                raise _KeyError(
+                    f"law.theta_k0.{name}",
+                    f"{arm_dof(name)} link lengths, got {len(self.theta_k0[name])}",
+                )
+        if self.variant == "baseline":
+            for key in ("beta_constant", "k_mu"):
+                if getattr(self, key) is None:
+                    raise _KeyError(f"law.{key}", "required by the baseline (24)-(25)")
+        elif self.gamma_beta is None:
+            raise _KeyError("law.gamma_beta", "required by the adaptive gains (10), (19)")
+
+
+Law = Annotated[TvfLaw | CircleLaw | TaskspaceLaw, Field(discriminator="kind")]
 
 
 class Claim(_Frozen):
@@ -343,6 +537,14 @@ def min_front_point_gap(poses: np.ndarray, ell: float) -> float:
     alpha = poses[:, :2] + ell * np.stack([np.cos(th), np.sin(th)], 1)
     i, j = np.triu_indices(len(poses), 1)
     return float(np.linalg.norm(alpha[i] - alpha[j], axis=1).min()) if len(i) else math.inf
+
+
+def arm_dof(name: str) -> int:
+    """Number of hinge joints of an arm MJCF (``joint1``, ``joint2``, ...)."""
+    import re
+
+    text = (data_dir("mjcf") / f"{name}.xml").read_text(encoding="utf-8")
+    return len(set(re.findall(r'<joint[^>]*name="(joint\d+)"', text)))
 
 
 class _KeyError(ValueError):
@@ -447,7 +649,7 @@ def _scenario_error(exc: ValidationError, source: str, overridden: dict[str, str
         key, message = ctx_err.key, ctx_err.message
     else:
         loc = [str(p) for p in err["loc"]]
-        if loc[:1] == ["law"] and len(loc) > 1 and loc[1] in ("tvf", "circle"):
+        if loc[:1] == ["law"] and len(loc) > 1 and loc[1] in ("tvf", "circle", "taskspace"):
             del loc[1]  # the discriminator's tag is not a key of the file
         key = ".".join(loc) or "(top level)"
         message = {"extra_forbidden": "unknown key", "missing": "required key is missing"}.get(

@@ -8,10 +8,19 @@ import pytest
 from naming import unnamed_elements
 
 from formation_mj import scene, spec
+from formation_mj.arms import compose_arms
 from formation_mj.cli import main
 from formation_mj.plots import FIGURES
 
 NAMES = spec.builtin_names()
+# Seed 004's law is continuous-time and stiff at start-up (microsecond steps for the first tens of
+# milliseconds): its reduced runs are shorter.
+SHORT = {"taskspace": 0.1}
+
+
+def reduced(s) -> float:
+    """Length of a scenario's reduced end-to-end run [s]."""
+    return SHORT.get(s.law.kind, 2.0)
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -19,10 +28,13 @@ def test_scene_compiles_steps_cleanly_and_names_everything(name):
     from formation_mj.runner import initial_poses, seed_streams
 
     s = spec.load(name)
-    poses = initial_poses(s, seed_streams(0)["initial_poses"])
-    model = scene.compile_scene(
-        scene.compose(s.robots.model, poses, freejoint=s.robots.model != "point")
-    )
+    if s.robots.arms:
+        model = compose_arms(list(s.robots.models), arena="arena_arms")
+    else:
+        poses = initial_poses(s, seed_streams(0)["initial_poses"])
+        model = scene.compile_scene(
+            scene.compose(s.robots.model, poses, freejoint=s.robots.model != "point")
+        )
     assert unnamed_elements(model) == []
     data = mujoco.MjData(model)
     mujoco.mj_step(model, data, nstep=500)
@@ -37,7 +49,8 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     if plant not in s.plants:
         pytest.skip(f"{name} offers no {plant} plant")
     out = tmp_path / "run"
-    assert main(["run", name, "--plant", plant, "--duration", "2", "--out", str(out)]) == 0
+    length = reduced(s)
+    assert main(["run", name, "--plant", plant, "--duration", str(length), "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
     assert {
@@ -52,24 +65,32 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
         "published",
     } <= summary.keys()
     assert summary["scenario"] == name and summary["plant"] == plant
-    assert summary["sim_time_s"] == pytest.approx(2.0)
-    assert summary["physics_steps"] == round(2.0 / summary["timestep_s"])
+    assert summary["sim_time_s"] == pytest.approx(length)
+    if s.law.kind == "taskspace" and s.law.controller == "continuous":
+        # adaptive steps: at least one right-hand side per robot per control period
+        assert summary["physics_steps"] >= s.robots.n * round(length / s.run.period(plant))
+    else:
+        assert summary["physics_steps"] == round(length / summary["timestep_s"])
     for c in summary["claims"]:
         assert {"id", "passed", "measured", "bound", "source"} <= c.keys()
         assert c["id"] in printed
     assert [p["quantity"] for p in summary["published"]] == [p.quantity for p in s.published]
     traj = np.load(out / "trajectory.npz")
     every = round(s.run.record_period / s.run.period(plant))
-    assert traj["t"].shape == (round(2.0 / s.run.period(plant) / every),)
-    state = "poses" if s.robots.model != "point" else "positions"
-    assert traj[state].shape == (len(traj["t"]), s.robots.n, 3 if state == "poses" else 2)
+    assert traj["t"].shape == (round(length / s.run.period(plant) / every),)
+    if s.robots.arms:
+        assert traj["x"].shape == (len(traj["t"]), s.robots.n, 2)
+        assert traj["q"].shape == (len(traj["t"]), s.robots.n, 3)
+    else:
+        state = "poses" if s.robots.model != "point" else "positions"
+        assert traj[state].shape == (len(traj["t"]), s.robots.n, 3 if state == "poses" else 2)
     for png in FIGURES[s.law.kind]:
         assert (out / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
     out = tmp_path / "reports"
-    code = main(["bench", "--suite", "paper", "--out", str(out), "--duration", "2"])
+    code = main(["bench", "--suite", "paper", "--out", str(out), "--duration", "0.1"])
     report = json.loads((out / "report.json").read_text())
     assert code == (0 if report["passed"] else 1)
     md = (out / "report.md").read_text()
@@ -90,7 +111,8 @@ def test_metric_and_signal_names_are_the_ones_produced():
     for name in NAMES:
         kinds.setdefault(spec.load(name).law.kind, name)
     for kind, name in kinds.items():
-        outcome = judge(run(spec.load(name), "ideal", duration=0.5))
+        s = spec.load(name)
+        outcome = judge(run(s, "ideal", duration=min(0.5, reduced(s))))
         assert set(outcome.series) == SIGNALS[kind]
         assert set(outcome.metrics) == METRICS[kind]
 

@@ -1,0 +1,712 @@
+"""Seed 004: fully distributed task-space formation tracking of heterogeneous arms (Yao, Ding and Ge),
+masters behind a virtual leader, slaves behind the masters.
+
+Information structure (Assumptions 1-2): master i hears the virtual leader x_0(t) (weight b_i) and its
+master neighbours' estimates; slave i hears its neighbours' estimates (masters' and slaves'), or under
+Remark 8 the masters' measured end effectors. No robot knows the graph, the bounds of x_0's
+derivatives or of the disturbances: the gains beta adapt, (10) and (19).
+
+Two layers per robot, as in Fig. 1 and Remark 9:
+
+- :class:`SlidingModeEstimators`: the estimators (9)-(10) of the masters and (18)-(19) of the slaves,
+  three per robot (position, velocity, acceleration), each a first-order consensus driven by sgn of
+  its own consensus error. Reading of (9): the states are x-hat, v-hat (the paper's "x-hat dot") and
+  a-hat ("x-hat double dot"); v-hat is driven by sgn of sigma-dot := sum_j w_ij (v-hat_i - v-hat_j) +
+  b_i (v-hat_i - dx_0/dt), exactly the form the paper writes out for the comparison law (25).
+- :class:`ArmController`: the reference velocity (12), sliding vector and reference acceleration (13),
+  control (14a) and the adaptation (14b)-(14d) of one arm; the slaves' (20)-(21) are the same with
+  alpha_2. The baseline of Example 2 is (24): constant-gain estimators (25) and a K_mu sgn(s) term in
+  place of the disturbance observer.
+
+Discretisation (the paper is continuous-time): the controller is digital with a zero-order hold at
+the control period h. Its adaptive states (14b)-(14d) advance by forward Euler over h. The estimators
+are internal to the controller and are stepped ``estimator_substeps`` times per period, either
+
+- ``explicit``: forward Euler of x-hat' = -beta sgn(sigma), which chatters with amplitude about
+  beta h_e d_i (h_e the estimator step, d_i the in-degree), and under which the adaptive beta of (10)
+  grows without bound (beta' is of order Gamma (beta h_e d_i)^2 once chattering), or
+- ``implicit``: backward Euler of the same differential inclusion, x-hat+ = x-hat - h_e beta Sgn(
+  sigma+) with Sgn set-valued (Acary and Brogliato, Syst. Control Lett. 59 (2010) 284): with the
+  neighbours' values of the start of the step (a Jacobi sweep) this is
+  x-hat_i+ = x-hat_i - clip(sigma_i / d_i, -h_e beta_i, h_e beta_i), which reaches the sliding surface
+  in finitely many steps and stays on it without numerical chattering.
+
+Units: positions [m], velocities [m/s], angles [rad], torques [N m], times [s].
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from formation_mj.arms import ArmObservation
+from formation_mj.dynamics import ArmModel
+from formation_mj.graph import containment_weights
+
+
+@dataclass(frozen=True)
+class CircleLeader:
+    """Virtual leader x_0(t) = c + r [sin(w t); -cos(w t)] of §4 (c = (1, -1), r = 1, w = 0.2)."""
+
+    center: tuple[float, float] = (1.0, -1.0)
+    radius: float = 1.0
+    rate: float = 0.2
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """x_0, dx_0/dt, d2x_0/dt2 at t, each (2,) [m], [m/s], [m/s^2]."""
+        r, w = self.radius, self.rate
+        s, c = math.sin(w * t), math.cos(w * t)
+        return (
+            np.array([self.center[0] + r * s, self.center[1] - r * c]),
+            np.array([r * w * c, r * w * s]),
+            np.array([-r * w * w * s, r * w * w * c]),
+        )
+
+
+class SlidingModeEstimators:
+    """Estimators (9)-(10) (masters) and (18)-(19) (slaves) of every robot, vectorised.
+
+    Robots are 0-based, masters first. ``adjacency[i, j] = w_ij`` > 0 when robot i hears robot j.
+
+    Attributes:
+        x, v, a: (N, 2) the estimates x-hat_i, v-hat_i, a-hat_i [m, m/s, m/s^2].
+        beta: (N, 3) the gains (beta_1, beta_2, beta_3) of masters, (beta_4, beta_5, beta_6) of
+            slaves.
+        residual: (N, 3, 2) sigma_i (masters) or epsilon_i (slaves) of each layer, at the last step.
+    """
+
+    def __init__(
+        self,
+        adjacency: np.ndarray,
+        pinning: np.ndarray,
+        offsets: np.ndarray,
+        gamma: np.ndarray | None,
+        beta0: np.ndarray,
+        scheme: str = "implicit",
+        measured_masters: bool = False,
+    ) -> None:
+        """Set the graph and the initial state (estimates zero, as in §4).
+
+        Args:
+            adjacency: (N, N) weights w_ij among robots (masters first); masters hear no slaves.
+            pinning: (m,) b_i of the masters (m = number of masters).
+            offsets: (N, 2) delta_i of masters, eta_i of slaves [m].
+            gamma: (3,) Gamma of (10)/(19) per layer (times I_2); None for the constant gains of
+                (25) (no adaptation).
+            beta0: (N, 3) initial gains.
+            scheme: ``implicit`` or ``explicit`` (see the module doc).
+            measured_masters: Remark 8: slaves compare with the masters' measured x_j (and dx_j in
+                the velocity layer) instead of their estimates.
+        """
+        self.m = len(pinning)
+        self.n = len(adjacency)
+        self.b = np.asarray(pinning, dtype=float)
+        self.offsets = np.asarray(offsets, dtype=float)
+        self.gamma = None if gamma is None else np.asarray(gamma, dtype=float)
+        self.beta = np.array(beta0, dtype=float)
+        self.scheme = scheme
+        self.measured_masters = measured_masters
+        self.x = np.zeros((self.n, 2))
+        self.v = np.zeros((self.n, 2))
+        self.a = np.zeros((self.n, 2))
+        self.residual = np.zeros((self.n, 3, 2))
+        self.clipped_steps = 0  # implicit steps off the sliding surface (projected Jacobi)
+        self.set_adjacency(adjacency)
+
+    def set_adjacency(self, adjacency: np.ndarray) -> None:
+        """Change the weights w_ij (Corollary 2: time-varying topologies)."""
+        w = np.asarray(adjacency, dtype=float)
+        self.w = w
+        self.degree = w.sum(axis=1)
+        self.degree[: self.m] += self.b  # d_i of sigma_i includes the leader's b_i
+        if (self.degree <= 0).any():
+            raise ValueError("every robot needs a neighbour")
+        lap = np.diag(self.degree) - w  # (6) with the pinning on the masters' diagonal
+        self._pin_gain = np.linalg.solve(lap[: self.m, : self.m], self.b)  # (L1 + B)^-1 B 1
+        self.gamma_weights = containment_weights(w, self.m)  # -L3^-1 L2
+
+    def _residuals(
+        self, z: np.ndarray, offsets: np.ndarray, ref: np.ndarray, masters: np.ndarray
+    ) -> np.ndarray:
+        """sigma_i of one layer for masters, epsilon_i for slaves: (N, 2).
+
+        Args:
+            z: (N, 2) this layer's estimates.
+            offsets: (N, 2) delta / eta in the position layer, zeros in the others.
+            ref: (2,) the leader's value of this layer.
+            masters: (m, 2) what slaves compare with for a master neighbour: its estimate, or its
+                measurement under Remark 8.
+        """
+        m, w = self.m, self.w
+        e = z - offsets  # x-hat_i - delta_i (masters), x-hat*_i - eta_i (slaves)
+        out = np.empty_like(z)
+        # (9): sum_j w_ij (x-hat_i - x-hat_j - delta_i + delta_j) + b_i (x-hat_i - delta_i - x_0)
+        out[:m] = self.degree[:m, None] * e[:m] - w[:m, :m] @ e[:m] - self.b[:, None] * ref
+        # (18): sum_{j master} w_ij (x-hat*_i - eta_i - x-hat_j)
+        #       + sum_{j slave} w_ij (x-hat*_i - x-hat*_j - eta_i + eta_j)
+        out[m:] = self.degree[m:, None] * e[m:] - w[m:, :m] @ masters - w[m:, m:] @ e[m:]
+        return out
+
+    def step(
+        self,
+        t: float,
+        h: float,
+        leader: "CircleLeader",
+        substeps: int = 1,
+        x_meas: np.ndarray | None = None,
+        v_meas: np.ndarray | None = None,
+    ) -> None:
+        """Advance every estimator from t to t + h.
+
+        Args:
+            t: time at the start [s].
+            h: control period [s].
+            leader: x_0(t) and its derivatives, known to the masters (Assumption 1).
+            substeps: estimator steps per period.
+            x_meas, v_meas: (m, 2) masters' measured end effectors and their velocities (Remark 8),
+                held over the period.
+        """
+        he = h / substeps
+        zero = np.zeros_like(self.offsets)
+        layers = ((self.x, self.offsets, x_meas), (self.v, zero, v_meas), (self.a, zero, None))
+        for k in range(substeps):
+            tk = t + k * he
+            now, end = leader(tk), leader(tk + he)
+            for layer, (z, offsets, measured) in enumerate(layers):
+                use = measured if self.measured_masters and measured is not None else None
+                sigma = self._residuals(z, offsets, now[layer], z[: self.m] if use is None else use)
+                self.residual[:, layer] = sigma
+                reach = he * self.beta[:, layer : layer + 1]
+                if self.scheme == "implicit":
+                    z[:] = self._implicit(z, offsets, end[layer], reach, use)
+                else:
+                    z -= reach * np.sign(sigma)  # (9), (18), forward Euler
+                if self.gamma is not None:  # (10), (19): beta' = sigma^T Gamma sigma
+                    self.beta[:, layer] += he * self.gamma[layer] * (sigma * sigma).sum(axis=1)
+
+    def _implicit(
+        self,
+        z: np.ndarray,
+        offsets: np.ndarray,
+        ref: np.ndarray,
+        reach: np.ndarray,
+        measured: np.ndarray | None,
+        sweeps: int = 200,
+    ) -> np.ndarray:
+        """Backward Euler z+ = z - reach Sgn(sigma(z+)) of one layer, solved exactly.
+
+        On the sliding surface (every robot able to reach sigma_i = 0 within its move h beta_i) the
+        solution is the consensus itself, sigma(z+) = 0: a linear solve. Otherwise the moves are
+        clipped to h beta_i and the coupled problem is solved by projected Jacobi sweeps, which
+        contract because the pinned Laplacian is a nonsingular M-matrix (Lemma 1).
+        """
+        m, w = self.m, self.w
+        exact = np.empty_like(z)
+        # sigma = 0: x-hat_i = delta_i + x_0 (masters, as (L1 + B) 1 = B 1), and
+        # x-hat*_i = eta_i + sum_j gamma_j x-hat_j (slaves, gamma = -L3^-1 L2 of Lemma 1)
+        exact[:m] = offsets[:m] + self._pin_gain[:, None] * ref
+        exact[m:] = offsets[m:] + self.gamma_weights @ (exact[:m] if measured is None else measured)
+        if (np.abs(exact - z) <= reach * (1 + 1e-12)).all():
+            return exact
+        self.clipped_steps += 1
+        lo, hi = z - reach, z + reach
+        new = np.clip(exact, lo, hi)
+        for _ in range(sweeps):
+            e = new - offsets
+            target = np.empty_like(z)  # the value that makes sigma_i = 0, neighbours held
+            target[:m] = (w[:m, :m] @ e[:m] + self.b[:, None] * ref) / self.degree[:m, None]
+            near = new[:m] if measured is None else measured
+            target[m:] = (w[m:, :m] @ near + w[m:, m:] @ e[m:]) / self.degree[m:, None]
+            nxt = np.clip(target + offsets, lo, hi)
+            done = np.abs(nxt - new).max() <= 1e-12 * (1.0 + np.abs(new).max())
+            new = nxt
+            if done:
+                break
+        return new
+
+
+@dataclass
+class ArmController:
+    """Law (12)-(14) (masters) or (20)-(21) (slaves) of one arm, or the baseline (24).
+
+    Attributes:
+        arm: the arm's model; only its kinematic structure (link directions, Pinocchio) and its
+            regressor Y_d are used, never its true parameters.
+        alpha: alpha_1 (masters) or alpha_2 (slaves) of (12), (20a) [1/s].
+        K: K_i of (14a), times I [N m s/rad].
+        gamma_k, gamma_d, gamma_mu: Gamma_ki, Gamma_di, Gamma_mui of (14b)-(14d), times I.
+        theta_k: (n,) kinematic estimates theta-hat_k (link lengths [m]).
+        theta_d: (p,) dynamic estimates theta-hat_d.
+        mu: (n,) disturbance estimate mu-hat [N m].
+        redundancy_gain: kappa of lambda_i = [0; kappa (q_target - q_i2); 0] (3-link arms).
+        redundancy_target: q_target [rad].
+        redundancy_wrap: q_i2 enters lambda_i wrapped to (-pi, pi] (a hinge without limits has the
+            same posture at q and q + 2 pi); unwrapped, lambda drags an arm that starts at
+            q_i2 = 6 rad through the folded singularity q_i2 = pi.
+        k_mu: K_mu of the baseline (24) (0: the paper's law (14) with the observer (14d)).
+        boundary_layer: phi > 0 realises sgn(s) of (24) as sat(s / phi), so that an integrator
+            with error control can follow it; 0 is the paper's sgn.
+        regressor_rates: ``reference`` Y_k(q, dq_r) of (14b), or ``measured`` Y_k(q, dq) of
+            Corollary 1.
+        jdot_adaptation: whether dJ-hat/dt in (13b) includes theta-hat_k' (exact differentiation
+            of J-hat(q, theta-hat_k(t))), or only the motion of q.
+    """
+
+    arm: ArmModel
+    alpha: float
+    K: float
+    gamma_k: float
+    gamma_d: float
+    gamma_mu: float
+    theta_k: np.ndarray
+    redundancy_gain: float = 0.0
+    redundancy_target: float = math.pi / 3
+    redundancy_wrap: bool = True
+    k_mu: float = 0.0
+    boundary_layer: float = 0.0
+    regressor_rates: str = "reference"
+    jdot_adaptation: bool = True
+    theta_k_bounds: tuple[float, float] | None = None
+    theta_d: np.ndarray = field(default=None)  # type: ignore[assignment]
+    mu: np.ndarray = field(default=None)  # type: ignore[assignment]
+
+    def __post_init__(self) -> None:
+        n = self.arm.n
+        self.theta_k = np.array(self.theta_k, dtype=float)
+        if self.theta_d is None:
+            self.theta_d = np.zeros(len(self.arm.columns))  # theta-hat_d(0) = 0, §4
+        if self.mu is None:
+            self.mu = np.zeros(n)  # mu-hat(0) = 0
+
+    def reference(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        x: np.ndarray,
+        dx: np.ndarray,
+        xh: np.ndarray,
+        vh: np.ndarray,
+        ah: np.ndarray,
+        theta_k: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Reference velocity (12), its exact derivative (13b) and the kinematic rate (14b).
+
+        Returns:
+            dq_r (n,) [rad/s], ddq_r (n,) [rad/s^2] and theta-hat_k' (n,) [m/s].
+        """
+        n, alpha = self.arm.n, self.alpha
+        U, S = self.arm.link_frames(q)
+        R = np.array([-U[1], U[0]])  # rot90(u_k): d(tip of link k)/d(its angle), per unit length
+        J_hat = (R * theta_k) @ S  # (3): J-hat y = Y_k(q, y) theta-hat_k
+        x_err = x - xh  # x-tilde
+        dx_err = dx - vh  # x-tilde dot
+        w = vh - alpha * x_err  # x-hat dot - alpha x-tilde
+        dw = ah - alpha * dx_err  # x-hat ddot - alpha x-tilde dot
+        redundant = n > 2
+        if redundant:
+            M_inv = _inv2(J_hat @ J_hat.T)
+            J_pinv = J_hat.T @ M_inv  # J-hat^+ = J-hat^T (J-hat J-hat^T)^-1
+        else:
+            J_pinv = _inv2(J_hat)  # nonredundant: J-hat^+ = J-hat^-1
+        dq_r = J_pinv @ w  # (12)
+        if redundant:  # lambda_i = [0; 0.9 (pi/3 - q_i2); 0], §4
+            lam = np.zeros(n)
+            dlam = np.zeros(n)
+            q2 = math.remainder(q[1], 2 * math.pi) if self.redundancy_wrap else q[1]
+            lam[1] = self.redundancy_gain * (self.redundancy_target - q2)
+            dlam[1] = -self.redundancy_gain * dq[1]
+            null_lam = lam - J_pinv @ (J_hat @ lam)  # (I - J-hat^+ J-hat) lambda
+            dq_r = dq_r + null_lam
+        rates = dq_r if self.regressor_rates == "reference" else dq
+        Y_k = R * (S @ rates)  # Y_k(q, dq_r) of (14b), or Y_k(q, dq) (Corollary 1)
+        dtheta_k = self.gamma_k * Y_k.T @ (dx_err / alpha + 2.0 * x_err)  # (14b)
+        if self.theta_k_bounds is not None:  # projection: no rate out of the box at its faces
+            lo, hi = self.theta_k_bounds
+            dtheta_k[((theta_k <= lo) & (dtheta_k < 0)) | ((theta_k >= hi) & (dtheta_k > 0))] = 0.0
+        # dJ-hat/dt: the link directions turn, d rot90(u_k)/dt = -u_k (S dq)_k, and (optionally)
+        # the length estimates move.
+        dJ_hat = (-U * (theta_k * (S @ dq))) @ S
+        if self.jdot_adaptation:
+            dJ_hat += (R * dtheta_k) @ S
+        if redundant:  # (13b)'s formula for d(J-hat^+)/dt
+            dJ_pinv = dJ_hat.T @ M_inv - J_pinv @ ((dJ_hat @ J_hat.T + J_hat @ dJ_hat.T) @ M_inv)
+        else:
+            dJ_pinv = -J_pinv @ dJ_hat @ J_pinv
+        ddq_r = dJ_pinv @ w + J_pinv @ dw  # (13b)
+        if redundant:  # + d/dt((I - J-hat^+ J-hat) lambda)
+            ddq_r += dlam - dJ_pinv @ (J_hat @ lam) - J_pinv @ (dJ_hat @ lam + J_hat @ dlam)
+        return dq_r, ddq_r, dtheta_k
+
+    def rates(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        x: np.ndarray,
+        dx: np.ndarray,
+        xh: np.ndarray,
+        vh: np.ndarray,
+        ah: np.ndarray,
+        theta_k: np.ndarray,
+        theta_d: np.ndarray,
+        mu: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The law at one instant: torque and the rates of the adaptive states.
+
+        Args:
+            q, dq: (n,) joint angles [rad] and rates [rad/s].
+            x, dx: (2,) end effector [m] and its velocity [m/s] (measured).
+            xh, vh, ah: (2,) this robot's estimates x-hat, v-hat, a-hat.
+            theta_k, theta_d, mu: the adaptive states theta-hat_k, theta-hat_d, mu-hat.
+
+        Returns:
+            u (n,) joint torques [N m], s (n,) the sliding vector (13a) [rad/s], and the rates of
+            theta-hat_k, theta-hat_d and mu-hat.
+        """
+        dq_r, ddq_r, dtheta_k = self.reference(q, dq, x, dx, xh, vh, ah, theta_k)
+        s = dq - dq_r  # (13a)
+        Y_d = self.arm.regressor(q, dq, dq_r, ddq_r)  # Y_d(q, dq, ddq_r, dq_r) of (14a)
+        if self.k_mu > 0:  # (24): u = Y_d theta-hat_d - K s - K_mu sgn(s), no observer
+            phi = self.boundary_layer
+            relay = np.clip(s / phi, -1.0, 1.0) if phi > 0 else np.sign(s)
+            u = Y_d @ theta_d - self.K * s - self.k_mu * relay
+            dmu = np.zeros(self.arm.n)
+        else:
+            u = -self.K * s + Y_d @ theta_d - mu  # (14a)
+            dmu = self.gamma_mu * s  # (14d)
+        dtheta_d = -self.gamma_d * (Y_d.T @ s)  # (14c)
+        return u, s, dtheta_k, dtheta_d, dmu
+
+    def __call__(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        x: np.ndarray,
+        dx: np.ndarray,
+        xh: np.ndarray,
+        vh: np.ndarray,
+        ah: np.ndarray,
+        h: float,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Digital controller: torque for the next period, adaptation advanced by forward Euler.
+
+        Returns:
+            u (n,) joint torques [N m] and s (n,) the sliding vector (13a) [rad/s].
+        """
+        u, s, dk, dd, dmu = self.rates(
+            q, dq, x, dx, xh, vh, ah, self.theta_k, self.theta_d, self.mu
+        )
+        self.theta_k = self.theta_k + h * dk
+        if self.theta_k_bounds is not None:
+            self.theta_k = np.clip(self.theta_k, *self.theta_k_bounds)
+        self.theta_d = self.theta_d + h * dd
+        self.mu = self.mu + h * dmu
+        return u, s
+
+
+def _inv2(a: np.ndarray) -> np.ndarray:
+    """Inverse of a 2 x 2 matrix (explicit: a tenth of the cost of np.linalg.inv at this size)."""
+    det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+    return np.array([[a[1, 1], -a[0, 1]], [-a[1, 0], a[0, 0]]]) / det
+
+
+def formation_targets(
+    x: np.ndarray, x0: np.ndarray, offsets: np.ndarray, gamma: np.ndarray
+) -> np.ndarray:
+    """(N, 2) where each robot should be: x_0 + delta_i (masters, (7)) and eta_i + sum_j gamma_j x_j
+    (slaves, (8)), from the masters' actual positions x [m]."""
+    m = gamma.shape[1]
+    target = np.empty_like(offsets)
+    target[:m] = x0 + offsets[:m]
+    target[m:] = offsets[m:] + gamma @ x[:m]
+    return target
+
+
+__all__ = [
+    "ArmController",
+    "ArmObservation",
+    "CircleLeader",
+    "SlidingModeEstimators",
+    "containment_weights",
+    "formation_targets",
+]
+
+
+@dataclass(frozen=True)
+class TaskspaceParams:
+    """Everything the law of one run needs, 0-based, masters first.
+
+    Attributes:
+        arms: N arm models (the law uses their kinematic structure and regressors only).
+        masters: m.
+        adjacency: (N, N) w_ij among robots; pinning: (m,) b_i.
+        offsets: (N, 2) delta_i (masters), eta_i (slaves) [m].
+        leader: x_0(t).
+        alpha: (N,) alpha_1 (masters) or alpha_2 (slaves) [1/s].
+        gamma_beta: (3,) Gamma of (10)/(19) per layer; None for the constant gains of (25).
+        beta0: (N, 3) initial (or constant) gains.
+        controllers: keyword arguments of :class:`ArmController` per robot.
+        scheme: estimator discretisation; estimator_step: its step [s].
+        measured_masters: Remark 8.
+        failure: (master, time) after which that master sends nothing; None for none.
+        continuous: the law is integrated with the plant (the paper's continuous-time law), or
+            sampled with a zero-order hold (a digital controller).
+        rtol, atol: error control of the closed-loop integrator.
+    """
+
+    arms: tuple[ArmModel, ...]
+    masters: int
+    adjacency: np.ndarray
+    pinning: np.ndarray
+    offsets: np.ndarray
+    leader: CircleLeader
+    alpha: np.ndarray
+    gamma_beta: np.ndarray | None
+    beta0: np.ndarray
+    controllers: tuple[dict, ...]
+    scheme: str
+    estimator_step: float
+    measured_masters: bool
+    failure: tuple[int, float] | None
+    continuous: bool
+    rtol: float
+    atol: float
+
+
+def without_master(adjacency: np.ndarray, master: int) -> np.ndarray:
+    """The weights once ``master`` (0-based) sends nothing: its out-edges dropped (Corollary 2)."""
+    w = np.array(adjacency, dtype=float)
+    w[:, master] = 0.0
+    return w
+
+
+def _padded(values, width: int) -> np.ndarray:
+    """(N, width) rows of per-robot vectors, NaN beyond each robot's length."""
+    out = np.full((len(values), width), np.nan)
+    for i, v in enumerate(values):
+        out[i, : len(v)] = v
+    return out
+
+
+class TaskspaceLaw:
+    """The estimators and the N arm controllers of seed 004, one law for the team.
+
+    Continuous (the paper's law, ``continuous = True``): the estimators have no feedback from the
+    arms (Remark 6), so :meth:`estimate` runs them over the whole run first and keeps every value;
+    the plant then integrates each arm's (1b) closed by :meth:`rates` (the estimates linear between
+    estimator steps) in one adaptive solve, masters before slaves (under Remark 8 the slaves'
+    estimators are run again with the masters' measured end effectors). Digital: each call steps
+    the estimators over one control period and returns torques to hold over it.
+    """
+
+    command = "torque"
+
+    def __init__(self, p: TaskspaceParams, period: float) -> None:
+        self.p = p
+        self.period = period
+        self.n = len(p.arms)
+        self.m = p.masters
+        self.continuous = p.continuous
+        self.substeps = max(1, round(period / p.estimator_step))
+        self.step = period / self.substeps  # estimator step [s]
+        self.controllers = [
+            ArmController(arm, **kw) for arm, kw in zip(p.arms, p.controllers, strict=True)
+        ]
+        self.initial_state = [self.controller_state(i) for i in range(self.n)]
+        self._reset_estimators()
+        self.width_q = max(arm.n for arm in p.arms)
+        self.width_d = max(len(arm.columns) for arm in p.arms)
+        self.gamma_before = self.estimators.gamma_weights
+        self.gamma_after = (
+            None
+            if p.failure is None
+            else containment_weights(without_master(p.adjacency, p.failure[0]), p.masters)
+        )
+        self.constants = {"estimator_step_s": self.step}
+
+    def _reset_estimators(self) -> None:
+        p = self.p
+        self.estimators = SlidingModeEstimators(
+            p.adjacency, p.pinning, p.offsets, p.gamma_beta, p.beta0, p.scheme, p.measured_masters
+        )
+        self.failed = False
+        self._grid = np.zeros((2, 3, self.n, 2))  # estimates on the estimator grid
+        self._beta = np.zeros((2, self.n, 3))
+        self._surface = np.zeros((2, self.n), bool)
+        self._t0 = 0.0
+
+    def gamma(self, t: float) -> np.ndarray:
+        """(n - m, m) gamma = -L3^-1 L2 of the graph in force at t (Lemma 1)."""
+        if self.gamma_after is not None and t >= self.p.failure[1] - 1e-12:
+            return self.gamma_after
+        return self.gamma_before
+
+    def summary(self) -> dict[str, object]:
+        """Counts of the run: implicit estimator steps off the sliding surface."""
+        return {"clipped_estimator_steps": self.estimators.clipped_steps}
+
+    # ------------------------------------------------------------------ estimators
+
+    def _advance_estimators(
+        self, t: float, steps: int, x_meas: np.ndarray | None, v_meas: np.ndarray | None
+    ) -> None:
+        """Run the estimators ``steps`` estimator steps from t, keeping every value.
+
+        Args:
+            x_meas, v_meas: masters' measured end effectors and velocities for Remark 8, (m, 2)
+                held over the steps or (steps + 1, m, 2) one per step; None otherwise.
+        """
+        p, est = self.p, self.estimators
+        grid = np.empty((steps + 1, 3, self.n, 2))
+        beta = np.empty((steps + 1, self.n, 3))
+        surface = np.empty((steps + 1, self.n), bool)
+        for k in range(steps):
+            tk = t + k * self.step
+            if p.failure is not None and not self.failed and tk >= p.failure[1] - 1e-12:
+                est.set_adjacency(without_master(p.adjacency, p.failure[0]))  # Corollary 2
+                self.failed = True
+            grid[k] = est.x, est.v, est.a
+            beta[k] = est.beta
+            xm = x_meas if x_meas is None or x_meas.ndim == 2 else x_meas[k]
+            vm = v_meas if v_meas is None or v_meas.ndim == 2 else v_meas[k]
+            est.step(tk, self.step, p.leader, 1, xm, vm)
+            # the residuals of this step are those of the state at tk
+            surface[k] = np.abs(est.residual).max(axis=(1, 2)) <= 1e-9 * (
+                1.0 + np.abs(grid[k, 0]).max()
+            )
+        grid[steps] = est.x, est.v, est.a
+        beta[steps] = est.beta
+        surface[steps] = surface[steps - 1]
+        self._grid, self._beta, self._surface, self._t0 = grid, beta, surface, t
+
+    def estimate(
+        self,
+        duration: float,
+        x_masters: np.ndarray | None = None,
+        v_masters: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Run the estimators over [0, duration] from their initial state (continuous mode).
+
+        Args:
+            duration: run length [s], a whole number of estimator steps.
+            x_masters, v_masters: (K + 1, m, 2) masters' measured end effectors and velocities at
+                every estimator step, for Remark 8's slaves; None for (18).
+
+        Returns:
+            (K + 1,) the estimator grid times [s].
+        """
+        steps = round(duration / self.step)
+        self._reset_estimators()
+        self._advance_estimators(0.0, steps, x_masters, v_masters)
+        return np.arange(steps + 1) * self.step
+
+    def _estimates(self, i: int, t: float) -> np.ndarray:
+        """(3, 2) x-hat, v-hat, a-hat of robot i at t, linear between estimator steps."""
+        f = (t - self._t0) / self.step
+        last = len(self._grid) - 2
+        k = min(max(int(f), 0), last)
+        r = min(max(f - k, 0.0), 1.0)
+        g = self._grid
+        return (1.0 - r) * g[k, :, i] + r * g[k + 1, :, i]
+
+    # ------------------------------------------------------------------ signals
+
+    def signals(
+        self, t: float, obs: ArmObservation, states: list[np.ndarray]
+    ) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
+        """Torques and the recorded signals at t (t on the estimator grid).
+
+        Returns:
+            Torques u_i at t, and ``x_hat``, ``x_tilde``, ``x_tilde_dot`` (N, 2), ``formation_error``
+            (N,) ||x_i - target_i|| [m], ``estimate_error`` (N,) the estimators' own formation error
+            [m], ``on_surface`` (N,) every layer at its consensus (sigma = 0), ``beta`` (N, 3),
+            ``q``, ``dq``, ``s``, ``theta_k``, ``mu_hat``, ``torque`` (N, n_max) and ``theta_d``
+            (N, p_max), NaN-padded.
+        """
+        k = round((t - self._t0) / self.step)
+        xh, vh, ah = self._grid[k]
+        gamma = self.gamma(t)
+        x0 = self.p.leader(t)[0]
+        torques, slides, parts = [], [], []
+        for i, c in enumerate(self.controllers):
+            n, pd = c.arm.n, len(c.theta_d)
+            z = states[i]
+            u, s, *_ = c.rates(
+                obs.q[i], obs.dq[i], obs.x[i], obs.dx[i], xh[i], vh[i], ah[i],
+                z[:n], z[n : n + pd], z[n + pd :],
+            )  # fmt: skip
+            torques.append(u)
+            slides.append(s)
+            parts.append((z[:n], z[n : n + pd], z[n + pd :]))
+        signals = {
+            "x_hat": xh.copy(),
+            "x_tilde": obs.x - xh,
+            "x_tilde_dot": obs.dx - vh,
+            "formation_error": np.linalg.norm(
+                obs.x - formation_targets(obs.x, x0, self.p.offsets, gamma), axis=1
+            ),
+            "estimate_error": np.linalg.norm(
+                xh - formation_targets(xh, x0, self.p.offsets, gamma), axis=1
+            ),
+            "on_surface": self._surface[k].copy(),
+            "beta": self._beta[k].copy(),
+            "q": _padded(obs.q, self.width_q),
+            "dq": _padded(obs.dq, self.width_q),
+            "s": _padded(slides, self.width_q),
+            "torque": _padded(torques, self.width_q),
+            "theta_k": _padded([a for a, _, _ in parts], self.width_q),
+            "theta_d": _padded([b for _, b, _ in parts], self.width_d),
+            "mu_hat": _padded([c for _, _, c in parts], self.width_q),
+        }
+        return torques, signals
+
+    # ------------------------------------------------------------------ digital controller
+
+    def __call__(self, t: float, obs: ArmObservation) -> tuple[list[np.ndarray], dict]:
+        """Digital controller: signals at t, estimators over [t, t + h], torques to hold.
+
+        Args:
+            t: time [s].
+            obs: joint states and end effectors of the team.
+        """
+        m = self.m
+        self._advance_estimators(t, self.substeps, obs.x[:m], obs.dx[:m])
+        torques, signals = self.signals(t, obs, [self.controller_state(i) for i in range(self.n)])
+        for i, c in enumerate(self.controllers):  # (14b)-(14d) by forward Euler over the period
+            c(obs.q[i], obs.dq[i], obs.x[i], obs.dx[i], *self._grid[0, :, i], self.period)
+        return torques, signals
+
+    # ------------------------------------------------------------------ continuous feedback
+
+    def controller_state(self, i: int) -> np.ndarray:
+        """(theta-hat_k, theta-hat_d, mu-hat) of robot i, stacked."""
+        c = self.controllers[i]
+        return np.concatenate([c.theta_k, c.theta_d, c.mu])
+
+    def set_controller_state(self, i: int, state: np.ndarray) -> None:
+        """Unstack the adaptive states of robot i."""
+        c = self.controllers[i]
+        n, p = c.arm.n, len(c.theta_d)
+        c.theta_k, c.theta_d, c.mu = (
+            state[:n].copy(),
+            state[n : n + p].copy(),
+            state[n + p :].copy(),
+        )
+
+    def rates(
+        self,
+        i: int,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        x: np.ndarray,
+        dx: np.ndarray,
+        state: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Torque (14a) and the rates (14b)-(14d) of robot i at time t, for the integrator."""
+        c = self.controllers[i]
+        n, p = c.arm.n, len(c.theta_d)
+        xh, vh, ah = self._estimates(i, t)
+        u, _, dk, dd, dm = c.rates(
+            q, dq, x, dx, xh, vh, ah, state[:n], state[n : n + p], state[n + p :]
+        )
+        return u, np.concatenate([dk, dd, dm])

@@ -1,0 +1,247 @@
+"""Seed 004's law: kinematic identities, the estimators' sliding surfaces, the exact reference
+acceleration, Theorem 2's Lyapunov function, the graphs of the three cases, and bad input."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from formation_mj import spec
+from formation_mj.cli import main
+from formation_mj.dynamics import ArmModel
+from formation_mj.errors import DivergenceError
+from formation_mj.evaluate import judge
+from formation_mj.graph import containment_weights
+from formation_mj.laws.taskspace import (
+    ArmController,
+    CircleLeader,
+    SlidingModeEstimators,
+    formation_targets,
+    without_master,
+)
+from formation_mj.runner import run
+
+CASES = {"a": np.full(6, 1 / 6), "b": np.eye(6)[1], "c": np.eye(6)[2]}
+
+
+def _case(name: str):
+    s = spec.load(f"taskspace-case-{name}")
+    return s, s.law.adjacency(s.robots.n), np.array(s.law.pinning), np.array(s.law.offsets)
+
+
+@pytest.mark.parametrize("name", ["arm2", "arm3"])
+def test_link_frames_give_the_kinematic_regressor_and_the_jacobian(name):
+    arm = ArmModel(name)
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        q, y = rng.uniform(-4, 4, (2, arm.n))
+        U, S = arm.link_frames(q)
+        R = np.array([-U[1], U[0]])
+        np.testing.assert_allclose(R * (S @ y), arm.kinematic_regressor(q, y), atol=1e-14)
+        np.testing.assert_allclose((R * arm.link_lengths) @ S, arm.jacobian(q), atol=1e-14)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_the_scenario_graphs_give_the_cases_gamma(case):
+    """Fig. 4 (a)-(c): gamma = -L3^-1 L2 of the scenario's own edges, computed, not typed."""
+    s, w, _, _ = _case(case)
+    gamma = containment_weights(w, s.law.masters)
+    np.testing.assert_allclose(gamma, np.tile(CASES[case], (8, 1)), atol=1e-12)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_position_bounds_are_half_the_closest_places(case):
+    """The claims' tolerance is derived from the configuration, not chosen per case."""
+    s, w, _, off = _case(case)
+    gamma = containment_weights(w, s.law.masters)
+    places = formation_targets(np.zeros((14, 2)), np.zeros(2), off, gamma)
+    places[6:] = off[6:] + gamma @ places[:6]
+    gaps = np.linalg.norm(places[:, None] - places[None], axis=-1)[np.triu_indices(14, 1)]
+    bounds = {c.id: c.bound for c in s.claims}
+    for claim in ("positions-agree", "formation-achieved"):
+        assert bounds[claim] == pytest.approx(gaps.min() / 2, rel=2e-3)
+
+
+def _run_estimators(case: str, scheme: str, h: float, duration: float):
+    _, w, b, off = _case(case)
+    est = SlidingModeEstimators(w, b, off, np.full(3, 800.0), np.zeros((14, 3)), scheme)
+    leader = CircleLeader()
+    for k in range(round(duration / h)):
+        est.step(k * h, h, leader)
+    return est, containment_weights(w, 6), off, leader(duration)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_implicit_estimators_reach_the_exact_consensus(case):
+    """Theorem 1 for (9)-(10), (18)-(19): sigma = 0 in finite time; on the surface the estimates
+    are x_0 + delta_i, eta_i + sum gamma_j x-hat_j (Table 1, step 2) and beta stops growing."""
+    est, gamma, off, (x0, v0, a0) = _run_estimators(case, "implicit", 1e-3, 6.0)
+    beta = est.beta.copy()
+    target = formation_targets(est.x, x0, off, gamma)
+    np.testing.assert_allclose(est.x, target, atol=1e-12)
+    np.testing.assert_allclose(est.v, np.tile(v0, (14, 1)), atol=1e-12)
+    np.testing.assert_allclose(est.a, np.tile(a0, (14, 1)), atol=1e-12)
+    leader = CircleLeader()
+    for k in range(500):
+        est.step(6.0 + k * 1e-3, 1e-3, leader)
+    np.testing.assert_allclose(est.beta, beta, rtol=1e-12)
+
+
+def test_explicit_estimators_chatter_in_proportion_to_the_step():
+    """Forward Euler of sgn: a chattering band about beta h d_i wide, so ten times the step gives
+    about ten times the band (between 4 and 25 allows for beta, which grows with the band); at
+    1 ms, beta' ~ Gamma (beta h d_i)^2 outruns the band and the adaptive gain escapes."""
+    bands = []
+    for h in (3e-4, 3e-5):
+        est, gamma, off, (x0, _, _) = _run_estimators("a", "explicit", h, 1.5)
+        bands.append(np.abs(est.x - formation_targets(est.x, x0, off, gamma)).max())
+    assert 4.0 < bands[0] / bands[1] < 25.0
+    with np.errstate(all="ignore"):
+        est, *_ = _run_estimators("a", "explicit", 1e-3, 1.5)
+    assert not (np.abs(est.beta[:, 0]) < 1e6).all()
+
+
+@pytest.mark.parametrize(("name", "jdot"), [("arm2", True), ("arm3", True), ("arm3", False)])
+def test_reference_acceleration_is_the_derivative_of_the_reference_velocity(name, jdot):
+    """(13b) is d/dt of (12) along the motion, J-hat's estimates moving at their rate (14b)."""
+    arm = ArmModel(name)
+    n = arm.n
+    c = ArmController(
+        arm, 0.2, 8.0, 55.0, 55.0, 55.0, [0.9, 0.7, 0.5][:n], redundancy_gain=0.9 * (n > 2),
+        jdot_adaptation=jdot,
+    )  # fmt: skip
+    rng = np.random.default_rng(3)
+    q0, dq0, ddq0 = rng.uniform(-1.5, 1.5, (3, n))
+    x_hat0, v0, a0 = rng.uniform(-1, 1, (3, 2))
+
+    def at(t, theta_k):
+        q, dq = q0 + dq0 * t + 0.5 * ddq0 * t * t, dq0 + ddq0 * t
+        x, dx = arm.end_effector(q), arm.jacobian(q) @ dq
+        xh, vh = x_hat0 + v0 * t + 0.5 * a0 * t * t, v0 + a0 * t  # x-hat' = v-hat, v-hat' = a-hat
+        return c.reference(q, dq, x, dx, xh, vh, a0, theta_k)
+
+    _, ddq_r, dtheta = at(0.0, c.theta_k)
+    eps = 2e-7  # central differences: error eps^2 f'''/6, ~1e-5 of |ddq_r| ~ 1e3 here at 1e-5
+    ahead = at(eps, c.theta_k + eps * dtheta if jdot else c.theta_k)[0]
+    behind = at(-eps, c.theta_k - eps * dtheta if jdot else c.theta_k)[0]
+    np.testing.assert_allclose((ahead - behind) / (2 * eps), ddq_r, rtol=1e-6, atol=1e-6)
+
+
+TWO_ARMS = """
+name = "two-arms"
+title = "one master, one slave"
+notes = ""
+[paper]
+seed = "004"
+citation = "test"
+section = "test"
+[run]
+duration = 6.0
+control_period = 0.01
+record_period = 0.01
+[robots]
+models = ["arm2", "arm2"]
+initial_q = [[-0.6, 1.2], [-0.9, 1.6]]
+initial_dq = [[0.0, 0.0], [0.0, 0.0]]
+[law]
+kind = "taskspace"
+masters = 1
+pinning = [1.0]
+edges = [{ from = 1, to = 2, w = 1.0 }]
+offsets = [[0.0, 0.0], [0.2, 0.2]]
+alpha_master = 0.5
+alpha_slave = 0.5
+gamma_beta = 800.0
+K = 8.0
+gamma_k = 5.0
+gamma_d = 5.0
+gamma_mu = 5.0
+theta_k0 = { arm2 = [1.2, 1.4] }
+[[claims]]
+id = "estimates-bounded"
+signal = "lyapunov_ratio"
+check = "max_at_most"
+bound = 1.0001
+source = "Theorem 2"
+"""
+
+
+def _write(tmp_path: Path, text: str) -> str:
+    path = tmp_path / "two-arms.toml"
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.mark.parametrize("plant", ["ideal", "mujoco"])
+def test_theorem2_lyapunov_function_does_not_grow_after_the_surface(tmp_path, plant):
+    """V_1i (16) with the true H, theta_d, mu: V_1' = -s^T K s once the estimators slide, so the
+    ratio V_1(t) / V_1(t_1) stays at most 1 (to the integrator's tolerance)."""
+    outcome = judge(run(spec.load(_write(tmp_path, TWO_ARMS)), plant))
+    t1 = outcome.metrics["estimator_settling_s"]
+    assert 0 < t1 < 3.0
+    assert outcome.metrics["lyapunov_ratio_max"] <= 1.0001
+    assert outcome.claims[0].passed
+    assert outcome.series["position_agreement"][-1] < outcome.series["position_agreement"][0]
+
+
+def test_the_digital_controller_at_the_papers_gains_diverges_naming_time_and_robot():
+    """§4's gains and initial values: held torques at 10 ms blow up within the first periods."""
+    s = spec.load("taskspace-case-a", ["law.controller=digital"])
+    with pytest.raises(DivergenceError, match=r"t = 0\.\d+ s, robot R\d+"):
+        run(s, "ideal", duration=0.5)
+
+
+def test_master_failure_drops_its_edges_and_reweights_the_slaves():
+    s = spec.load("taskspace-master-failure")
+    w = s.law.adjacency(s.robots.n)
+    after = containment_weights(without_master(w, s.law.failure.master - 1), s.law.masters)
+    expected = np.full(6, 1 / 5)
+    expected[s.law.failure.master - 1] = 0.0
+    np.testing.assert_allclose(after, np.tile(expected, (8, 1)), atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        ("edges = [{ from = 1, to = 2, w = 1.0 }]", None),
+        ("edges = [{ from = 2, to = 1, w = 1.0 }]", "law.edges.0"),  # a master hears a slave
+        ("edges = [{ from = 1, to = 2, w = -1.0 }]", "law.edges.0.w"),
+        ("initial_q = [[-0.6, 1.2], [-0.9, 1.6, 0.0]]", "robots.initial_q.1"),
+        ("pinning = [1.0, 1.0]", "law.pinning"),
+        ("theta_k0 = { arm3 = [1.2, 1.4, 1.0] }", "law.theta_k0"),
+        ("K = 0.0", "law.K"),
+    ],
+)
+def test_bad_taskspace_files_name_the_key(tmp_path, capsys, edit, key):
+    field = edit.split(" = ")[0]
+    lines = [edit if line.startswith(field + " = ") else line for line in TWO_ARMS.splitlines()]
+    path = _write(tmp_path, "\n".join(lines))
+    out = tmp_path / "out"
+    code = main(["run", path, "--duration", "0.01", "--out", str(out)])
+    err = capsys.readouterr().err
+    if key is None:
+        assert code == 0
+        return
+    assert code == 2
+    assert err.count("\n") == 1 and key in err and path in err
+    assert not out.exists()
+
+
+def test_a_failure_that_cuts_the_slaves_off_is_refused(tmp_path, capsys):
+    text = TWO_ARMS.replace("[[claims]]", "failure = { master = 1, time = 1.0 }\n[[claims]]")
+    code = main(["run", _write(tmp_path, text), "--duration", "0.01"])
+    assert code == 2
+    assert "law.failure.master" in capsys.readouterr().err
+
+
+def test_leader_derivatives_are_consistent():
+    leader = CircleLeader()
+    eps = 1e-6
+    for t in (0.0, 3.3, 17.0):
+        x_p, v_p, _ = leader(t + eps)
+        x_m, v_m, _ = leader(t - eps)
+        _, v, a = leader(t)
+        np.testing.assert_allclose((x_p - x_m) / (2 * eps), v, atol=1e-9)
+        np.testing.assert_allclose((v_p - v_m) / (2 * eps), a, atol=1e-9)
+    assert math.isclose(np.linalg.norm(leader(1.0)[1]), 0.2)
