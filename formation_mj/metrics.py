@@ -36,7 +36,7 @@ SIGNALS = {
         "master_formation_error",
         "slave_formation_error",
         "estimate_error",
-        "lyapunov_ratio",
+        "lyapunov_rise",
     },
 }
 METRICS = {
@@ -95,7 +95,7 @@ METRICS = {
         "velocity_agreement_at_15s_m_s",
         "formation_error_at_23s_m",
         "formation_error_final_m",
-        "lyapunov_ratio_max",
+        "lyapunov_rise_max",
         "max_torque_Nm",
         "max_beta",
         "link_length_error_final_m",
@@ -297,19 +297,23 @@ def lyapunov_v1(result: RunResult) -> np.ndarray:
 def _taskspace_signals(result: RunResult) -> dict[str, np.ndarray]:
     """Seed 004: the agreement errors max_i ||x-tilde_i|| [m] and max_i ||x-tilde dot_i|| [m/s] of
     Figs. 5-6, the formation errors of Definitions 1-2 [m] (all, masters, slaves), the estimators'
-    own formation error [m], and ``lyapunov_ratio``: max_i V_1i(t) / V_1i(t_1) from the estimators'
-    surface time t_1 on (0 before it, where Theorem 2 promises nothing)."""
+    own formation error [m], and ``lyapunov_rise``: max_i (V_1i(t) - min_{t_1 <= tau <= t} V_1i) /
+    V_1i(t_1), how far V_1i has climbed back above its lowest value since the estimators' surface
+    time t_1, relative to V_1i(t_1); Theorem 2 (V_1' = -s^T K s) says 0 (0 before t_1, where it
+    promises nothing)."""
     cols = result.recording.columns
     m = result.spec.law.masters
     form = cols["formation_error"]
     v1 = lyapunov_v1(result)
     t1 = surface_time(result)
     t = result.recording.t
-    ratio = np.zeros(len(t))
+    rise = np.zeros(len(t))
     after = t >= t1
     if after.any():
-        base = v1[np.argmax(after)]
-        ratio[after] = (v1[after] / np.where(base > 0, base, np.inf)).max(axis=1)
+        v = v1[after]
+        base = v[0]
+        climb = v - np.minimum.accumulate(v, axis=0)
+        rise[after] = (climb / np.where(base > 0, base, np.inf)).max(axis=1)
     return {
         "position_agreement": np.linalg.norm(cols["x_tilde"], axis=-1).max(axis=1),
         "velocity_agreement": np.linalg.norm(cols["x_tilde_dot"], axis=-1).max(axis=1),
@@ -317,7 +321,7 @@ def _taskspace_signals(result: RunResult) -> dict[str, np.ndarray]:
         "master_formation_error": form[:, :m].max(axis=1),
         "slave_formation_error": form[:, m:].max(axis=1),
         "estimate_error": cols["estimate_error"].max(axis=1),
-        "lyapunov_ratio": ratio,
+        "lyapunov_rise": rise,
     }
 
 
@@ -360,7 +364,7 @@ def _taskspace_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict
         "velocity_agreement_at_15s_m_s": _at(t, series["velocity_agreement"], 15.0),
         "formation_error_at_23s_m": _at(t, series["formation_error"], 23.0),
         "formation_error_final_m": float(series["formation_error"][-1]),
-        "lyapunov_ratio_max": float(series["lyapunov_ratio"].max()),
+        "lyapunov_rise_max": float(series["lyapunov_rise"].max()),
         "max_torque_Nm": float(np.nanmax(np.abs(cols["torque"]))),
         "max_beta": float(cols["beta"].max()),
         "link_length_error_final_m": lengths,

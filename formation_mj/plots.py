@@ -268,7 +268,7 @@ def formation_plane(outcomes: list[Outcome], path: Path) -> None:
 
 def taskspace_estimates(outcomes: list[Outcome], path: Path) -> None:
     """The adaptive gains beta, the estimators' formation error, the link-length estimates and
-    the Lyapunov ratio V_1(t) / V_1(t_1) of Theorem 2."""
+    how far Theorem 2's V_1 climbs back above its running minimum after t_1."""
     spec = outcomes[0].result.spec
     m = spec.law.masters
     fig, grid = plt.subplots(2, 2 * len(outcomes), figsize=(8 * len(outcomes), 8), squeeze=False)
@@ -289,8 +289,8 @@ def taskspace_estimates(outcomes: list[Outcome], path: Path) -> None:
                 if not np.isnan(theta[0, i, k]):
                     c.plot(t, theta[:, i, k], lw=0.7, **({"ls": "-"} if i < m else {"ls": "--"}))
         c.set(title="link-length estimates theta-hat_k [m]", xlabel="t [s]")
-        d.plot(t, o.series["lyapunov_ratio"], "k", lw=0.9)
-        d.set(title="max_i V_1i(t) / V_1i(t_1)", xlabel="t [s]")
+        d.semilogy(t, np.maximum(o.series["lyapunov_rise"], 1e-16), "k", lw=0.9)
+        d.set(title="V_1 rise above its running minimum / V_1(t_1)", xlabel="t [s]")
         for ax in (a, b, c, d):
             ax.grid(alpha=0.3, which="both")
     _save(fig, path)

@@ -31,12 +31,34 @@ CONSTANTS = [
         "largest (v, w) commanded [m/s, rad/s]",
         ("max_command_speed_m_s", "max_command_turn_rate_rad_s"),
     ),
-    ("plant acceleration limit [m/s^2]", "max_acceleration_m_s2"),
+    ("plant acceleration limit [m/s^2] (wheeled robots)", "max_acceleration_m_s2"),
     ("closing speed entering a field [m/s]", "entry_closing_speed_m_s"),
     ("no-collision allowance [m]", "entry_allowance_m"),
     ("||L_d^T||, ||Upsilon L_d^T|| of (23), (45)", ("norm_Ld", "norm_Upsilon_Ld")),
     ("longest self-triggered interval (45) at l_i = 0 [s]", "tau_max_s"),
     ("samples where e^|l_i| zeroed a threshold", "threshold_underflow"),
+    ("estimators on their sliding surfaces from t_1 [s]", "estimator_settling_s"),
+    (
+        "max ||x-tilde||, ||x-tilde dot|| at t = 15 s [m, m/s]",
+        ("position_agreement_at_15s_m", "velocity_agreement_at_15s_m_s"),
+    ),
+    (
+        "max formation error at 23 s, at the end [m]",
+        ("formation_error_at_23s_m", "formation_error_final_m"),
+    ),
+    (
+        "settling below the bounds: positions, velocities, formation [s]",
+        ("position_agreement_settling_s", "velocity_agreement_settling_s", "formation_settling_s"),
+    ),
+    ("largest rise of V_1 above its running minimum / V_1(t_1), Theorem 2", "lyapunov_rise_max"),
+    ("largest joint torque [N m]", "max_torque_Nm"),
+    ("largest adaptive gain beta", "max_beta"),
+    ("largest link-length estimate error at the end [m]", "link_length_error_final_m"),
+    (
+        "estimator step [s]; implicit steps off the surface",
+        ("estimator_step_s", "clipped_estimator_steps"),
+    ),
+    ("closed-loop right-hand sides per simulated s", "rhs_evaluations_per_s"),
 ]
 
 # Table 2 of seed 000: its columns, and the metrics that regenerate them.
@@ -76,7 +98,8 @@ def table2(groups: list[list[Outcome]]) -> list[str]:
 
 def _limited(o: Outcome, value: float) -> float | str:
     """A value only meaningful on a plant with actuator limits."""
-    return value if o.result.plant != "ideal" else "no limits"
+    limited = o.result.plant != "ideal" and not o.result.spec.robots.arms  # arms: unlimited motors
+    return value if limited else "no limits"
 
 
 def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -> list[str]:
@@ -128,7 +151,7 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
     ]
     rows = [
         ("control period [s]", lambda o: o.result.period),
-        ("physics steps", lambda o: o.result.physics_steps),
+        ("physics steps (continuous laws: right-hand sides)", lambda o: o.result.physics_steps),
         ("wall time [s]", lambda o: o.result.wall_time_s),
         ("simulated s per wall s", lambda o: o.result.sim_time_s / o.result.wall_time_s),
         ("physics steps per wall s", lambda o: o.result.physics_steps / o.result.wall_time_s),
@@ -147,7 +170,9 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
         lines.append(f"| {name} | " + " | ".join(values) + " |")
     for name, keys in CONSTANTS:
         keys = keys if isinstance(keys, tuple) else (keys,)
-        if all(k in outcomes[0].metrics for k in keys):
+        if all(k in outcomes[0].metrics for k in keys) and any(
+            math.isfinite(o.metrics[k]) for o in outcomes for k in keys
+        ):
             values = [", ".join(_fmt(o.metrics[k]) for k in keys) for o in outcomes]
             lines.append(f"| {_cell(name)} | " + " | ".join(values) + " |")
     lines += [""]

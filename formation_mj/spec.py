@@ -350,6 +350,8 @@ class TaskspaceLaw(_Frozen):
         boundary_layer: phi of sat(s / phi) standing in for sgn(s) of (24) [rad/s]; 0: sgn.
         K, gamma_k, gamma_d, gamma_mu: K_i, Gamma_ki, Gamma_di, Gamma_mui (times I).
         theta_k0: initial kinematic estimates theta-hat_k(0) per arm model [m].
+        theta_k_bounds: beyond the paper, project theta-hat_k onto [low, high] [m] (the paper has
+            no projection, and its estimates may cross zero); None: as written.
         redundancy_gain, redundancy_target: lambda_i = [0; gain (target - q_i2); 0] (3-link).
         estimator_scheme, estimator_step: discretisation of the sgn estimators and its step [s].
         slave_reference: ``estimates`` ((18)) or ``measured`` (Remark 8).
@@ -381,6 +383,7 @@ class TaskspaceLaw(_Frozen):
     gamma_d: Positive
     gamma_mu: Positive
     theta_k0: dict[str, tuple[Positive, ...]]
+    theta_k_bounds: tuple[Positive, Positive] | None = None
     redundancy_gain: NonNegative = 0.9
     redundancy_target: Finite = math.pi / 3
     estimator_scheme: Literal["implicit", "explicit"] = "implicit"
@@ -455,6 +458,13 @@ class TaskspaceLaw(_Frozen):
                     f"law.theta_k0.{name}",
                     f"{arm_dof(name)} link lengths, got {len(self.theta_k0[name])}",
                 )
+        if self.theta_k_bounds is not None:
+            lo, hi = self.theta_k_bounds
+            if lo >= hi:
+                raise _KeyError("law.theta_k_bounds", "the lower bound must be below the upper")
+            for name, start in self.theta_k0.items():
+                if not all(lo <= v <= hi for v in start):
+                    raise _KeyError(f"law.theta_k0.{name}", "outside law.theta_k_bounds")
         if self.variant == "baseline":
             for key in ("beta_constant", "k_mu"):
                 if getattr(self, key) is None:

@@ -20,6 +20,7 @@ from formation_mj.laws.taskspace import (
     formation_targets,
     without_master,
 )
+from formation_mj.metrics import lyapunov_v1
 from formation_mj.runner import run
 
 CASES = {"a": np.full(6, 1 / 6), "b": np.eye(6)[1], "c": np.eye(6)[2]}
@@ -160,9 +161,9 @@ gamma_mu = 5.0
 theta_k0 = { arm2 = [1.2, 1.4] }
 [[claims]]
 id = "estimates-bounded"
-signal = "lyapunov_ratio"
+signal = "lyapunov_rise"
 check = "max_at_most"
-bound = 1.0001
+bound = 1e-4
 source = "Theorem 2"
 """
 
@@ -176,12 +177,16 @@ def _write(tmp_path: Path, text: str) -> str:
 @pytest.mark.parametrize("plant", ["ideal", "mujoco"])
 def test_theorem2_lyapunov_function_does_not_grow_after_the_surface(tmp_path, plant):
     """V_1i (16) with the true H, theta_d, mu: V_1' = -s^T K s once the estimators slide, so the
-    ratio V_1(t) / V_1(t_1) stays at most 1 (to the integrator's tolerance)."""
-    outcome = judge(run(spec.load(_write(tmp_path, TWO_ARMS)), plant))
+    V_1 never climbs back above its running minimum (to the integrator's tolerance)."""
+    result = run(spec.load(_write(tmp_path, TWO_ARMS)), plant)
+    outcome = judge(result)
     t1 = outcome.metrics["estimator_settling_s"]
     assert 0 < t1 < 3.0
-    assert outcome.metrics["lyapunov_ratio_max"] <= 1.0001
+    assert outcome.metrics["lyapunov_rise_max"] <= 1e-4
     assert outcome.claims[0].passed
+    v1 = lyapunov_v1(result)
+    k1 = np.searchsorted(result.recording.t, t1)
+    assert (v1[-1] < 0.999 * v1[k1]).all()  # it does fall: -s^T K s is not zero along the run
     assert outcome.series["position_agreement"][-1] < outcome.series["position_agreement"][0]
 
 
@@ -245,3 +250,21 @@ def test_leader_derivatives_are_consistent():
         np.testing.assert_allclose((x_p - x_m) / (2 * eps), v, atol=1e-9)
         np.testing.assert_allclose((v_p - v_m) / (2 * eps), a, atol=1e-9)
     assert math.isclose(np.linalg.norm(leader(1.0)[1]), 0.2)
+
+
+def test_remark8_slaves_follow_the_masters_measured_end_effectors(tmp_path):
+    """Remark 8: with the masters' measured x_j in eps_i, the slave's position estimate sits at
+    eta_i + x_1 (measured) once on its surface, not at eta_i + x-hat_1."""
+    text = TWO_ARMS.replace("duration = 6.0", "duration = 3.0").replace(
+        "[[claims]]", 'slave_reference = "measured"\n[[claims]]'
+    )
+    result = run(spec.load(_write(tmp_path, text)), "ideal")
+    cols = result.recording.columns
+    eta = np.array([0.2, 0.2])
+    late = result.recording.t >= 2.0
+    gap = np.linalg.norm(cols["x_hat"][late, 1] - (eta + cols["x"][late, 0]), axis=1)
+    # x_1 is measured at every estimator step (1 ms) and the slave's estimate moves one step
+    # behind: at most |dx_1/dt| h, under a millimetre here
+    assert gap.max() < 1e-3
+    master_gap = np.linalg.norm(cols["x_hat"][late, 1] - (eta + cols["x_hat"][late, 0]), axis=1)
+    assert master_gap.max() > 10 * gap.max()  # not the estimate-based target of (18)

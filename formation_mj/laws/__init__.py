@@ -93,6 +93,7 @@ def taskspace_params(spec: ScenarioSpec) -> TaskspaceParams:
             "boundary_layer": law.boundary_layer,
             "regressor_rates": law.regressor_rates,
             "jdot_adaptation": law.jdot_adaptation,
+            "theta_k_bounds": law.theta_k_bounds,
         }
         for i, (name, arm) in enumerate(zip(robots.models, arms, strict=True))
     )
