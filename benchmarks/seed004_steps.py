@@ -54,16 +54,26 @@ def estimator_band(s, scheme: str, step: float, duration: float) -> dict:
         "scheme": scheme,
         "step_s": step,
         "band_m": band if np.isfinite(band) and np.isfinite(est.beta).all() else float("inf"),
-        "beta_max": [float(b) for b in np.nanmax(est.beta, axis=0)],
+        "beta_max": [float(b) for b in np.max(est.beta, axis=0)],
         "wall_s": time.perf_counter() - start,
     }
+
+
+def s_step(name: str) -> float:
+    """The scenario's estimator step [s]."""
+    return spec.load(name).law.estimator_step
 
 
 def digital(name: str, plant: str, period: float, duration: float) -> dict:
     """Run the sampled-and-held law; the time and robot of a divergence, or the end."""
     s = spec.load(
         name,
-        ["law.controller=digital", f"run.control_period={period}", f"run.record_period={period}"],
+        [
+            "law.controller=digital",
+            f"run.control_period={period}",
+            f"run.record_period={period}",
+            f"law.estimator_step={min(period, s_step(name))}",
+        ],
     )
     start = time.perf_counter()
     try:
@@ -88,25 +98,31 @@ def main() -> None:
     ap.add_argument(
         "--steps", type=float, nargs="*", default=[1e-3, 3e-4, 1e-4, 3e-5, 1e-5], help="[s]"
     )
+    ap.add_argument("--digital-only", action="store_true", help="skip the estimator ladder")
     args = ap.parse_args()
     s = spec.load(args.scenario)
     bound = next(c.bound for c in s.claims if c.id == "positions-agree")
-    rows = [estimator_band(s, "implicit", 1e-3, args.duration)]
-    rows += [estimator_band(s, "explicit", h, args.duration) for h in args.steps]
+    rows = [] if args.digital_only else [estimator_band(s, "implicit", 1e-3, args.duration)]
+    rows += (
+        []
+        if args.digital_only
+        else [estimator_band(s, "explicit", h, args.duration) for h in args.steps]
+    )
     for row in rows:
         print(json.dumps(row))
-    print(
-        f"\n{args.scenario}: position-estimate band over [{args.duration / 2:g}, {args.duration:g}] s"
-    )
-    print(
-        f"{'scheme':9s} {'step [s]':>9s} {'band [m]':>10s}  beta_1..3 (max)        vs bound {bound:g} m"
-    )
-    for row in rows:
-        ok = "below" if row["band_m"] <= bound else "ABOVE"
-        print(f"{row['scheme']:9s} {row['step_s']:9.0e} {row['band_m']:10.3g}  "
-              f"{' '.join(f'{b:8.3g}' for b in row['beta_max'])}   {ok}")  # fmt: skip
-    coarse = [r["step_s"] for r in rows if r["scheme"] == "explicit" and r["band_m"] <= bound]
-    print(f"largest explicit step below the bound: {max(coarse) if coarse else 'none'}")
+    if rows:
+        print(
+            f"\n{args.scenario}: position-estimate band over [{args.duration / 2:g}, {args.duration:g}] s"
+        )
+        print(
+            f"{'scheme':9s} {'step [s]':>9s} {'band [m]':>10s}  beta_1..3 (max)        vs bound {bound:g} m"
+        )
+        for row in rows:
+            ok = "below" if row["band_m"] <= bound else "ABOVE"
+            print(f"{row['scheme']:9s} {row['step_s']:9.0e} {row['band_m']:10.3g}  "
+                  f"{' '.join(f'{b:8.3g}' for b in row['beta_max'])}   {ok}")  # fmt: skip
+        coarse = [r["step_s"] for r in rows if r["scheme"] == "explicit" and r["band_m"] <= bound]
+        print(f"largest explicit step below the bound: {max(coarse) if coarse else 'none'}")
     print()
     for plant in s.plants:
         for period in (0.01, 0.001, 0.0001):

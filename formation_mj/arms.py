@@ -120,7 +120,10 @@ def integrate_closed_loop(
     n = len(q0)
     z0 = np.concatenate([q0, dq0, feedback.controller_state(robot)])
 
+    reached = [t_eval[0]]  # the latest time the integrator evaluated, for the error message
+
     def rhs(tau: float, z: np.ndarray) -> np.ndarray:
+        reached[0] = max(reached[0], tau) if np.isfinite(z).all() else reached[0]
         qq, vv = z[:n], z[n : 2 * n]
         x, dx = sense(qq, vv)
         u, dc = feedback.rates(robot, tau, qq, vv, x, dx, z[2 * n :])
@@ -134,10 +137,8 @@ def integrate_closed_loop(
     done = sol.y.shape[1] if sol.y.ndim == 2 else 0
     bad = ~np.isfinite(sol.y).all(axis=0) if done else np.array([True])
     if not sol.success or done < len(t_eval) or bad.any():
-        k = int(np.argmax(bad)) if bad.any() else done
-        when = t_eval[min(k, len(t_eval) - 1)]
         raise DivergenceError(
-            f"closed loop diverged near t = {when:.4f} s, robot R{robot + 1}: "
+            f"closed loop diverged near t = {reached[0]:.6f} s, robot R{robot + 1}: "
             f"{sol.message if not sol.success else 'non-finite state'}"
         )
     return sol.y.T.copy(), int(sol.nfev)

@@ -102,6 +102,7 @@ METRICS = {
         "max_theta_d_norm",
         "max_mu_hat_norm",
         "clipped_estimator_steps",
+        "unconverged_estimator_steps",
         "rhs_evaluations_per_s",
         "estimator_step_s",
     },
@@ -257,13 +258,20 @@ def _circle_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[st
     }
 
 
-def surface_time(result: RunResult) -> float:
-    """t_1 (t_2) of Theorems 2-3: the first instant from which every estimator of every robot stays
-    on its sliding surface (sigma_i = 0, eps_i = 0 in all three layers) [s]; inf if never."""
-    on = result.recording.columns["on_surface"].all(axis=1)
+def surface_times(result: RunResult) -> np.ndarray:
+    """(N,) t_1 (masters) and t_2 (slaves) of Theorems 2-3: for each robot the first instant from
+    which its three estimators stay on their sliding surfaces (sigma_i = 0 or eps_i = 0) [s];
+    inf if that never happens in the run."""
+    on = result.recording.columns["on_surface"]
     t = result.recording.t
-    stays = np.flip(np.logical_and.accumulate(np.flip(on)))  # on from k to the end
-    return float(t[np.argmax(stays)]) if stays.any() else float("inf")
+    stays = np.flip(np.logical_and.accumulate(np.flip(on, axis=0), axis=0), axis=0)
+    first = np.argmax(stays, axis=0)
+    return np.where(stays.any(axis=0), t[first], np.inf)
+
+
+def surface_time(result: RunResult) -> float:
+    """The latest of :func:`surface_times`: every estimator on its surface from then on [s]."""
+    return float(surface_times(result).max())
 
 
 def lyapunov_v1(result: RunResult) -> np.ndarray:
@@ -299,21 +307,23 @@ def _taskspace_signals(result: RunResult) -> dict[str, np.ndarray]:
     Figs. 5-6, the formation errors of Definitions 1-2 [m] (all, masters, slaves), the estimators'
     own formation error [m], and ``lyapunov_rise``: max_i (V_1i(t) - min_{t_1 <= tau <= t} V_1i) /
     V_1i(t_1), how far V_1i has climbed back above its lowest value since the estimators' surface
-    time t_1, relative to V_1i(t_1); Theorem 2 (V_1' = -s^T K s) says 0 (0 before t_1, where it
-    promises nothing)."""
+    time t_1 (t_2 for slaves, each robot its own), relative to V_1i(t_1); Theorem 2
+    (V_1' = -s^T K s) says 0 (0 before t_1, where it promises nothing; inf for a robot whose
+    estimators never stay on their surface, where it cannot be checked)."""
     cols = result.recording.columns
     m = result.spec.law.masters
     form = cols["formation_error"]
     v1 = lyapunov_v1(result)
-    t1 = surface_time(result)
     t = result.recording.t
-    rise = np.zeros(len(t))
-    after = t >= t1
-    if after.any():
-        v = v1[after]
-        base = v[0]
-        climb = v - np.minimum.accumulate(v, axis=0)
-        rise[after] = (climb / np.where(base > 0, base, np.inf)).max(axis=1)
+    rise = np.zeros_like(v1)
+    for i, t1 in enumerate(surface_times(result)):
+        after = t >= t1
+        if not after.any():  # never on its surface: Theorem 2 cannot be checked, the claim fails
+            rise[:, i] = np.inf
+            continue
+        v = v1[after, i]
+        rise[after, i] = (v - np.minimum.accumulate(v)) / (v[0] if v[0] > 0 else np.inf)
+    rise = rise.max(axis=1)
     return {
         "position_agreement": np.linalg.norm(cols["x_tilde"], axis=-1).max(axis=1),
         "velocity_agreement": np.linalg.norm(cols["x_tilde_dot"], axis=-1).max(axis=1),
@@ -371,5 +381,6 @@ def _taskspace_metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict
         "max_theta_d_norm": float(np.sqrt(np.nansum(cols["theta_d"] ** 2, axis=-1)).max()),
         "max_mu_hat_norm": float(np.sqrt(np.nansum(cols["mu_hat"] ** 2, axis=-1)).max()),
         "clipped_estimator_steps": float(result.counts.get("clipped_estimator_steps", 0)),
+        "unconverged_estimator_steps": float(result.counts.get("unconverged_estimator_steps", 0)),
         "rhs_evaluations_per_s": float(result.physics_steps / result.sim_time_s),
     }

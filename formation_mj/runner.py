@@ -200,13 +200,11 @@ def _run_continuous(law, sim, rec: Recording, progress: Callable[[float], None] 
             states[i] = sim.solve_closed_loop(i, law, grid, tol)
             if progress is not None:
                 progress(0.9 * (i + 1) / n)
-        meas = [
-            [sim.sense(i, z[:d], z[d : 2 * d]) for z in states[i]]
-            for i, d in zip(range(m), dofs[:m], strict=True)
-        ]
-        x_m = np.array([[x for x, _ in robot] for robot in meas]).transpose(1, 0, 2)
-        v_m = np.array([[v for _, v in robot] for robot in meas]).transpose(1, 0, 2)
-        law.estimate(duration, x_m, v_m)
+        x_m = np.array(
+            [[sim.sense(i, z[: dofs[i]], z[dofs[i] : 2 * dofs[i]])[0] for z in states[i]]
+             for i in range(m)]
+        ).transpose(1, 0, 2)  # fmt: skip
+        law.estimate(duration, x_m)
         for i in range(m):
             states[i] = states[i][on_grid]
         todo = range(m, n)

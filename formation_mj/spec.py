@@ -142,6 +142,11 @@ class Robots(_Frozen):
             for k, name in enumerate(self.models):
                 if not (data_dir("mjcf") / f"{name}.xml").is_file():
                     raise _KeyError(f"robots.models.{k}", f"no MJCF file mjcf/{name}.xml")
+                if arm_dof(name) < 2:
+                    raise _KeyError(
+                        f"robots.models.{k}",
+                        f"mjcf/{name}.xml is not an arm (hinges joint1, joint2, ...)",
+                    )
             if self.initial_q is None or self.initial_poses is not None or self.random is not None:
                 raise _KeyError("robots", "arms (models) take initial_q, not poses")
             if len(self.initial_q) != len(self.models):
@@ -212,6 +217,8 @@ class TvfLaw(_Frozen):
 
     def check(self, robots: Robots) -> None:
         """Consistency with the team: edges, spanning tree, labels, Remark 1, Assumption 2."""
+        if robots.arms:
+            raise _KeyError("robots.models", "seed 001's law drives wheeled robots, not arms")
         law, n = self, robots.n
         if law.leader > n:
             raise _KeyError("law.leader", f"robot {law.leader} does not exist (N = {n})")
@@ -292,6 +299,8 @@ class CircleLaw(_Frozen):
 
     def check(self, robots: Robots) -> None:
         """N desired angles summing to 2 pi; condition (35) for every state."""
+        if robots.arms:
+            raise _KeyError("robots.models", "seed 000's law drives mobile robots, not arms")
         n = robots.n
         if len(self.desired_angles) != n:
             raise _KeyError("law.desired_angles", f"{len(self.desired_angles)} angles for N = {n}")
@@ -353,6 +362,7 @@ class TaskspaceLaw(_Frozen):
         theta_k_bounds: beyond the paper, project theta-hat_k onto [low, high] [m] (the paper has
             no projection, and its estimates may cross zero); None: as written.
         redundancy_gain, redundancy_target: lambda_i = [0; gain (target - q_i2); 0] (3-link).
+        redundancy_wrap: q_i2 enters lambda_i wrapped to (-pi, pi] (false: the raw angle).
         estimator_scheme, estimator_step: discretisation of the sgn estimators and its step [s].
         slave_reference: ``estimates`` ((18)) or ``measured`` (Remark 8).
         regressor_rates: ``reference`` Y_k(q, dq_r) ((14b)) or ``measured`` Y_k(q, dq) (Corollary 1).
@@ -386,6 +396,7 @@ class TaskspaceLaw(_Frozen):
     theta_k_bounds: tuple[Positive, Positive] | None = None
     redundancy_gain: NonNegative = 0.9
     redundancy_target: Finite = math.pi / 3
+    redundancy_wrap: bool = True
     estimator_scheme: Literal["implicit", "explicit"] = "implicit"
     estimator_step: Positive = 0.001
     slave_reference: Literal["estimates", "measured"] = "estimates"
@@ -435,8 +446,8 @@ class TaskspaceLaw(_Frozen):
             pairs.add((e.source, e.to))
         try:
             containment_weights(self.adjacency(n), m)
-        except ValueError as exc:
-            raise _KeyError("law.edges", f"no spanning tree from the masters: {exc}") from None
+        except ValueError:
+            raise _KeyError("law.edges", _no_containment(self.adjacency(n), m)) from None
         if self.failure is not None:
             if self.failure.master > m:
                 raise _KeyError(
@@ -444,11 +455,12 @@ class TaskspaceLaw(_Frozen):
                 )
             from formation_mj.laws.taskspace import without_master
 
+            cut = without_master(self.adjacency(n), self.failure.master - 1)
             try:
-                containment_weights(without_master(self.adjacency(n), self.failure.master - 1), m)
-            except ValueError as exc:
+                containment_weights(cut, m)
+            except ValueError:
                 raise _KeyError(
-                    "law.failure.master", f"the slaves lose every path to the other masters: {exc}"
+                    "law.failure.master", f"after the failure, {_no_containment(cut, m)}"
                 ) from None
         for k, name in enumerate(robots.models):
             if name not in self.theta_k0:
@@ -462,8 +474,8 @@ class TaskspaceLaw(_Frozen):
             lo, hi = self.theta_k_bounds
             if lo >= hi:
                 raise _KeyError("law.theta_k_bounds", "the lower bound must be below the upper")
-            for name, start in self.theta_k0.items():
-                if not all(lo <= v <= hi for v in start):
+            for name in sorted(set(robots.models)):
+                if not all(lo <= v <= hi for v in self.theta_k0.get(name, (lo,))):
                     raise _KeyError(f"law.theta_k0.{name}", "outside law.theta_k_bounds")
         if self.variant == "baseline":
             for key in ("beta_constant", "k_mu"):
@@ -531,6 +543,14 @@ class ScenarioSpec(_Frozen):
                 raise _KeyError(
                     f"claims.{k}.after", "settling time is not before the end of the run"
                 )
+        if self.law.kind == "taskspace":
+            for plant, h in {"": self.run.control_period, **self.run.plant_periods}.items():
+                ratio = h / self.law.estimator_step
+                if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+                    key = f"run.plant_periods.{plant}" if plant else "run.control_period"
+                    raise _KeyError(
+                        "law.estimator_step", f"must divide {key} ({h} s) a whole number of times"
+                    )
         if self.run.record_period < self.run.control_period:
             raise _KeyError("run.record_period", "shorter than run.control_period")
         for plant, h in {"": self.run.control_period, **self.run.plant_periods}.items():
@@ -547,6 +567,17 @@ def min_front_point_gap(poses: np.ndarray, ell: float) -> float:
     alpha = poses[:, :2] + ell * np.stack([np.cos(th), np.sin(th)], 1)
     i, j = np.triu_indices(len(poses), 1)
     return float(np.linalg.norm(alpha[i] - alpha[j], axis=1).min()) if len(i) else math.inf
+
+
+def _no_containment(adjacency: np.ndarray, m: int) -> str:
+    """Why -L3^-1 L2 does not exist (Lemma 1, Assumption 2), naming robots 1-based."""
+    n = len(adjacency)
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n] = adjacency
+    aug[:m, n] = 1.0  # a super-root feeding every master
+    cut = [i + 1 for i in FormationGraph(aug, leader=n).unreachable() if i >= m]
+    names = ", ".join(f"R{i}" for i in cut)
+    return f"slaves {names} hear no master, directly or through slaves (Assumption 2; L3 singular)"
 
 
 def arm_dof(name: str) -> int:

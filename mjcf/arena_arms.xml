@@ -2,8 +2,8 @@
   Arena of the seed-004 arms: the flat floor of arena.xml with a physics step of 0.1 ms and MuJoCo's
   RK4 integrator. The arms have no contacts, damping or limits (model (1b)), so the smooth-system
   integrator fits; 0.1 ms lets a digital controller run at periods down to 0.1 ms. A continuous-time
-  law does not use this step: MujocoArms.advance_closed_loop integrates MuJoCo's forward dynamics
-  with adaptive steps.
+  law does not use this step: MujocoArms.solve_closed_loop integrates MuJoCo's forward dynamics
+  with adaptive steps (LSODA).
 -->
 <mujoco model="arena_arms">
   <compiler angle="radian" autolimits="true"/>

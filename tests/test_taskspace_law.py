@@ -233,13 +233,6 @@ def test_bad_taskspace_files_name_the_key(tmp_path, capsys, edit, key):
     assert not out.exists()
 
 
-def test_a_failure_that_cuts_the_slaves_off_is_refused(tmp_path, capsys):
-    text = TWO_ARMS.replace("[[claims]]", "failure = { master = 1, time = 1.0 }\n[[claims]]")
-    code = main(["run", _write(tmp_path, text), "--duration", "0.01"])
-    assert code == 2
-    assert "law.failure.master" in capsys.readouterr().err
-
-
 def test_leader_derivatives_are_consistent():
     leader = CircleLeader()
     eps = 1e-6
@@ -268,3 +261,18 @@ def test_remark8_slaves_follow_the_masters_measured_end_effectors(tmp_path):
     assert gap.max() < 1e-3
     master_gap = np.linalg.norm(cols["x_hat"][late, 1] - (eta + cols["x_hat"][late, 0]), axis=1)
     assert master_gap.max() > 10 * gap.max()  # not the estimate-based target of (18)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "key"),
+    [
+        ("gamma_mu = 5.0", "gamma_mu = 5.0\nestimator_step = 0.003", "law.estimator_step"),
+        ('models = ["arm2", "arm2"]', 'models = ["point", "arm2"]', "robots.models.0"),
+        ("[[claims]]", "failure = { master = 1, time = 1.0 }\n[[claims]]", "law.failure.master"),
+    ],
+)
+def test_more_bad_taskspace_files(tmp_path, capsys, old, new, key):
+    path = _write(tmp_path, TWO_ARMS.replace(old, new))
+    assert main(["run", path, "--duration", "0.01"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and key in err

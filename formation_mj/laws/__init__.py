@@ -89,6 +89,7 @@ def taskspace_params(spec: ScenarioSpec) -> TaskspaceParams:
             "theta_k": np.array(law.theta_k0[name], dtype=float),
             "redundancy_gain": law.redundancy_gain if arm.n > 2 else 0.0,
             "redundancy_target": law.redundancy_target,
+            "redundancy_wrap": law.redundancy_wrap,
             "k_mu": law.k_mu if baseline else 0.0,
             "boundary_layer": law.boundary_layer,
             "regressor_rates": law.regressor_rates,

@@ -18,18 +18,27 @@ Two layers per robot, as in Fig. 1 and Remark 9:
   alpha_2. The baseline of Example 2 is (24): constant-gain estimators (25) and a K_mu sgn(s) term in
   place of the disturbance observer.
 
-Discretisation (the paper is continuous-time): the controller is digital with a zero-order hold at
-the control period h. Its adaptive states (14b)-(14d) advance by forward Euler over h. The estimators
-are internal to the controller and are stepped ``estimator_substeps`` times per period, either
+Realisation (the paper is continuous-time). The estimators take nothing from the arms (Remark 6),
+so they are stepped on their own grid (``estimator_step``), either
 
+- ``implicit`` (the scenarios): backward Euler of the differential inclusion x-hat' = -beta Sgn(sigma)
+  with Sgn set-valued and every robot's neighbours at the end of the step too (Acary and Brogliato,
+  Syst. Control Lett. 59 (2010) 284). On the sliding surface its solution is the consensus itself
+  (x-hat_i = x_0 + delta_i, x-hat*_i = eta_i + sum_j gamma_j x-hat_j); off it, every move is clipped
+  to h beta_i and the masters, then the slaves, are solved by projected Jacobi sweeps. It reaches
+  the surface in finitely many steps and stays there without numerical chattering, and the gains
+  of (10) stop growing there; or
 - ``explicit``: forward Euler of x-hat' = -beta sgn(sigma), which chatters with amplitude about
-  beta h_e d_i (h_e the estimator step, d_i the in-degree), and under which the adaptive beta of (10)
-  grows without bound (beta' is of order Gamma (beta h_e d_i)^2 once chattering), or
-- ``implicit``: backward Euler of the same differential inclusion, x-hat+ = x-hat - h_e beta Sgn(
-  sigma+) with Sgn set-valued (Acary and Brogliato, Syst. Control Lett. 59 (2010) 284): with the
-  neighbours' values of the start of the step (a Jacobi sweep) this is
-  x-hat_i+ = x-hat_i - clip(sigma_i / d_i, -h_e beta_i, h_e beta_i), which reaches the sliding surface
-  in finitely many steps and stays on it without numerical chattering.
+  beta h d_i (h the step, d_i the in-degree), while the gains of (10) grow with the chattering
+  (beta' ~ Gamma (beta h d_i)^2) and escape at coarse steps.
+
+The arm law is either integrated with the plant (``continuous``, the paper's law: the runner hands
+:meth:`TaskspaceLaw.rates` to an adaptive integrator, the estimates linear between estimator steps)
+or sampled with a zero-order hold (``digital``: (14b)-(14d) advance by forward Euler over the
+control period).
+
+Remark 8 redefines epsilon_i only: the slaves' position layer compares with the masters' measured
+x_j; their velocity and acceleration layers keep (18).
 
 Units: positions [m], velocities [m/s], angles [rad], torques [N m], times [s].
 """
@@ -111,6 +120,7 @@ class SlidingModeEstimators:
         self.a = np.zeros((self.n, 2))
         self.residual = np.zeros((self.n, 3, 2))
         self.clipped_steps = 0  # implicit steps off the sliding surface (projected Jacobi)
+        self.unconverged_steps = 0  # of those, blocks the sweeps left unconverged
         self.set_adjacency(adjacency)
 
     def set_adjacency(self, adjacency: np.ndarray) -> None:
@@ -152,37 +162,37 @@ class SlidingModeEstimators:
         t: float,
         h: float,
         leader: "CircleLeader",
-        substeps: int = 1,
         x_meas: np.ndarray | None = None,
-        v_meas: np.ndarray | None = None,
+        x_next: np.ndarray | None = None,
     ) -> None:
-        """Advance every estimator from t to t + h.
+        """Advance every estimator by one step, from t to t + h.
 
         Args:
             t: time at the start [s].
-            h: control period [s].
+            h: the step [s].
             leader: x_0(t) and its derivatives, known to the masters (Assumption 1).
-            substeps: estimator steps per period.
-            x_meas, v_meas: (m, 2) masters' measured end effectors and their velocities (Remark 8),
-                held over the period.
+            x_meas: (m, 2) masters' measured end effectors at t, for Remark 8's slaves (the paper
+                redefines only epsilon_i, the position layer; the other layers keep (18)).
+            x_next: the same at t + h, for the implicit step (None: x_meas held, as a digital
+                controller holds its last sample).
         """
-        he = h / substeps
         zero = np.zeros_like(self.offsets)
-        layers = ((self.x, self.offsets, x_meas), (self.v, zero, v_meas), (self.a, zero, None))
-        for k in range(substeps):
-            tk = t + k * he
-            now, end = leader(tk), leader(tk + he)
-            for layer, (z, offsets, measured) in enumerate(layers):
-                use = measured if self.measured_masters and measured is not None else None
-                sigma = self._residuals(z, offsets, now[layer], z[: self.m] if use is None else use)
-                self.residual[:, layer] = sigma
-                reach = he * self.beta[:, layer : layer + 1]
-                if self.scheme == "implicit":
-                    z[:] = self._implicit(z, offsets, end[layer], reach, use)
-                else:
-                    z -= reach * np.sign(sigma)  # (9), (18), forward Euler
-                if self.gamma is not None:  # (10), (19): beta' = sigma^T Gamma sigma
-                    self.beta[:, layer] += he * self.gamma[layer] * (sigma * sigma).sum(axis=1)
+        now, end = leader(t), leader(t + h)
+        measured = x_meas if self.measured_masters else None
+        ahead = (x_next if x_next is not None else x_meas) if self.measured_masters else None
+        for layer, (z, offsets) in enumerate(
+            ((self.x, self.offsets), (self.v, zero), (self.a, zero))
+        ):
+            use, use_next = (measured, ahead) if layer == 0 else (None, None)
+            sigma = self._residuals(z, offsets, now[layer], z[: self.m] if use is None else use)
+            self.residual[:, layer] = sigma
+            reach = h * self.beta[:, layer : layer + 1]
+            if self.scheme == "implicit":
+                z[:] = self._implicit(z, offsets, end[layer], reach, use_next)
+            else:
+                z -= reach * np.sign(sigma)  # (9), (18), forward Euler
+            if self.gamma is not None:  # (10), (19): beta' = sigma^T Gamma sigma
+                self.beta[:, layer] += h * self.gamma[layer] * (sigma * sigma).sum(axis=1)
 
     def _implicit(
         self,
@@ -191,14 +201,16 @@ class SlidingModeEstimators:
         ref: np.ndarray,
         reach: np.ndarray,
         measured: np.ndarray | None,
-        sweeps: int = 200,
+        sweeps: int = 2000,
     ) -> np.ndarray:
-        """Backward Euler z+ = z - reach Sgn(sigma(z+)) of one layer, solved exactly.
+        """Backward Euler z+ = z - reach Sgn(sigma(z+)) of one layer, neighbours at t + h too.
 
         On the sliding surface (every robot able to reach sigma_i = 0 within its move h beta_i) the
-        solution is the consensus itself, sigma(z+) = 0: a linear solve. Otherwise the moves are
-        clipped to h beta_i and the coupled problem is solved by projected Jacobi sweeps, which
-        contract because the pinned Laplacian is a nonsingular M-matrix (Lemma 1).
+        solution is the consensus itself, sigma(z+) = 0. Otherwise the moves are clipped to
+        h beta_i: the masters (who hear no slaves) are solved first, then the slaves given the
+        masters, each block by projected Jacobi sweeps from the unclipped solution; they contract
+        because the pinned Laplacian is a nonsingular M-matrix (Lemma 1). A block that has not
+        converged after ``sweeps`` is counted in ``unconverged_steps``.
         """
         m, w = self.m, self.w
         exact = np.empty_like(z)
@@ -211,18 +223,26 @@ class SlidingModeEstimators:
         self.clipped_steps += 1
         lo, hi = z - reach, z + reach
         new = np.clip(exact, lo, hi)
-        for _ in range(sweeps):
-            e = new - offsets
-            target = np.empty_like(z)  # the value that makes sigma_i = 0, neighbours held
-            target[:m] = (w[:m, :m] @ e[:m] + self.b[:, None] * ref) / self.degree[:m, None]
-            near = new[:m] if measured is None else measured
-            target[m:] = (w[m:, :m] @ near + w[m:, m:] @ e[m:]) / self.degree[m:, None]
-            nxt = np.clip(target + offsets, lo, hi)
-            done = np.abs(nxt - new).max() <= 1e-12 * (1.0 + np.abs(new).max())
-            new = nxt
-            if done:
-                break
+        # masters: sigma_i = 0 given the other masters (held at the last sweep)
+        self._sweep(new, offsets, lo, hi, slice(0, m), lambda e: (
+            w[:m, :m] @ e[:m] + self.b[:, None] * ref) / self.degree[:m, None], sweeps)  # fmt: skip
+        # slaves: epsilon_i = 0 given the masters just solved, from their consensus on them
+        near = new[:m] if measured is None else measured
+        new[m:] = np.clip(offsets[m:] + self.gamma_weights @ near, lo[m:], hi[m:])
+        self._sweep(new, offsets, lo, hi, slice(m, None), lambda e: (
+            w[m:, :m] @ near + w[m:, m:] @ e[m:]) / self.degree[m:, None], sweeps)  # fmt: skip
         return new
+
+    def _sweep(self, new, offsets, lo, hi, block: slice, target, sweeps: int) -> None:
+        """Projected Jacobi on one block of rows of ``new`` (in place): z_i <- clip(the value that
+        zeroes residual i, neighbours at their last value, into [lo_i, hi_i])."""
+        for _ in range(sweeps):
+            nxt = np.clip(target(new - offsets) + offsets[block], lo[block], hi[block])
+            change = np.abs(nxt - new[block]).max()
+            new[block] = nxt
+            if change <= 1e-13 * (1.0 + np.abs(nxt).max()):
+                return
+        self.unconverged_steps += 1
 
 
 @dataclass
@@ -542,18 +562,19 @@ class TaskspaceLaw:
 
     def summary(self) -> dict[str, object]:
         """Counts of the run: implicit estimator steps off the sliding surface."""
-        return {"clipped_estimator_steps": self.estimators.clipped_steps}
+        return {
+            "clipped_estimator_steps": self.estimators.clipped_steps,
+            "unconverged_estimator_steps": self.estimators.unconverged_steps,
+        }
 
     # ------------------------------------------------------------------ estimators
 
-    def _advance_estimators(
-        self, t: float, steps: int, x_meas: np.ndarray | None, v_meas: np.ndarray | None
-    ) -> None:
+    def _advance_estimators(self, t: float, steps: int, x_meas: np.ndarray | None) -> None:
         """Run the estimators ``steps`` estimator steps from t, keeping every value.
 
         Args:
-            x_meas, v_meas: masters' measured end effectors and velocities for Remark 8, (m, 2)
-                held over the steps or (steps + 1, m, 2) one per step; None otherwise.
+            x_meas: masters' measured end effectors for Remark 8, (m, 2) held over the steps (a
+                digital controller's sample) or (steps + 1, m, 2) one per step; None otherwise.
         """
         p, est = self.p, self.estimators
         grid = np.empty((steps + 1, 3, self.n, 2))
@@ -566,9 +587,10 @@ class TaskspaceLaw:
                 self.failed = True
             grid[k] = est.x, est.v, est.a
             beta[k] = est.beta
-            xm = x_meas if x_meas is None or x_meas.ndim == 2 else x_meas[k]
-            vm = v_meas if v_meas is None or v_meas.ndim == 2 else v_meas[k]
-            est.step(tk, self.step, p.leader, 1, xm, vm)
+            if x_meas is None or x_meas.ndim == 2:
+                est.step(tk, self.step, p.leader, x_meas)
+            else:
+                est.step(tk, self.step, p.leader, x_meas[k], x_meas[k + 1])
             # the residuals of this step are those of the state at tk
             surface[k] = np.abs(est.residual).max(axis=(1, 2)) <= 1e-9 * (
                 1.0 + np.abs(grid[k, 0]).max()
@@ -578,25 +600,20 @@ class TaskspaceLaw:
         surface[steps] = surface[steps - 1]
         self._grid, self._beta, self._surface, self._t0 = grid, beta, surface, t
 
-    def estimate(
-        self,
-        duration: float,
-        x_masters: np.ndarray | None = None,
-        v_masters: np.ndarray | None = None,
-    ) -> np.ndarray:
+    def estimate(self, duration: float, x_masters: np.ndarray | None = None) -> np.ndarray:
         """Run the estimators over [0, duration] from their initial state (continuous mode).
 
         Args:
             duration: run length [s], a whole number of estimator steps.
-            x_masters, v_masters: (K + 1, m, 2) masters' measured end effectors and velocities at
-                every estimator step, for Remark 8's slaves; None for (18).
+            x_masters: (K + 1, m, 2) masters' measured end effectors at every estimator step,
+                for Remark 8's slaves; None for (18).
 
         Returns:
             (K + 1,) the estimator grid times [s].
         """
         steps = round(duration / self.step)
         self._reset_estimators()
-        self._advance_estimators(0.0, steps, x_masters, v_masters)
+        self._advance_estimators(0.0, steps, x_masters)
         return np.arange(steps + 1) * self.step
 
     def _estimates(self, i: int, t: float) -> np.ndarray:
@@ -669,7 +686,7 @@ class TaskspaceLaw:
             obs: joint states and end effectors of the team.
         """
         m = self.m
-        self._advance_estimators(t, self.substeps, obs.x[:m], obs.dx[:m])
+        self._advance_estimators(t, self.substeps, obs.x[:m])
         torques, signals = self.signals(t, obs, [self.controller_state(i) for i in range(self.n)])
         for i, c in enumerate(self.controllers):  # (14b)-(14d) by forward Euler over the period
             c(obs.q[i], obs.dq[i], obs.x[i], obs.dx[i], *self._grid[0, :, i], self.period)
