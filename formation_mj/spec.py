@@ -222,18 +222,13 @@ class TvfLaw(_Frozen):
         law, n = self, robots.n
         if law.leader > n:
             raise _KeyError("law.leader", f"robot {law.leader} does not exist (N = {n})")
-        pairs = set()
-        for k, e in enumerate(law.edges):
-            for end, v in (("from", e.source), ("to", e.to)):
-                if v > n:
-                    raise _KeyError(f"law.edges.{k}.{end}", f"robot {v} does not exist (N = {n})")
-            if e.source == e.to:
-                raise _KeyError(f"law.edges.{k}", "self-loop")
-            if e.to == law.leader:
-                raise _KeyError(f"law.edges.{k}.to", "the leader receives no formation edge")
-            if (e.source, e.to) in pairs:
-                raise _KeyError(f"law.edges.{k}", "duplicate edge")
-            pairs.add((e.source, e.to))
+        _check_edges(
+            law.edges,
+            n,
+            lambda e: (
+                (".to", "the leader receives no formation edge") if e.to == law.leader else None
+            ),
+        )
         graph = FormationGraph.from_edges(
             n, [(e.source - 1, e.to - 1) for e in law.edges], law.leader - 1
         )
@@ -429,21 +424,15 @@ class TaskspaceLaw(_Frozen):
             raise _KeyError("law.pinning", f"{len(self.pinning)} weights b_i for {m} masters")
         if len(self.offsets) != n:
             raise _KeyError("law.offsets", f"{len(self.offsets)} offsets for N = {n}")
-        pairs = set()
-        for k, e in enumerate(self.edges):
-            for end, v in (("from", e.source), ("to", e.to)):
-                if v > n:
-                    raise _KeyError(f"law.edges.{k}.{end}", f"robot {v} does not exist (N = {n})")
-            if e.source == e.to:
-                raise _KeyError(f"law.edges.{k}", "self-loop")
-            if (e.source, e.to) in pairs:
-                raise _KeyError(f"law.edges.{k}", "duplicate edge")
-            if e.to <= m < e.source:
-                raise _KeyError(
-                    f"law.edges.{k}",
-                    "a master hears a slave (Lemma 1: L is block lower-triangular)",
-                )
-            pairs.add((e.source, e.to))
+        _check_edges(
+            self.edges,
+            n,
+            lambda e: (
+                ("", "a master hears a slave (Lemma 1: L is block lower-triangular)")
+                if e.to <= m < e.source
+                else None
+            ),
+        )
         try:
             containment_weights(self.adjacency(n), m)
         except ValueError:
@@ -567,6 +556,23 @@ def min_front_point_gap(poses: np.ndarray, ell: float) -> float:
     alpha = poses[:, :2] + ell * np.stack([np.cos(th), np.sin(th)], 1)
     i, j = np.triu_indices(len(poses), 1)
     return float(np.linalg.norm(alpha[i] - alpha[j], axis=1).min()) if len(i) else math.inf
+
+
+def _check_edges(edges, n: int, rule) -> None:
+    """Endpoints among robots 1..n, no self-loops or duplicates, and a law's own ``rule``: an edge
+    -> None, or (key suffix, message) for an edge the law forbids."""
+    pairs = set()
+    for k, e in enumerate(edges):
+        for end, v in (("from", e.source), ("to", e.to)):
+            if v > n:
+                raise _KeyError(f"law.edges.{k}.{end}", f"robot {v} does not exist (N = {n})")
+        if e.source == e.to:
+            raise _KeyError(f"law.edges.{k}", "self-loop")
+        if (bad := rule(e)) is not None:
+            raise _KeyError(f"law.edges.{k}{bad[0]}", bad[1])
+        if (e.source, e.to) in pairs:
+            raise _KeyError(f"law.edges.{k}", "duplicate edge")
+        pairs.add((e.source, e.to))
 
 
 def _no_containment(adjacency: np.ndarray, m: int) -> str:
