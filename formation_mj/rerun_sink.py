@@ -243,7 +243,7 @@ def _log_taskspace(sink: _Sink, result: RunResult, x: np.ndarray) -> None:
     joints = np.zeros((len(k), sink.n, links + 1, 2))
     for i, arm in enumerate(arms):
         phi = np.cumsum(cols["q"][k, i, : arm.n], axis=1)
-        steps = arm.link_lengths * np.stack([np.cos(phi), np.sin(phi)], -1)  # (M, n, 2)
+        steps = arm.link_lengths[:, None] * np.stack([np.cos(phi), np.sin(phi)], -1)  # (M, n, 2)
         joints[:, i, 1 : arm.n + 1] = np.cumsum(steps, axis=1)
         joints[:, i, arm.n + 1 :] = joints[:, i, arm.n : arm.n + 1]  # pad 2-link arms
     strips = _xyz(joints).reshape(-1, links + 1, 3)

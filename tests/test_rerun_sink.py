@@ -113,3 +113,26 @@ def test_circle_run_logs_its_own_entities(tmp_path):
     assert sum(np.concatenate(events)) == r.recording.columns["event"][:, 2].sum()
     _, radius = column(temporal, "/plots/radius/R6", "Scalars:scalars")
     np.testing.assert_allclose(np.concatenate(radius), r.recording.columns["radius"][k, 5])
+
+
+def test_taskspace_run_logs_arms_in_the_task_plane(tmp_path):
+    """Seed 004's runs: x_0, the arms as joint polylines ending at their end effectors, the
+    estimates and the error series."""
+    r = runner.run(spec.load("taskspace-case-a"), "ideal", duration=0.05)
+    path = tmp_path / "arms.rrd"
+    rerun_sink.save(r, path)
+    temporal, static = {}, set()
+    for chunk in rr.chunk.RrdReader(path).stream():
+        if chunk.is_static:
+            static.add(chunk.entity_path)
+        else:
+            temporal.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    assert {"/world/desired", "/world/paths"} <= static
+    expected = {"/world/arms", "/world/leader", "/world/estimates", "/plots/x_tilde/R14"}
+    assert expected <= set(temporal)
+    k = runner.decimation(r)
+    _, err = column(temporal, "/plots/formation_error/R7", "Scalars:scalars")
+    np.testing.assert_allclose(np.concatenate(err), r.recording.columns["formation_error"][k, 6])
+    _, strips = column(temporal, "/world/arms", "LineStrips3D:strips")
+    last = np.asarray(strips[0][0][-1])  # robot 1's strip in the first frame, its tip
+    np.testing.assert_allclose(last[:2], r.recording.columns["x"][0, 0], atol=1e-12)
