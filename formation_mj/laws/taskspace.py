@@ -33,8 +33,8 @@ so they are stepped on their own grid (``estimator_step``), either
   (beta' ~ Gamma (beta h d_i)^2) and escape at coarse steps.
 
 The arm law is either integrated with the plant (``continuous``, the paper's law: the runner hands
-:meth:`TaskspaceLaw.rates` to an adaptive integrator, the estimates linear between estimator steps)
-or sampled with a zero-order hold (``digital``: (14b)-(14d) advance by forward Euler over the
+:meth:`TaskspaceLaw.rates` to an adaptive integrator, the estimates interpolated between
+estimator steps) or sampled with a zero-order hold (``digital``: (14b)-(14d) advance by forward Euler over the
 control period).
 
 Remark 8 redefines epsilon_i only: the slaves' position layer compares with the masters' measured
@@ -512,8 +512,8 @@ class TaskspaceLaw:
 
     Continuous (the paper's law, ``continuous = True``): the estimators have no feedback from the
     arms (Remark 6), so :meth:`estimate` runs them over the whole run first and keeps every value;
-    the plant then integrates each arm's (1b) closed by :meth:`rates` (the estimates linear between
-    estimator steps) in one adaptive solve, masters before slaves (under Remark 8 the slaves'
+    the plant then integrates each arm's (1b) closed by :meth:`rates` (the estimates interpolated
+    between estimator steps) in one adaptive solve, masters before slaves (under Remark 8 the slaves'
     estimators are run again with the masters' measured end effectors). Digital: each call steps
     the estimators over one control period and returns torques to hold over it.
     """
@@ -617,13 +617,24 @@ class TaskspaceLaw:
         return np.arange(steps + 1) * self.step
 
     def _estimates(self, i: int, t: float) -> np.ndarray:
-        """(3, 2) x-hat, v-hat, a-hat of robot i at t, linear between estimator steps."""
+        """(3, 2) x-hat, v-hat, a-hat of robot i at t between estimator steps.
+
+        x-hat and v-hat are cubic Hermite interpolants whose slopes at the steps are v-hat and
+        a-hat, a-hat is linear: on the sliding surfaces, where x-hat' = v-hat and v-hat' = a-hat,
+        the interpolated estimates keep those relations to O(h^3), so that (13b) stays the
+        derivative of (12) between steps (linear pieces would break it by about h |d2x_0/dt2|).
+        """
         f = (t - self._t0) / self.step
         last = len(self._grid) - 2
         k = min(max(int(f), 0), last)
         r = min(max(f - k, 0.0), 1.0)
-        g = self._grid
-        return (1.0 - r) * g[k, :, i] + r * g[k + 1, :, i]
+        g0, g1, h = self._grid[k, :, i], self._grid[k + 1, :, i], self.step
+        r2, r3 = r * r, r * r * r
+        h00, h10, h01, h11 = 2 * r3 - 3 * r2 + 1, r3 - 2 * r2 + r, 3 * r2 - 2 * r3, r3 - r2
+        out = np.empty((3, 2))
+        out[:2] = h00 * g0[:2] + h01 * g1[:2] + h * (h10 * g0[1:] + h11 * g1[1:])
+        out[2] = (1.0 - r) * g0[2] + r * g1[2]
+        return out
 
     # ------------------------------------------------------------------ signals
 
