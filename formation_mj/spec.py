@@ -357,7 +357,8 @@ class TaskspaceLaw(_Frozen):
         theta_k_bounds: beyond the paper, project theta-hat_k onto [low, high] [m] (the paper has
             no projection, and its estimates may cross zero); None: as written.
         redundancy_gain, redundancy_target: lambda_i = [0; gain (target - q_i2); 0] (3-link).
-        redundancy_wrap: q_i2 enters lambda_i wrapped to (-pi, pi] (false: the raw angle).
+        redundancy_wrap: each 3-link arm aims at the representative target + 2 pi k nearest its
+            initial q_i2 (false: the target as given).
         estimator_scheme, estimator_step: discretisation of the sgn estimators and its step [s].
         slave_reference: ``estimates`` ((18)) or ``measured`` (Remark 8).
         regressor_rates: ``reference`` Y_k(q, dq_r) ((14b)) or ``measured`` Y_k(q, dq) (Corollary 1).

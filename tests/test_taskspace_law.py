@@ -276,3 +276,19 @@ def test_more_bad_taskspace_files(tmp_path, capsys, old, new, key):
     assert main(["run", path, "--duration", "0.01"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and key in err
+
+
+def test_redundancy_targets_are_the_nearest_representatives():
+    """lambda_i aims at pi/3 + 2 pi k nearest q_i2(0): robot 6 (q_62 = 6 rad) at pi/3 + 2 pi, so
+    it does not fold through q_62 = pi; the 2-link arms have no lambda."""
+    from formation_mj.laws import taskspace_params
+    from formation_mj.laws.taskspace import nearest_target
+
+    assert nearest_target(math.pi / 3, 6.0) == pytest.approx(math.pi / 3 + 2 * math.pi)
+    assert nearest_target(math.pi / 3, -1.0) == pytest.approx(math.pi / 3)
+    s = spec.load("taskspace-case-a")
+    params = taskspace_params(s)
+    for q0, kw in zip(s.robots.initial_q, params.controllers, strict=True):
+        if len(q0) == 3:
+            assert abs(kw["redundancy_target"] - q0[1]) <= math.pi
+            assert kw["redundancy_target"] % (2 * math.pi) == pytest.approx(math.pi / 3)

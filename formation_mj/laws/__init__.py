@@ -5,7 +5,12 @@ import numpy as np
 from formation_mj.dynamics import ArmModel
 from formation_mj.errors import ScenarioError
 from formation_mj.laws.circle import CircleFormation, CircleParams, label_anonymous
-from formation_mj.laws.taskspace import CircleLeader, TaskspaceLaw, TaskspaceParams
+from formation_mj.laws.taskspace import (
+    CircleLeader,
+    TaskspaceLaw,
+    TaskspaceParams,
+    nearest_target,
+)
 from formation_mj.laws.tvf import TvfLaw, TvfParams
 from formation_mj.spec import ScenarioSpec, min_front_point_gap
 
@@ -88,8 +93,9 @@ def taskspace_params(spec: ScenarioSpec) -> TaskspaceParams:
             "gamma_mu": law.gamma_mu,
             "theta_k": np.array(law.theta_k0[name], dtype=float),
             "redundancy_gain": law.redundancy_gain if arm.n > 2 else 0.0,
-            "redundancy_target": law.redundancy_target,
-            "redundancy_wrap": law.redundancy_wrap,
+            "redundancy_target": nearest_target(law.redundancy_target, robots.initial_q[i][1])
+            if law.redundancy_wrap and arm.n > 2
+            else law.redundancy_target,
             "k_mu": law.k_mu if baseline else 0.0,
             "boundary_layer": law.boundary_layer,
             "regressor_rates": law.regressor_rates,

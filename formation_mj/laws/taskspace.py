@@ -259,10 +259,7 @@ class ArmController:
         theta_d: (p,) dynamic estimates theta-hat_d.
         mu: (n,) disturbance estimate mu-hat [N m].
         redundancy_gain: kappa of lambda_i = [0; kappa (q_target - q_i2); 0] (3-link arms).
-        redundancy_target: q_target [rad].
-        redundancy_wrap: q_i2 enters lambda_i wrapped to (-pi, pi] (a hinge without limits has the
-            same posture at q and q + 2 pi); unwrapped, lambda drags an arm that starts at
-            q_i2 = 6 rad through the folded singularity q_i2 = pi.
+        redundancy_target: q_target [rad] (see :func:`nearest_target`).
         k_mu: K_mu of the baseline (24) (0: the paper's law (14) with the observer (14d)).
         boundary_layer: phi > 0 realises sgn(s) of (24) as sat(s / phi), so that an integrator
             with error control can follow it; 0 is the paper's sgn.
@@ -281,7 +278,6 @@ class ArmController:
     theta_k: np.ndarray
     redundancy_gain: float = 0.0
     redundancy_target: float = math.pi / 3
-    redundancy_wrap: bool = True
     k_mu: float = 0.0
     boundary_layer: float = 0.0
     regressor_rates: str = "reference"
@@ -332,8 +328,7 @@ class ArmController:
         if redundant:  # lambda_i = [0; 0.9 (pi/3 - q_i2); 0], §4
             lam = np.zeros(n)
             dlam = np.zeros(n)
-            q2 = math.remainder(q[1], 2 * math.pi) if self.redundancy_wrap else q[1]
-            lam[1] = self.redundancy_gain * (self.redundancy_target - q2)
+            lam[1] = self.redundancy_gain * (self.redundancy_target - q[1])
             dlam[1] = -self.redundancy_gain * dq[1]
             null_lam = lam - J_pinv @ (J_hat @ lam)  # (I - J-hat^+ J-hat) lambda
             dq_r = dq_r + null_lam
@@ -421,6 +416,17 @@ class ArmController:
         self.theta_d = self.theta_d + h * dd
         self.mu = self.mu + h * dmu
         return u, s
+
+
+def nearest_target(target: float, q0: float) -> float:
+    """The representative of ``target`` + 2 pi k nearest the joint's initial angle q0 [rad].
+
+    A hinge without limits has one posture at q and q + 2 pi. lambda_i = 0.9 (pi/3 - q_i2) with
+    the raw angle drags an arm that starts at q_i2 = 6 rad (robot 6 of §4) through the folded
+    singularity q_i2 = pi; wrapping q_i2 instead makes lambda_i jump where q_i2 crosses pi (and
+    with it dq_r, s and V_1). The nearest representative is fixed once, so lambda_i stays smooth.
+    """
+    return target + 2 * math.pi * round((q0 - target) / (2 * math.pi))
 
 
 def _inv2(a: np.ndarray) -> np.ndarray:
