@@ -87,17 +87,23 @@ def test_saved_rrd_round_trips(result, chunks):
     assert np.concatenate(d).tolist() == [result.spec.law.d] * len(k)
 
 
-def test_circle_run_logs_its_own_entities(tmp_path):
-    """Seed 000's runs: positions, the desired circle, the ring, spacing and radius series."""
-    r = runner.run(spec.load("circle-et-uniform"), "ideal", duration=1.0)
-    path = tmp_path / "circle.rrd"
-    rerun_sink.save(r, path)
+def read_rrd(path) -> tuple[dict[str, list], set[str]]:
+    """An .rrd file's temporal record batches per entity, and its static entities."""
     temporal, static = {}, set()
     for chunk in rr.chunk.RrdReader(path).stream():
         if chunk.is_static:
             static.add(chunk.entity_path)
         else:
             temporal.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    return temporal, static
+
+
+def test_circle_run_logs_its_own_entities(tmp_path):
+    """Seed 000's runs: positions, the desired circle, the ring, spacing and radius series."""
+    r = runner.run(spec.load("circle-et-uniform"), "ideal", duration=1.0)
+    path = tmp_path / "circle.rrd"
+    rerun_sink.save(r, path)
+    temporal, static = read_rrd(path)
     assert {"/world/desired", "/world/paths"} <= static
     expected = {
         "/world/front_points",
@@ -121,12 +127,7 @@ def test_taskspace_run_logs_arms_in_the_task_plane(tmp_path):
     r = runner.run(spec.load("taskspace-case-a"), "ideal", duration=0.05)
     path = tmp_path / "arms.rrd"
     rerun_sink.save(r, path)
-    temporal, static = {}, set()
-    for chunk in rr.chunk.RrdReader(path).stream():
-        if chunk.is_static:
-            static.add(chunk.entity_path)
-        else:
-            temporal.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    temporal, static = read_rrd(path)
     assert {"/world/desired", "/world/paths"} <= static
     expected = {"/world/arms", "/world/leader", "/world/estimates", "/plots/x_tilde/R14"}
     assert expected <= set(temporal)
