@@ -259,22 +259,8 @@ class ArmModel:
         Returns:
             (2, n) matrix; times theta_k = link lengths [m] it gives J(q) y.
         """
-        model, data = self.model, self.data
-        pin.computeJointJacobians(model, data, q)  # forward kinematics and data.J (world frame)
-        tips = self._points
-        for k in range(1, self.n + 1):
-            tips[k - 1] = data.oMi[k].translation
-        tips[self.n] = pin.updateFramePlacement(model, data, self._ee).translation
-        # (2, n) link k: joint k to joint k + 1 (the end effector for the last link)
-        u = self._task_rows @ np.diff(tips, axis=0).T
-        u /= np.sqrt(u[0] ** 2 + u[1] ** 2)
-        # Angular Jacobian of the joint-k frame times y: the axes of joints 1..k weighted by y (a
-        # serial chain), as the rate about the plane normal -y_chassis, about which task (x, y)
-        # turn counter-clockwise. omega_k x u_k = s_k (normal x u_k) = s_k rot90(u_k) in the plane.
-        s = np.cumsum(self._normal @ data.J[3:] * y)  # (n,) [rad/s]
-        u[0] *= s
-        u[1] *= -s
-        return u[::-1].copy()
+        U, S = self.link_frames(q)
+        return np.array([-U[1], U[0]]) * (S @ y)
 
     def link_frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Link directions and link rates of the planar chain, the pieces of Y_k and J-hat.

@@ -4,17 +4,12 @@ Robots are 1-based as in the paper: 0 is the virtual leader, 1..6 the masters, 7
 edge lists are the ones in /work/shared/notes/seed-004-topologies.md (Figs. 3-4 are lost).
 """
 
-import re
-import tomllib
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from formation_mj.graph import FormationGraph, containment_weights
 
 M, N = 6, 14  # masters, robots (leader excluded)
-NOTES = Path(__file__).resolve().parents[2] / "shared" / "notes" / "seed-004-topologies.md"
 
 # Shared by all three cases: the leader pins every master (b_i = 1), masters in a directed ring.
 _PIN = [(0, i, 1.0) for i in range(1, 7)]
@@ -142,13 +137,12 @@ def test_bad_inputs_raise():
         containment_weights(a, 1)
 
 
-@pytest.mark.skipif(not NOTES.exists(), reason="shared notes not present")
-def test_notes_match_designs():
-    blocks = re.findall(r"```toml\n(.*?)```", NOTES.read_text(), flags=re.S)
-    parsed = {}
-    for block in blocks:
-        doc = tomllib.loads(block)
-        parsed[doc["case"]] = [(e["from"], e["to"], e["w"]) for e in doc["edges"]]
-    assert set(parsed) == set(DESIGNS)
-    for case, edges in DESIGNS.items():
-        assert sorted(parsed[case]) == sorted(edges), case
+@pytest.mark.parametrize("case", sorted(DESIGNS))
+def test_scenarios_carry_these_designs(case):
+    """The shipped scenarios' graphs are the designs tested here (the leader's edges as pinning)."""
+    from formation_mj import spec
+
+    law = spec.load(f"taskspace-case-{case}").law
+    edges = [(0, i + 1, b) for i, b in enumerate(law.pinning)]
+    edges += [(e.source, e.to, e.w) for e in law.edges]
+    assert sorted(edges) == sorted(DESIGNS[case])
