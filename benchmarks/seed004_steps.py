@@ -23,7 +23,7 @@ import numpy as np
 from formation_mj import spec
 from formation_mj.errors import DivergenceError
 from formation_mj.graph import containment_weights
-from formation_mj.laws.taskspace import CircleLeader, SlidingModeEstimators, formation_targets
+from formation_mj.papers.taskspace.law import SlidingModeEstimators, formation_targets
 from formation_mj.runner import run
 
 
@@ -36,7 +36,7 @@ def estimator_band(s, scheme: str, step: float, duration: float) -> dict:
         np.zeros((n, 3)), scheme,
     )  # fmt: skip
     gamma = containment_weights(w, law.masters)
-    leader = CircleLeader(law.leader_center, law.leader_radius, law.leader_rate)
+    leader = law.leader()
     steps = round(duration / step)
     band = 0.0
     start = time.perf_counter()

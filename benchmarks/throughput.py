@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 
 from formation_mj import spec
-from formation_mj.runner import build_plant, run
+from formation_mj.runner import run, setup
 
 
 def raw_steps_per_s(model: mujoco.MjModel, poses_plant, steps: int) -> float:
@@ -38,7 +38,7 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     args = ap.parse_args()
     s = spec.load(args.scenario, args.set)
-    plant = build_plant(s, "mujoco", np.array(s.robots.initial_poses))
+    _, plant = setup(s, "mujoco", s.run.seed)
     steps = round(args.duration / plant.model.opt.timestep)
     raw, loop, rtf = [], [], []
     for _ in range(args.repeats):

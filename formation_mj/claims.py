@@ -1,38 +1,9 @@
 """Claims: a paper's promises as executable checks, each with its measured value and bound."""
 
-from dataclasses import asdict, dataclass
-
 import numpy as np
 
-from formation_mj.spec import Claim
-
-
-@dataclass(frozen=True)
-class ClaimResult:
-    """Outcome of one claim.
-
-    Attributes:
-        id: claim id from the scenario.
-        passed: whether the measured value satisfies the bound; None when the run ended before the
-            claim's settling time (a shortened run), so it could not be checked.
-        measured: the checked value (max after settling, or min over the run).
-        bound: the bound it is checked against.
-        margin: how far inside the bound (positive) or outside (negative) the measure is.
-        source: the paper's result behind it.
-    """
-
-    id: str
-    passed: bool | None
-    measured: float
-    bound: float
-    margin: float
-    source: str
-    check: str
-    after: float
-
-    def as_dict(self) -> dict:
-        """JSON-ready dict."""
-        return asdict(self)
+from formation_mj.recording import ClaimResult
+from formation_mj.schema import Claim
 
 
 def evaluate(

@@ -13,7 +13,8 @@ from pathlib import Path
 
 from formation_mj import outputs, report, spec, sweep
 from formation_mj.errors import FormationError, ScenarioError
-from formation_mj.evaluate import Outcome, check_names, json_safe, judge
+from formation_mj.evaluate import check_names, json_safe, judge, summary
+from formation_mj.recording import Outcome
 from formation_mj.runner import run
 
 
@@ -103,7 +104,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         f"{result.wall_time_s:.1f} s wall, {result.physics_steps} physics steps"
     )
     print(claims_table(outcome))
-    for row in outcome.summary()["published"]:
+    for row in summary(outcome)["published"]:
         measured = row["measured"]
         shown = "n/a (the run ends too early)" if measured is None else f"{measured:.6g}"
         print(f"published: {row['quantity']}: paper {row['paper']}, measured {shown}")

@@ -15,6 +15,7 @@ read from the MuJoCo compilation of the same file and set on the Pinocchio model
 whether or not the parser keeps that offset).
 """
 
+from functools import cache
 from pathlib import Path
 
 import mujoco
@@ -262,6 +263,27 @@ class ArmModel:
         U, S = self.link_frames(q)
         return np.array([-U[1], U[0]]) * (S @ y)
 
+    def joint_points(self, q: np.ndarray) -> np.ndarray:
+        """The arm drawn as a polyline: the shoulder, each further joint and the end effector.
+
+        Args:
+            q: (n,) joint angles [rad].
+
+        Returns:
+            (n + 1, 2) points, the paper's (x, y) [m] in the chassis frame; the last is h(q).
+        """
+        return (self._task_rows @ (self._tips(q) - self._base_pos).T).T
+
+    def _tips(self, q: np.ndarray) -> np.ndarray:
+        """(n + 1, 3) world positions of joints 1..n and the end effector at q (Pinocchio)."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        tips = self._points
+        for k in range(1, self.n + 1):
+            tips[k - 1] = data.oMi[k].translation
+        tips[self.n] = pin.updateFramePlacement(model, data, self._ee).translation
+        return tips
+
     def link_frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Link directions and link rates of the planar chain, the pieces of Y_k and J-hat.
 
@@ -279,12 +301,7 @@ class ArmModel:
             U (2, n) unit link directions in task coordinates, and S (n, n) [rad/rad] (for a
             serial planar chain, ones on and below the diagonal). S is shared: do not modify it.
         """
-        model, data = self.model, self.data
-        pin.forwardKinematics(model, data, q)
-        tips = self._points
-        for k in range(1, self.n + 1):
-            tips[k - 1] = data.oMi[k].translation
-        tips[self.n] = pin.updateFramePlacement(model, data, self._ee).translation
+        tips = self._tips(q)
         u = self._task_rows @ (tips[1:] - tips[:-1]).T
         u /= np.sqrt(u[0] ** 2 + u[1] ** 2)
         return u, self._link_rates
@@ -375,3 +392,10 @@ class ArmModel:
         self.grouping = grouping
         self.theta_d = grouping @ self.theta_full
         self.parameter_names = tuple(f"{LINK_PARAMETERS[c % 10]}_{c // 10 + 1}" for c in columns)
+
+
+@cache
+def arm_model(name: str) -> ArmModel:
+    """The one ArmModel of ``mjcf/NAME.xml`` in this process, shared by every robot, law, plant and
+    metric that needs it (each call recomputes what it reads from q, so sharing is safe)."""
+    return ArmModel(name)

@@ -22,5 +22,17 @@ class ScenarioError(FormationError):
         return type(self), (self.source, self.key, self.message)
 
 
+class ConfigError(ValueError):
+    """A bad value found where the file's name is not known (a config check, a plant builder).
+
+    It names the dotted key; whoever holds the file's name turns it into a ScenarioError. A
+    ValueError, so that pydantic validators may raise it and keep the key.
+    """
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key, self.message = key, message
+        super().__init__(message)
+
+
 class DivergenceError(FormationError):
     """The simulation produced a MuJoCo warning or a non-finite value."""

@@ -1,61 +1,15 @@
 """From a finished run to its judged outcome: signals -> metrics -> claims -> published rows."""
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from formation_mj import __version__
-from formation_mj.claims import ClaimResult, evaluate_all
+from formation_mj.claims import evaluate_all
 from formation_mj.errors import ScenarioError
-from formation_mj.metrics import METRICS, SIGNALS, metrics, signals
-from formation_mj.runner import RunResult
-from formation_mj.spec import ScenarioSpec, to_dict
-
-
-@dataclass
-class Outcome:
-    """A run with its metrics and claims."""
-
-    result: RunResult
-    series: dict[str, np.ndarray]
-    metrics: dict[str, float]
-    claims: list[ClaimResult]
-
-    @property
-    def passed(self) -> bool:
-        """Whether no claim fails (claims a shortened run could not check do not count)."""
-        return all(c.passed is not False for c in self.claims)
-
-    def summary(self) -> dict:
-        """The ``summary.json`` contract (see README)."""
-        r = self.result
-        return json_safe(
-            {
-                "scenario": r.spec.name,
-                "version": __version__,
-                "paper": r.spec.paper.model_dump(),
-                "plant": r.plant,
-                "seed": r.seed,
-                "sim_time_s": r.sim_time_s,
-                "wall_time_s": r.wall_time_s,
-                "physics_steps": r.physics_steps,
-                "control_period_s": r.period,
-                "timestep_s": r.timestep,
-                "real_time_factor": r.sim_time_s / r.wall_time_s if r.wall_time_s > 0 else None,
-                "metrics": self.metrics,
-                "claims": [c.as_dict() for c in self.claims],
-                "published": [
-                    {
-                        "quantity": p.quantity,
-                        "paper": p.paper,
-                        "measured": self.metrics[p.metric],
-                        "metric": p.metric,
-                    }
-                    for p in r.spec.published
-                ],
-                "spec": to_dict(r.spec),
-            }
-        )
+from formation_mj.metrics import common
+from formation_mj.recording import Outcome, RunResult
+from formation_mj.registry import PAPERS
+from formation_mj.schema import ScenarioSpec
+from formation_mj.spec import to_dict
 
 
 def json_safe(x):
@@ -69,13 +23,19 @@ def json_safe(x):
     return x
 
 
+def names(spec: ScenarioSpec) -> tuple[frozenset[str], frozenset[str]]:
+    """The claim series and the metrics a run of this scenario has."""
+    paper = PAPERS[spec.law.kind]
+    return paper.signal_names, paper.metric_names | common.produces
+
+
 def check_names(spec: ScenarioSpec) -> None:
     """Every signal, allowance and metric a scenario's claims and published rows name exists.
 
     Raises:
         ScenarioError: naming the first unknown one, before any run.
     """
-    signals_, metrics_ = SIGNALS[spec.law.kind], METRICS[spec.law.kind]
+    signals_, metrics_ = names(spec)
     for k, c in enumerate(spec.claims):
         if c.signal not in signals_ | metrics_:
             raise ScenarioError(
@@ -94,9 +54,51 @@ def check_names(spec: ScenarioSpec) -> None:
             )
 
 
+def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Scalar metrics of a run: the paper's own, the costs every run has, the law's constants."""
+    out: dict[str, float] = {}
+    for produce in PAPERS[result.spec.law.kind].metrics:
+        out.update(produce(result, series))
+    out.update(common(result))
+    out.update({k: float(v) for k, v in result.constants.items()})
+    return out
+
+
 def judge(result: RunResult) -> Outcome:
-    """Metrics and claims of a run."""
-    series = signals(result)
+    """Claim series, metrics and claims of a run."""
+    series = PAPERS[result.spec.law.kind].signals(result)
     values = metrics(result, series)
     claims = evaluate_all(result.spec.claims, result.recording.t, series, values)
     return Outcome(result, series, values, claims)
+
+
+def summary(outcome: Outcome) -> dict:
+    """The ``summary.json`` contract (see README)."""
+    r = outcome.result
+    return json_safe(
+        {
+            "scenario": r.spec.name,
+            "version": __version__,
+            "paper": r.spec.paper.model_dump(),
+            "plant": r.plant,
+            "seed": r.seed,
+            "sim_time_s": r.sim_time_s,
+            "wall_time_s": r.wall_time_s,
+            "physics_steps": r.physics_steps,
+            "control_period_s": r.period,
+            "timestep_s": r.timestep,
+            "real_time_factor": r.sim_time_s / r.wall_time_s if r.wall_time_s > 0 else None,
+            "metrics": outcome.metrics,
+            "claims": [c.as_dict() for c in outcome.claims],
+            "published": [
+                {
+                    "quantity": p.quantity,
+                    "paper": p.paper,
+                    "measured": outcome.metrics[p.metric],
+                    "metric": p.metric,
+                }
+                for p in r.spec.published
+            ],
+            "spec": to_dict(r.spec),
+        }
+    )

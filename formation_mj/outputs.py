@@ -4,6 +4,7 @@ Folders are written beside their destination and moved into place when complete,
 leaves a half-written output folder.
 """
 
+import importlib
 import json
 import shutil
 import tempfile
@@ -13,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from formation_mj import plots
 from formation_mj.errors import FormationError
-from formation_mj.evaluate import Outcome
-from formation_mj.runner import decimation
+from formation_mj.evaluate import summary
+from formation_mj.recording import Outcome, decimation
+from formation_mj.registry import PAPERS
 
 # A folder holding one of these is one of ours, and may be replaced by a new run.
 OUR_FILES = ("summary.json", "report.json")
@@ -70,8 +71,22 @@ def trajectory(outcome: Outcome) -> dict[str, np.ndarray]:
     return cols
 
 
+def write_figures(outcomes: list[Outcome], folder: Path, prefix: str = "") -> list[Path]:
+    """Every figure of a scenario's paper (one column per outcome) into ``folder``; returns the
+    PNG paths. The paper's figures module (and matplotlib) is imported here, when first drawn."""
+    module = PAPERS[outcomes[0].result.spec.law.kind].figures
+    if module is None:
+        return []
+    paths = []
+    for name, draw in importlib.import_module(module).FIGURES.items():
+        path = folder / f"{prefix}{name}.png"
+        draw(outcomes, path)
+        paths.append(path)
+    return paths
+
+
 def write_run(outcome: Outcome, folder: Path) -> None:
     """summary.json, trajectory.npz and the figures of one run into an existing ``folder``."""
-    (folder / "summary.json").write_text(json.dumps(outcome.summary(), indent=2) + "\n")
+    (folder / "summary.json").write_text(json.dumps(summary(outcome), indent=2) + "\n")
     np.savez_compressed(folder / "trajectory.npz", **trajectory(outcome))
-    plots.write_all([outcome], folder)
+    write_figures([outcome], folder)

@@ -1,4 +1,4 @@
-"""The arm plants of seed 004 (formation_mj.arms): MuJoCo arms against the rigid-body oracle (1b).
+"""The arm plants of seed 004 (formation_mj.plants.arms): MuJoCo arms against the rigid-body oracle (1b).
 
 The team is the paper's §4 Example 1: 14 arms, robots 1-3 and 7-10 two-link, 4-6 and 11-14 three-link,
 all bases at the origin, from the paper's initial angles and rates. Without control these arms swing
@@ -26,10 +26,11 @@ import pinocchio as pin
 import pytest
 from naming import unnamed_elements
 
-from formation_mj import scene
-from formation_mj.arms import ArmObservation, IdealArms, MujocoArms, compose_arms
 from formation_mj.dynamics import ArmModel
 from formation_mj.errors import DivergenceError
+from formation_mj.observations import ArmObservation
+from formation_mj.plants import scene
+from formation_mj.plants.arms import IdealArms, MujocoArms, compose_arms
 
 # Seed 004, §4 Example 1.
 MODELS = ["arm2"] * 3 + ["arm3"] * 3 + ["arm2"] * 4 + ["arm3"] * 4

@@ -7,13 +7,13 @@ import pytest
 
 from formation_mj import spec
 from formation_mj.errors import ScenarioError
-from formation_mj.laws.circle import (
+from formation_mj.network import Events, Network, SelfTriggered
+from formation_mj.papers.circle.law import (
     ccw_angles,
     label_anonymous,
     left_null_vector,
     spacing_laplacian,
 )
-from formation_mj.network import Events, Network, SelfTriggered
 from formation_mj.runner import run
 
 NONUNIFORM = np.array(
@@ -128,10 +128,10 @@ def test_counts_follow_the_schedules():
 
 
 def test_log_space_thresholds_equal_the_formulas_where_they_do_not_overflow():
-    from formation_mj import laws
+    from formation_mj.papers.circle.kind import build
 
     s = spec.load("circle-et-nonuniform", ["law.trigger_length_unit=1.0"])
-    law = laws.build(s, 0.01, np.random.default_rng(0))
+    law = build(s.law, s.robots, 0.01, np.random.default_rng(0))
     l_now = np.array([0.5, -1.0, 2.0, 0.0, -3.0, 1.5])
     tau = law._interval_45(l_now)
     p = law.p

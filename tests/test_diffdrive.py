@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from naming import unnamed_elements
 
+from formation_mj.plants.scene import compile_scene, compose
 from formation_mj.resources import mjcf_path
-from formation_mj.scene import compile_scene, compose
 
 
 def _geometry(model: mujoco.MjModel, prefix: str = "r1/") -> tuple[float, float]:

@@ -16,8 +16,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from formation_mj import scene
 from formation_mj.dynamics import ArmModel
+from formation_mj.plants import scene
 from formation_mj.resources import mjcf_path
 
 G = 9.8  # [m/s^2], the paper's "g = 9.8"

@@ -17,7 +17,7 @@ import pytest
 from dm_control import mjcf
 from naming import unnamed_elements
 
-from formation_mj import scene
+from formation_mj.plants import scene
 from formation_mj.resources import mjcf_path
 
 

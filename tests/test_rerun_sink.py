@@ -8,10 +8,11 @@ import pytest
 import rerun as rr
 
 from formation_mj import rerun_sink, runner, spec
+from formation_mj.recording import RunResult, decimation
 
 
 @pytest.fixture(scope="module")
-def result() -> runner.RunResult:
+def result() -> RunResult:
     return runner.run(spec.load("tvf-quadrifolium"), "ideal", duration=1.0)
 
 
@@ -46,9 +47,9 @@ def test_memory_recording_is_not_empty(result):
 
 def test_saved_rrd_round_trips(result, chunks):
     k = np.arange(0, 2000, 100)  # 1 s of 0.5 ms control steps, kept every record_period 0.05 s
-    np.testing.assert_array_equal(runner.decimation(result), k)
+    np.testing.assert_array_equal(decimation(result), k)
     cols = result.recording.columns
-    n = cols["alpha"].shape[1]
+    n = cols["front_points"].shape[1]
     expected_ns = np.arange(20) * 50_000_000
     expected = {f"/plots/error/R{i + 1}" for i in range(n)} | {
         "/plots/distance/min_pair",
@@ -69,7 +70,7 @@ def test_saved_rrd_round_trips(result, chunks):
 
     _, points = column(chunks, "/world/front_points", "Points3D:positions")
     points = np.array(points)  # the plane at z = 0
-    np.testing.assert_allclose(points[..., :2], cols["alpha"][k], atol=1e-6)
+    np.testing.assert_allclose(points[..., :2], cols["front_points"][k], atol=1e-6)
     np.testing.assert_array_equal(points[..., 2], 0.0)
 
     edges = result.spec.law.edges
@@ -77,8 +78,8 @@ def test_saved_rrd_round_trips(result, chunks):
     strips = np.array(strips)[..., :2]  # (M, E, 2 ends, xy)
     assert strips.shape == (len(k), len(edges), 2, 2)
     e = edges[2]
-    np.testing.assert_allclose(strips[:, 2, 0], cols["alpha"][k, e.source - 1], atol=1e-6)
-    np.testing.assert_allclose(strips[:, 2, 1], cols["alpha"][k, e.to - 1], atol=1e-6)
+    np.testing.assert_allclose(strips[:, 2, 0], cols["front_points"][k, e.source - 1], atol=1e-6)
+    np.testing.assert_allclose(strips[:, 2, 1], cols["front_points"][k, e.to - 1], atol=1e-6)
 
     _, safety = column(chunks, "/world/safety", "Ellipsoids3D:half_sizes")
     np.testing.assert_allclose(np.array(safety)[..., :2], result.spec.law.d / 2, rtol=1e-6)
@@ -113,7 +114,7 @@ def test_circle_run_logs_its_own_entities(tmp_path):
         "/plots/events_per_record_period/R3",
     }
     assert expected <= set(temporal)
-    k = runner.decimation(r)
+    k = decimation(r)
     _, events = column(temporal, "/plots/events_per_record_period/R3", "Scalars:scalars")
     # every event is counted once, in the record period it falls in
     assert sum(np.concatenate(events)) == r.recording.columns["event"][:, 2].sum()
@@ -131,7 +132,7 @@ def test_taskspace_run_logs_arms_in_the_task_plane(tmp_path):
     assert {"/world/desired", "/world/paths"} <= static
     expected = {"/world/arms", "/world/leader", "/world/estimates", "/plots/x_tilde/R14"}
     assert expected <= set(temporal)
-    k = runner.decimation(r)
+    k = decimation(r)
     _, err = column(temporal, "/plots/formation_error/R7", "Scalars:scalars")
     np.testing.assert_allclose(np.concatenate(err), r.recording.columns["formation_error"][k, 6])
     _, strips = column(temporal, "/world/arms", "LineStrips3D:strips")

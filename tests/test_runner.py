@@ -5,8 +5,8 @@ import pytest
 
 from formation_mj import spec
 from formation_mj.errors import DivergenceError
-from formation_mj.plant import IdealUnicycle
-from formation_mj.runner import build_plant, run, seed_streams
+from formation_mj.plants.mobile import IdealUnicycle
+from formation_mj.runner import run, seed_streams, setup
 
 
 @pytest.mark.parametrize("plant", ["ideal", "mujoco"])
@@ -45,7 +45,7 @@ def test_ideal_divergence_names_step_time_and_robot():
 
 def test_mujoco_divergence_names_step_time_and_robot():
     s = spec.load("tvf-quadrifolium")
-    plant = build_plant(s, "mujoco", np.array(s.robots.initial_poses))
+    _, plant = setup(s, "mujoco", 0)
     plant.actuate(np.zeros((5, 2)))
     plant.advance()
     plant.data.qvel[plant._qvel[3, 0]] = np.inf  # robot R4 blows up
@@ -56,7 +56,7 @@ def test_mujoco_divergence_names_step_time_and_robot():
 
 def test_mujoco_warning_on_a_bad_control_names_its_robot():
     s = spec.load("tvf-quadrifolium")
-    plant = build_plant(s, "mujoco", np.array(s.robots.initial_poses))
+    _, plant = setup(s, "mujoco", 0)
     plant.actuate(np.zeros((5, 2)))
     plant.data.ctrl[plant._ctrl[2, 1]] = np.nan  # R3's right wheel motor
     with pytest.raises(DivergenceError, match=r"R3: MuJoCo warning mjWARN_BADCTRL"):

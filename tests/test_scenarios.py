@@ -7,15 +7,22 @@ import numpy as np
 import pytest
 from naming import unnamed_elements
 
-from formation_mj import scene, spec
-from formation_mj.arms import compose_arms
+from formation_mj import spec
 from formation_mj.cli import main
-from formation_mj.plots import FIGURES
+from formation_mj.registry import PAPERS
 
 NAMES = spec.builtin_names()
 # Seed 004's law is continuous-time and stiff at start-up (microsecond steps for the first tens of
 # milliseconds): its reduced runs are shorter.
 SHORT = {"taskspace": 0.1}
+
+
+def figures(s) -> list[str]:
+    """The figure names of a scenario's paper."""
+    import importlib
+
+    module = PAPERS[s.law.kind].figures
+    return list(importlib.import_module(module).FIGURES) if module else []
 
 
 def reduced(s) -> float:
@@ -25,16 +32,10 @@ def reduced(s) -> float:
 
 @pytest.mark.parametrize("name", NAMES)
 def test_scene_compiles_steps_cleanly_and_names_everything(name):
-    from formation_mj.runner import initial_poses, seed_streams
+    from formation_mj.runner import setup
 
-    s = spec.load(name)
-    if s.robots.arms:
-        model = compose_arms(list(s.robots.models), arena="arena_arms")
-    else:
-        poses = initial_poses(s, seed_streams(0)["initial_poses"])
-        model = scene.compile_scene(
-            scene.compose(s.robots.model, poses, freejoint=s.robots.model != "point")
-        )
+    _, plant = setup(spec.load(name), "mujoco", 0)
+    model = plant.model
     assert unnamed_elements(model) == []
     data = mujoco.MjData(model)
     mujoco.mj_step(model, data, nstep=500)
@@ -66,7 +67,7 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     } <= summary.keys()
     assert summary["scenario"] == name and summary["plant"] == plant
     assert summary["sim_time_s"] == pytest.approx(length)
-    if s.law.kind == "taskspace" and s.law.controller == "continuous":
+    if PAPERS[s.law.kind].loop(s.law) is not None:
         # adaptive steps: at least one right-hand side per robot per control period
         assert summary["physics_steps"] >= s.robots.n * round(length / s.run.period(plant))
     else:
@@ -78,13 +79,13 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     traj = np.load(out / "trajectory.npz")
     every = round(s.run.record_period / s.run.period(plant))
     assert traj["t"].shape == (round(length / s.run.period(plant) / every),)
-    if s.robots.arms:
+    if s.robots.team == "arms":
         assert traj["x"].shape == (len(traj["t"]), s.robots.n, 2)
         assert traj["q"].shape == (len(traj["t"]), s.robots.n, 3)
     else:
         state = "poses" if s.robots.model != "point" else "positions"
         assert traj[state].shape == (len(traj["t"]), s.robots.n, 3 if state == "poses" else 2)
-    for png in FIGURES[s.law.kind]:
+    for png in figures(s):
         assert (out / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -97,24 +98,9 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
     for group in report["scenarios"]:
         s = spec.load(group["scenario"])
         assert [r["plant"] for r in group["runs"]] == list(s.plants)
-        for png in FIGURES[s.law.kind]:
+        for png in figures(s):
             assert f"({group['scenario']}-{png}.png)" in md
             assert (out / f"{group['scenario']}-{png}.png").is_file()
-
-
-def test_metric_and_signal_names_are_the_ones_produced():
-    from formation_mj.evaluate import judge
-    from formation_mj.metrics import METRICS, SIGNALS
-    from formation_mj.runner import run
-
-    kinds = {}
-    for name in NAMES:
-        kinds.setdefault(spec.load(name).law.kind, name)
-    for kind, name in kinds.items():
-        s = spec.load(name)
-        outcome = judge(run(s, "ideal", duration=min(0.5, reduced(s))))
-        assert set(outcome.series) == SIGNALS[kind]
-        assert set(outcome.metrics) == METRICS[kind]
 
 
 @pytest.mark.parametrize(("plant", "duration"), [("ideal", 40.0), ("mujoco", None)])

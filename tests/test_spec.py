@@ -198,8 +198,8 @@ def test_usage_errors_are_one_line(capsys):
 
 
 def test_jitter_that_breaks_assumption_2_is_refused():
-    from formation_mj.runner import initial_poses, seed_streams
-    from formation_mj.spec import min_front_point_gap
+    from formation_mj.geometry import min_front_point_gap
+    from formation_mj.runner import seed_streams, setup
 
     s = spec.load("tvf-quadrifolium", ["robots.jitter=0.3"])
     refused = 0
@@ -210,8 +210,8 @@ def test_jitter_that_breaks_assumption_2_is_refused():
         if min_front_point_gap(poses, s.law.front_point) < s.law.d:
             refused += 1
             with pytest.raises(ScenarioError, match="Assumption 2") as err:
-                initial_poses(s, seed_streams(seed)["initial_poses"])
+                setup(s, "ideal", seed)
             assert err.value.key == "robots.jitter"
         else:
-            initial_poses(s, seed_streams(seed)["initial_poses"])
+            setup(s, "ideal", seed)
     assert refused > 0

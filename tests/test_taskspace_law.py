@@ -13,14 +13,14 @@ from formation_mj.dynamics import ArmModel
 from formation_mj.errors import DivergenceError
 from formation_mj.evaluate import judge
 from formation_mj.graph import containment_weights
-from formation_mj.laws.taskspace import (
+from formation_mj.leaders import CircularOrbit
+from formation_mj.papers.taskspace.law import (
     ArmController,
-    CircleLeader,
     SlidingModeEstimators,
     formation_targets,
     without_master,
 )
-from formation_mj.metrics import lyapunov_v1
+from formation_mj.papers.taskspace.metrics import lyapunov_v1
 from formation_mj.runner import run
 
 CASES = {"a": np.full(6, 1 / 6), "b": np.eye(6)[1], "c": np.eye(6)[2]}
@@ -67,7 +67,7 @@ def test_position_bounds_are_half_the_closest_places(case):
 def _run_estimators(case: str, scheme: str, h: float, duration: float):
     _, w, b, off = _case(case)
     est = SlidingModeEstimators(w, b, off, np.full(3, 800.0), np.zeros((14, 3)), scheme)
-    leader = CircleLeader()
+    leader = CircularOrbit()
     for k in range(round(duration / h)):
         est.step(k * h, h, leader)
     return est, containment_weights(w, 6), off, leader(duration)
@@ -83,7 +83,7 @@ def test_implicit_estimators_reach_the_exact_consensus(case):
     np.testing.assert_allclose(est.x, target, atol=1e-12)
     np.testing.assert_allclose(est.v, np.tile(v0, (14, 1)), atol=1e-12)
     np.testing.assert_allclose(est.a, np.tile(a0, (14, 1)), atol=1e-12)
-    leader = CircleLeader()
+    leader = CircularOrbit()
     for k in range(500):
         est.step(6.0 + k * 1e-3, 1e-3, leader)
     np.testing.assert_allclose(est.beta, beta, rtol=1e-12)
@@ -145,6 +145,7 @@ record_period = 0.01
 models = ["arm2", "arm2"]
 initial_q = [[-0.6, 1.2], [-0.9, 1.6]]
 initial_dq = [[0.0, 0.0], [0.0, 0.0]]
+disturbance_bound = 1.0
 [law]
 kind = "taskspace"
 masters = 1
@@ -234,7 +235,7 @@ def test_bad_taskspace_files_name_the_key(tmp_path, capsys, edit, key):
 
 
 def test_leader_derivatives_are_consistent():
-    leader = CircleLeader()
+    leader = CircularOrbit()
     eps = 1e-6
     for t in (0.0, 3.3, 17.0):
         x_p, v_p, _ = leader(t + eps)
@@ -281,13 +282,13 @@ def test_more_bad_taskspace_files(tmp_path, capsys, old, new, key):
 def test_redundancy_targets_are_the_nearest_representatives():
     """lambda_i aims at pi/3 + 2 pi k nearest q_i2(0): robot 6 (q_62 = 6 rad) at pi/3 + 2 pi, so
     it does not fold through q_62 = pi; the 2-link arms have no lambda."""
-    from formation_mj.laws import taskspace_params
-    from formation_mj.laws.taskspace import nearest_target
+    from formation_mj.papers.taskspace.kind import params as taskspace_params
+    from formation_mj.papers.taskspace.law import nearest_target
 
     assert nearest_target(math.pi / 3, 6.0) == pytest.approx(math.pi / 3 + 2 * math.pi)
     assert nearest_target(math.pi / 3, -1.0) == pytest.approx(math.pi / 3)
     s = spec.load("taskspace-case-a")
-    params = taskspace_params(s)
+    params = taskspace_params(s.law, s.robots)
     for q0, kw in zip(s.robots.initial_q, params.controllers, strict=True):
         if len(q0) == 3:
             assert abs(kw["redundancy_target"] - q0[1]) <= math.pi

@@ -5,13 +5,16 @@ import pytest
 
 from formation_mj import spec
 from formation_mj.graph import FormationGraph
-from formation_mj.laws.tvf import (
-    TvfParams,
-    eta_hat,
-    quadrifolium,
-    repulsion,
-)
+from formation_mj.leaders import Quadrifolium
+from formation_mj.papers.tvf.kind import build
+from formation_mj.papers.tvf.law import eta_hat, repulsion
 from formation_mj.runner import run
+
+
+def quadrifolium(t, a, w):
+    """m(t) of §5 and its derivatives (lobe length a [m], rate w [rad/s])."""
+    return Quadrifolium(a, w)(t)
+
 
 # Followers placed near their slots (R5 leads from m(0) = 0, heading 0), so no pair enters the field
 # and every error obeys e' = -k tanh(e), eq. (17), exactly in continuous time.
@@ -39,16 +42,15 @@ def _front(poses, ell):
 
 def test_leader_command_moves_its_front_point_as_eq_23_asks():
     """A_n(theta_n) [v_n, w_n] = -k_m tanh(alpha_n - m) + m' (no robot within d), eqs. (3), (23)."""
-    from formation_mj import laws
-    from formation_mj.plant import Observation
+    from formation_mj.observations import PoseObservation
 
     s = spec.load("tvf-quadrifolium")
-    law = laws.build(s, 0.01, np.random.default_rng(0))
+    law = build(s.law, s.robots, 0.01, np.random.default_rng(0))
     ell, h, t = s.law.front_point, 1e-7, 3.0
     rng = np.random.default_rng(1)
     poses = np.array(s.robots.initial_poses) + rng.normal(0, 0.05, (5, 3))
     poses[4] += [0.4, 0.7, 2.0]  # the leader far from the others, turned
-    command, signals = law(t, Observation(poses, rng.normal(size=(5, 2))))
+    command, signals = law.step(t, PoseObservation(poses, rng.normal(size=(5, 2))))
     assert not signals["field_active"][4]
     v, w = command[4]
     moved = poses[4] + h * np.array([v * np.cos(poses[4, 2]), v * np.sin(poses[4, 2]), w])
@@ -72,7 +74,7 @@ def test_repulsion_is_zero_outside_d_and_an_unstable_focus_inside():
 
 def test_paper_graph_matrix_and_eta_hat():
     s = spec.load("tvf-quadrifolium")
-    p = TvfParams.from_spec(s.law, s.robots.n)
+    p = build(s.law, s.robots, 0.01, None).p
     expected = np.array(
         [
             [1, -1, 0, 0, 0],
@@ -112,14 +114,14 @@ def test_ideal_closed_loop_follows_theorem_1_error_dynamics():
     r = run(s, "ideal", duration=6.0)
     cols, t, h = r.recording.columns, r.recording.t, r.period
     assert not cols["field_active"].any(), "the check needs a run without repulsion"
-    e = cols["alpha"] - cols["alpha_star"]
+    e = cols["front_points"] - cols["front_points_desired"]
     # Under a zero-order hold the front-point velocity turns with the heading during a period, and the
     # followers see their neighbours' velocities one period late: the error rate is off by at most
     # h (|w| |u| + |du/dt|) / 2 per unit time, so the closed-form error is off by at most T times that.
-    alpha_dot = np.gradient(cols["alpha"], h, axis=0)
+    alpha_dot = np.gradient(cols["front_points"], h, axis=0)
     u_dot = np.gradient(alpha_dot, h, axis=0)
     w = np.abs(cols["velocities"][:, :, 1])
-    for i, k in enumerate(TvfParams.from_spec(s.law, 5).gains):
+    for i, k in enumerate(build(s.law, s.robots, 0.01, None).p.gains):
         rate = np.max(w[:, i] * np.linalg.norm(alpha_dot[:, i], axis=1))
         rate += np.percentile(np.linalg.norm(u_dot[:, i], axis=1), 99.9)
         tol = t[-1] * h * rate + 1e-9
@@ -133,7 +135,7 @@ def test_converged_formation_has_the_papers_shape():
     s = spec.load("tvf-quadrifolium", [NEAR_SLOTS, "run.plant_periods.ideal=0.001"])
     r = run(s, "ideal", duration=12.0)
     cols, t = r.recording.columns, r.recording.t[-1]
-    alpha, theta_n = cols["alpha"][-1], cols["poses"][-1, s.law.leader - 1, 2]
+    alpha, theta_n = cols["front_points"][-1], cols["poses"][-1, s.law.leader - 1, 2]
     mu = 1 + s.law.mu_amplitude * np.sin(2 * np.pi / s.law.quadrifolium_period * t)
     rot = np.array([[np.cos(theta_n), -np.sin(theta_n)], [np.sin(theta_n), np.cos(theta_n)]])
     for e in s.law.edges:
@@ -146,12 +148,12 @@ def test_converged_formation_has_the_papers_shape():
 def test_eta_c_bounds_the_rate_of_every_label():
     """eta_c >= ||dC_ji/dt|| along m(t), by finite differences of C_ji = mu R(psi) c_ji (eq. (9))."""
     s = spec.load("tvf-quadrifolium")
-    p = TvfParams.from_spec(s.law, 5)
+    p = build(s.law, s.robots, 0.01, None).p
     bounds = eta_hat(p)
     ts = np.linspace(0, 80, 8001)
-    dm = np.array([quadrifolium(t, 4.0, p.w)[1] for t in ts])
+    dm = np.array([quadrifolium(t, 4.0, p.leader.rate)[1] for t in ts])
     psi = np.unwrap(np.arctan2(dm[:, 1], dm[:, 0]))  # the leader's heading once it tracks m(t)
-    mu = 1 + 0.2 * np.sin(p.w * ts)
+    mu = 1 + 0.2 * np.sin(p.leader.rate * ts)
     rates = []
     for e in s.law.edges:
         c = (

@@ -32,10 +32,10 @@ so they are stepped on their own grid (``estimator_step``), either
   beta h d_i (h the step, d_i the in-degree), while the gains of (10) grow with the chattering
   (beta' ~ Gamma (beta h d_i)^2) and escape at coarse steps.
 
-The arm law is either integrated with the plant (``continuous``, the paper's law: the runner hands
-:meth:`TaskspaceLaw.rates` to an adaptive integrator, the estimates interpolated between
-estimator steps) or sampled with a zero-order hold (``digital``: (14b)-(14d) advance by forward Euler over the
-control period).
+The arm law is either integrated with the plant (``continuous``, the paper's law: this paper's
+own loop, ``loop.py``, integrates each arm closed by :meth:`TaskspaceLaw.rates`, the estimates
+interpolated between estimator steps) or sampled with a zero-order hold (``digital``: :meth:`step`;
+(14b)-(14d) advance by forward Euler over the control period).
 
 Remark 8 redefines epsilon_i only: the slaves' position layer compares with the masters' measured
 x_j; their velocity and acceleration layers keep (18).
@@ -45,31 +45,17 @@ Units: positions [m], velocities [m/s], angles [rad], torques [N m], times [s].
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from formation_mj.arms import ArmObservation
-from formation_mj.dynamics import ArmModel
 from formation_mj.graph import containment_weights
+from formation_mj.kinds import Law
+from formation_mj.leaders import CircularOrbit
+from formation_mj.observations import ArmObservation
 
-
-@dataclass(frozen=True)
-class CircleLeader:
-    """Virtual leader x_0(t) = c + r [sin(w t); -cos(w t)] of §4 (c = (1, -1), r = 1, w = 0.2)."""
-
-    center: tuple[float, float] = (1.0, -1.0)
-    radius: float = 1.0
-    rate: float = 0.2
-
-    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """x_0, dx_0/dt, d2x_0/dt2 at t, each (2,) [m], [m/s], [m/s^2]."""
-        r, w = self.radius, self.rate
-        s, c = math.sin(w * t), math.cos(w * t)
-        return (
-            np.array([self.center[0] + r * s, self.center[1] - r * c]),
-            np.array([r * w * c, r * w * s]),
-            np.array([-r * w * w * s, r * w * w * c]),
-        )
+if TYPE_CHECKING:  # the law reads an arm's structure through this interface, never the plant
+    from formation_mj.dynamics import ArmModel
 
 
 class SlidingModeEstimators:
@@ -161,7 +147,7 @@ class SlidingModeEstimators:
         self,
         t: float,
         h: float,
-        leader: "CircleLeader",
+        leader: CircularOrbit,
         x_meas: np.ndarray | None = None,
         x_next: np.ndarray | None = None,
     ) -> None:
@@ -269,7 +255,7 @@ class ArmController:
             of J-hat(q, theta-hat_k(t))), or only the motion of q.
     """
 
-    arm: ArmModel
+    arm: "ArmModel"
     alpha: float
     K: float
     gamma_k: float
@@ -447,16 +433,6 @@ def formation_targets(
     return target
 
 
-__all__ = [
-    "ArmController",
-    "ArmObservation",
-    "CircleLeader",
-    "SlidingModeEstimators",
-    "containment_weights",
-    "formation_targets",
-]
-
-
 @dataclass(frozen=True)
 class TaskspaceParams:
     """Everything the law of one run needs, 0-based, masters first.
@@ -479,12 +455,12 @@ class TaskspaceParams:
         rtol, atol: error control of the closed-loop integrator.
     """
 
-    arms: tuple[ArmModel, ...]
+    arms: tuple["ArmModel", ...]
     masters: int
     adjacency: np.ndarray
     pinning: np.ndarray
     offsets: np.ndarray
-    leader: CircleLeader
+    leader: CircularOrbit
     alpha: np.ndarray
     gamma_beta: np.ndarray | None
     beta0: np.ndarray
@@ -513,15 +489,15 @@ def _padded(values, width: int) -> np.ndarray:
     return out
 
 
-class TaskspaceLaw:
+class TaskspaceLaw(Law):
     """The estimators and the N arm controllers of seed 004, one law for the team.
 
     Continuous (the paper's law, ``continuous = True``): the estimators have no feedback from the
     arms (Remark 6), so :meth:`estimate` runs them over the whole run first and keeps every value;
-    the plant then integrates each arm's (1b) closed by :meth:`rates` (the estimates interpolated
+    the loop then integrates each arm's (1b) closed by :meth:`rates` (the estimates interpolated
     between estimator steps) in one adaptive solve, masters before slaves (under Remark 8 the slaves'
-    estimators are run again with the masters' measured end effectors). Digital: each call steps
-    the estimators over one control period and returns torques to hold over it.
+    estimators are run again with the masters' measured end effectors). Digital: each :meth:`step`
+    advances the estimators over one control period and returns torques to hold over it.
     """
 
     command = "torque"
@@ -533,7 +509,7 @@ class TaskspaceLaw:
         self.m = p.masters
         self.continuous = p.continuous
         self.substeps = max(1, round(period / p.estimator_step))
-        self.step = period / self.substeps  # estimator step [s]
+        self.estimator_step = period / self.substeps  # [s]
         self.controllers = [
             ArmController(arm, **kw) for arm, kw in zip(p.arms, p.controllers, strict=True)
         ]
@@ -547,7 +523,7 @@ class TaskspaceLaw:
             if p.failure is None
             else containment_weights(without_master(p.adjacency, p.failure[0]), p.masters)
         )
-        self.constants = {"estimator_step_s": self.step}
+        self.constants = {"estimator_step_s": self.estimator_step}
 
     def _reset_estimators(self) -> None:
         p = self.p
@@ -587,16 +563,16 @@ class TaskspaceLaw:
         beta = np.empty((steps + 1, self.n, 3))
         surface = np.empty((steps + 1, self.n), bool)
         for k in range(steps):
-            tk = t + k * self.step
+            tk = t + k * self.estimator_step
             if p.failure is not None and not self.failed and tk >= p.failure[1] - 1e-12:
                 est.set_adjacency(without_master(p.adjacency, p.failure[0]))  # Corollary 2
                 self.failed = True
             grid[k] = est.x, est.v, est.a
             beta[k] = est.beta
             if x_meas is None or x_meas.ndim == 2:
-                est.step(tk, self.step, p.leader, x_meas)
+                est.step(tk, self.estimator_step, p.leader, x_meas)
             else:
-                est.step(tk, self.step, p.leader, x_meas[k], x_meas[k + 1])
+                est.step(tk, self.estimator_step, p.leader, x_meas[k], x_meas[k + 1])
             # the residuals of this step are those of the state at tk
             surface[k] = np.abs(est.residual).max(axis=(1, 2)) <= 1e-9 * (
                 1.0 + np.abs(grid[k, 0]).max()
@@ -617,10 +593,10 @@ class TaskspaceLaw:
         Returns:
             (K + 1,) the estimator grid times [s].
         """
-        steps = round(duration / self.step)
+        steps = round(duration / self.estimator_step)
         self._reset_estimators()
         self._advance_estimators(0.0, steps, x_masters)
-        return np.arange(steps + 1) * self.step
+        return np.arange(steps + 1) * self.estimator_step
 
     def _estimates(self, i: int, t: float) -> np.ndarray:
         """(3, 2) x-hat, v-hat, a-hat of robot i at t between estimator steps.
@@ -630,11 +606,11 @@ class TaskspaceLaw:
         the interpolated estimates keep those relations to O(h^3), so that (13b) stays the
         derivative of (12) between steps (linear pieces would break it by about h |d2x_0/dt2|).
         """
-        f = (t - self._t0) / self.step
+        f = (t - self._t0) / self.estimator_step
         last = len(self._grid) - 2
         k = min(max(int(f), 0), last)
         r = min(max(f - k, 0.0), 1.0)
-        g0, g1, h = self._grid[k, :, i], self._grid[k + 1, :, i], self.step
+        g0, g1, h = self._grid[k, :, i], self._grid[k + 1, :, i], self.estimator_step
         r2, r3 = r * r, r * r * r
         h00, h10, h01, h11 = 2 * r3 - 3 * r2 + 1, r3 - 2 * r2 + r, 3 * r2 - 2 * r3, r3 - r2
         out = np.empty((3, 2))
@@ -656,7 +632,7 @@ class TaskspaceLaw:
             ``q``, ``dq``, ``s``, ``theta_k``, ``mu_hat``, ``torque`` (N, n_max) and ``theta_d``
             (N, p_max), NaN-padded.
         """
-        k = round((t - self._t0) / self.step)
+        k = round((t - self._t0) / self.estimator_step)
         xh, vh, ah = self._grid[k]
         gamma = self.gamma(t)
         x0 = self.p.leader(t)[0]
@@ -695,7 +671,7 @@ class TaskspaceLaw:
 
     # ------------------------------------------------------------------ digital controller
 
-    def __call__(self, t: float, obs: ArmObservation) -> tuple[list[np.ndarray], dict]:
+    def step(self, t: float, obs: ArmObservation) -> tuple[list[np.ndarray], dict]:
         """Digital controller: signals at t, estimators over [t, t + h], torques to hold.
 
         Args:

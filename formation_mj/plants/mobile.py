@@ -1,45 +1,20 @@
-"""Plants: the paper's ideal unicycle model (1), and differential-drive robots in MuJoCo.
+"""Mobile teams: the papers' ideal models (unicycle (1) of seed 001, single integrator (4) of seed
+000) and differential-drive robots or pucks in MuJoCo, and the builder of either for a scenario.
 
-Both take one command per robot per control period, (v_i, w_i), held constant over the period (a
-digital controller), and return the same observation. The MuJoCo adapter is the only code that touches
-MjData.
+Every plant takes one command per robot per control period, held constant over the period (a
+digital controller), and returns the same observation; a MuJoCo plant here is the only code that
+touches its MjData.
 """
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from formation_mj.errors import DivergenceError
-
-
-@dataclass(frozen=True)
-class Observation:
-    """State of the team at one control instant.
-
-    Attributes:
-        poses: (N, 3) x [m], y [m], theta [rad] of each wheel-axle midpoint.
-        velocities: (N, 2) v [m/s] (forward speed of the axle midpoint), w [rad/s] (yaw rate).
-    """
-
-    poses: np.ndarray
-    velocities: np.ndarray
-
-
-@dataclass(frozen=True)
-class PointObservation:
-    """Controlled points of the team, for laws that command a planar velocity.
-
-    Attributes:
-        positions: (N, 2) x [m], y [m] of each controlled point.
-        velocities: (N, 2) their velocity in the world frame [m/s].
-        poses: (N, 3) axle-midpoint poses of wheeled robots (None for point robots).
-    """
-
-    positions: np.ndarray
-    velocities: np.ndarray
-    poses: np.ndarray | None = None
+from formation_mj.errors import ConfigError
+from formation_mj.observations import PointObservation, PoseObservation
+from formation_mj.plants.base import MujocoTeam, check_finite, period_ratio
+from formation_mj.plants.scene import compile_scene, compose
 
 
 class _Kinematic(ABC):
@@ -50,6 +25,8 @@ class _Kinematic(ABC):
 
     name = "ideal"
     max_acceleration = float("inf")  # a kinematic model changes velocity at once
+    limited = False
+    disturbances = None
 
     def __init__(self, state: np.ndarray, period: float) -> None:
         self.state = np.array(state, dtype=float)
@@ -61,7 +38,12 @@ class _Kinematic(ABC):
         """Number of robots."""
         return len(self.state)
 
-    def observe(self) -> "Observation | PointObservation":
+    @property
+    def timestep(self) -> float:
+        """The model is integrated exactly over each period [s]."""
+        return self.period
+
+    def observe(self) -> "PoseObservation | PointObservation":
         """Current state and the commands being applied, as the subclass's observation."""
         return self.observation(self.state.copy(), self.velocities.copy())
 
@@ -75,7 +57,7 @@ class _Kinematic(ABC):
         self._move(self.period)
         self.time += self.period
         self.physics_steps += 1
-        _check_finite(self.state, self.physics_steps, self.time, "ideal")
+        check_finite(self.state, self.physics_steps, self.time, "ideal")
 
     @abstractmethod
     def _move(self, h: float) -> None:
@@ -132,15 +114,6 @@ class FrontPointDrive:
         return self.inner.actuate(vw)
 
 
-def _check_finite(state: np.ndarray, step: int, time: float, plant: str) -> None:
-    if not np.isfinite(state).all():
-        bad = int(np.flatnonzero(~np.isfinite(state).reshape(len(state), -1).all(axis=1))[0])
-        raise DivergenceError(
-            f"{plant} plant diverged at step {step}, t = {time:.4f} s, robot R{bad + 1}: "
-            "non-finite state"
-        )
-
-
 class IdealUnicycle(_Kinematic):
     """The kinematic model (1), integrated exactly for a command held over each period.
 
@@ -148,7 +121,7 @@ class IdealUnicycle(_Kinematic):
     v h sinc(w h / 2) along theta + w h / 2, exact for every w (no integration error).
     """
 
-    observation = Observation  # poses (N, 3), velocities (v, w) (N, 2)
+    observation = PoseObservation  # poses (N, 3), velocities (v, w) (N, 2)
 
     @property
     def poses(self) -> np.ndarray:
@@ -164,77 +137,6 @@ class IdealUnicycle(_Kinematic):
         self.state[:, 2] += w * h
 
 
-class MujocoTeam:
-    """What every MuJoCo plant shares: stepping one control period and stopping on divergence.
-
-    Subclasses set ``model``, ``data``, ``period``, ``substeps`` and ``_dof_robot`` (robot of each
-    degree of freedom, -1 for none).
-    """
-
-    max_acceleration = float("inf")
-    physics_steps = 0
-
-    @property
-    def time(self) -> float:
-        """Simulated time [s]."""
-        return float(self.data.time)
-
-    def _robot_dofs(self, n: int) -> np.ndarray:
-        """(nv,) robot index of each dof, from the root body of ``r{i}/chassis``.
-
-        Also turns off MuJoCo's auto-reset: on a bad state MuJoCo would silently put the robots back
-        at their initial pose and the clock at 0, hiding when and where the run diverged.
-        """
-        model = self.model
-        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-        owner = np.full(model.nv, -1)
-        for i in range(n):
-            chassis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"r{i + 1}/chassis")
-            owner[model.body_rootid[model.dof_bodyid] == model.body_rootid[chassis]] = i
-        return owner
-
-    def advance(self) -> None:
-        """Step the physics through one control period; stop on a warning or a non-finite state."""
-        before = self.data.warning.number.copy()
-        start_qvel = self.data.qvel.copy()  # to name the culprit if the period blows up
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
-        self.physics_steps += self.substeps
-        fresh = np.flatnonzero(self.data.warning.number > before)
-        finite = np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()
-        if fresh.size == 0 and finite:
-            return
-        if finite:
-            kind = int(fresh[0])
-            bad_dofs = self._warning_dofs(kind, int(self.data.warning.lastinfo[kind]))
-            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}"
-        else:
-            # a NaN spreads to every body the constraint solver couples within one step, so name
-            # the robot whose state was already bad, or else the fastest one, at the period's start
-            bad = ~np.isfinite(start_qvel)
-            bad_dofs = (
-                np.flatnonzero(bad) if bad.any() else np.array([np.argmax(np.abs(start_qvel))])
-            )
-            what = "non-finite state"
-        robots = sorted({int(self._dof_robot[k]) for k in bad_dofs if self._dof_robot[k] >= 0})
-        who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
-        raise DivergenceError(
-            f"mujoco plant diverged at physics step {self.physics_steps}, "
-            f"t = {self.time:.4f} s, {who}: {what}"
-        )
-
-    def _warning_dofs(self, kind: int, info: int) -> np.ndarray:
-        """Dofs a warning's ``lastinfo`` points at: its meaning depends on the warning."""
-        model, w = self.model, mujoco.mjtWarning
-        if kind == w.mjWARN_BADQPOS and 0 <= info < model.nq:  # a qpos address
-            joint = np.flatnonzero(model.jnt_qposadr <= info).max()
-            return np.array([model.jnt_dofadr[joint]])
-        if kind == w.mjWARN_BADCTRL and 0 <= info < model.nu:  # an actuator
-            return np.array([model.jnt_dofadr[model.actuator_trnid[info, 0]]])
-        if kind in (w.mjWARN_BADQVEL, w.mjWARN_BADQACC) and 0 <= info < model.nv:  # a dof
-            return np.array([info])
-        return np.array([], dtype=int)
-
-
 class MujocoDiffDrive(MujocoTeam):
     """N differential-drive robots of a composed scene, driven through their wheel motors.
 
@@ -243,8 +145,6 @@ class MujocoDiffDrive(MujocoTeam):
     curvature (and so the direction of its front point's velocity) and slows down, as a motor driver
     does. Wheel radius r, track b and limit come from the compiled model, not from constants.
     """
-
-    name = "mujoco"
 
     def __init__(self, model: mujoco.MjModel, n: int, period: float, substeps: int) -> None:
         self.model, self.data = model, mujoco.MjData(model)
@@ -304,7 +204,7 @@ class MujocoDiffDrive(MujocoTeam):
         """Number of robots."""
         return len(self._qpos)
 
-    def observe(self) -> Observation:
+    def observe(self) -> PoseObservation:
         """Poses and body velocities read from the free joints."""
         qw, qx, qy, qz = self._qpos_view[self._quat]  # (4, N)
         vx, vy, wx, wy, wz = self._qvel_view[self._twist]  # world linear, body angular
@@ -319,7 +219,7 @@ class MujocoDiffDrive(MujocoTeam):
             + 2 * (qy * qz + qw * qx) * wy
             + (1 - 2 * (qx * qx + qy * qy)) * wz
         )
-        return Observation(poses, velocities)
+        return PoseObservation(poses, velocities)
 
     def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, 2) [left, right] wheel speeds [rad/s] after scaling, and (N,) demand/limit ratio."""
@@ -342,8 +242,6 @@ class MujocoPoint(MujocoTeam):
     The paper's p_i' = u_i in physics: u_i is the servos' command; the position is the placement
     of the robot's frame plus its slide displacements.
     """
-
-    name = "mujoco"
 
     def __init__(self, model: mujoco.MjModel, n: int, period: float, substeps: int) -> None:
         self.model, self.data = model, mujoco.MjData(model)
@@ -382,3 +280,69 @@ class MujocoPoint(MujocoTeam):
         """Send (N, 2) velocity commands [m/s]; returns (N,) largest component / servo limit."""
         self.data.ctrl[self._ctrl] = u
         return np.abs(u).max(axis=1) / self.limit
+
+
+def initial_state(robots, rngs: dict[str, np.random.Generator]) -> np.ndarray:
+    """(N, 3) initial poses from the ``[robots]`` table, in file order.
+
+    Given poses are perturbed by ``robots.jitter`` when it is positive; random ones are uniform over
+    the annulus (by area) with uniform headings. Both draw from the ``initial_poses`` stream.
+    """
+    rng = rngs["initial_poses"]
+    if robots.initial_poses is not None:
+        poses = np.array(robots.initial_poses, dtype=float)
+        if robots.jitter > 0:
+            poses += rng.normal(0.0, robots.jitter, poses.shape)
+        return poses
+    return _random_poses(robots.random, rng)
+
+
+def _random_poses(r, rng: np.random.Generator, tries: int = 10_000) -> np.ndarray:
+    """(N, 3) poses uniform (by area) over an annulus, ``min_separation`` apart, uniform headings."""
+    poses: list[np.ndarray] = []
+    for _ in range(tries):
+        radius = np.sqrt(rng.uniform(r.radius_min**2, r.radius_max**2))
+        angle, heading = rng.uniform(0.0, 2 * np.pi), rng.uniform(-np.pi, np.pi)
+        xy = np.array(r.center) + radius * np.array([np.cos(angle), np.sin(angle)])
+        if all(np.hypot(*(xy - q[:2])) >= r.min_separation for q in poses):
+            poses.append(np.array([xy[0], xy[1], heading]))
+            if len(poses) == r.count:
+                return np.array(poses)
+    raise ConfigError("robots.random.min_separation", f"cannot place {r.count} robots so far apart")
+
+
+def build(robots, plant: str, period: float, period_key: str, poses: np.ndarray, command: str,
+          rngs: dict[str, np.random.Generator]):  # fmt: skip
+    """The named plant with the team at ``poses``, taking the law's kind of command.
+
+    Args:
+        robots: the validated ``[robots]`` table.
+        plant: ``ideal`` or ``mujoco``.
+        period: control period [s]; period_key: the scenario key that set it.
+        poses: (N, 3) initial poses in the law's order.
+        command: ``unicycle`` for (v, w) laws, ``velocity`` for planar-velocity laws (on wheeled
+            robots these drive the front point, ``robots.front_point`` ahead of the axle).
+        rngs: the seed tree (unused: these plants have no noise of their own yet).
+
+    Raises:
+        ConfigError: the robots cannot take the command, the scene does not compile, or the period
+            is not a whole number of MJCF steps.
+    """
+    point = robots.model == "point"
+    if point and command == "unicycle":
+        raise ConfigError("robots.model", "this law commands (v, w): needs wheels")
+    if command == "velocity" and not point and robots.front_point is None:
+        raise ConfigError("robots.front_point", "required to steer wheeled robots")
+    if plant == "ideal":
+        sim = IdealIntegrator(poses, period) if point else IdealUnicycle(poses, period)
+    else:
+        try:
+            model = compile_scene(compose(robots.model, poses, freejoint=not point))
+        except ValueError as exc:  # MuJoCo's compiler and dm_control's parser raise ValueError
+            first = str(exc).strip().splitlines()[0]
+            raise ConfigError("robots.model", f"cannot build the scene: {first}") from None
+        substeps = period_ratio(period, model.opt.timestep, period_key)
+        sim = (MujocoPoint if point else MujocoDiffDrive)(model, robots.n, period, substeps)
+    if command == "velocity" and not point:
+        sim = FrontPointDrive(sim, robots.front_point)
+    return sim

@@ -1,4 +1,4 @@
-"""Plants of torque-controlled planar arms (seed 004): the rigid-body model (1b) and MuJoCo arms.
+"""Arm teams (seed 004): the rigid-body model (1b) and MuJoCo arms, and the builder of either.
 
 Both plants take one joint-torque vector u_i per robot per control period, held constant over the
 period (a digital controller), add the robot's constant joint disturbance mu_i, and return the same
@@ -13,8 +13,12 @@ quantities are tuples of per-robot arrays, task quantities (N, 2) arrays.
 
 - :class:`IdealArms` integrates (1b) with Pinocchio's forward dynamics (:class:`ArmModel`) by
   classical RK4: the oracle.
-- :class:`MujocoArms` drives the arms of a scene composed by :func:`formation_mj.scene.compose`
+- :class:`MujocoArms` drives the arms of a scene composed by :func:`formation_mj.plants.scene.compose`
   (``freejoint=False``) through their torque motors, and writes mu_i into ``qfrc_applied``.
+
+A continuous-time law (no hold) is integrated with either plant through :meth:`dynamics` (robot
+i's sensing and forward dynamics at any state) and :meth:`place` (robot i's state afterwards): the
+plant supplies the physics, the law's own loop integrates.
 
 Units: angles [rad], rates [rad/s], accelerations [rad/s^2], torques [N m], positions [m],
 velocities [m/s], times [s].
@@ -22,126 +26,35 @@ velocities [m/s], times [s].
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Protocol
 
 import mujoco
 import numpy as np
-from scipy.integrate import solve_ivp
 
-from formation_mj import scene
-from formation_mj.dynamics import ArmModel
-from formation_mj.errors import DivergenceError
-from formation_mj.plant import MujocoTeam
+from formation_mj.dynamics import ArmModel, arm_model
+from formation_mj.errors import ConfigError, DivergenceError
+from formation_mj.observations import ArmObservation
+from formation_mj.plants.base import MujocoTeam, period_ratio
+from formation_mj.plants.scene import compile_scene, compose
 from formation_mj.resources import mjcf_path
 
 Joints = Sequence[np.ndarray] | Sequence[Sequence[float]]
 
 
 @dataclass(frozen=True)
-class ArmObservation:
-    """State of a team of arms at one control instant.
+class ArmDynamics:
+    """Robot i of a plant as a continuous-time system, for a law integrated with it.
 
     Attributes:
-        q: N arrays (n_i,) of joint angles [rad] (relative angles, q_1 from the horizontal).
-        dq: N arrays (n_i,) of joint rates [rad/s].
-        x: (N, 2) end-effector positions, the paper's (x, y) [m], in each arm's chassis frame.
-        dx: (N, 2) end-effector velocities dx/dt = J(q) dq [m/s], same frame.
+        q, dq: (n,) its joint angles [rad] and rates [rad/s] now.
+        sense: (q, dq) -> (x, dx) [m, m/s], the plant's measurement of the end effector (1a).
+        accelerate: (q, dq, u) -> ddq [rad/s^2], the plant's dynamics (1b) under torque u [N m],
+            its disturbance mu added.
     """
 
-    q: tuple[np.ndarray, ...]
-    dq: tuple[np.ndarray, ...]
-    x: np.ndarray
-    dx: np.ndarray
-
-
-class Feedback(Protocol):
-    """A continuous-time controller with states of its own, closed around a plant by
-    :func:`integrate_closed_loop` (the paper's controllers are continuous-time)."""
-
-    def controller_state(self, i: int) -> np.ndarray:
-        """(c_i,) the controller states of robot i (adaptive estimates)."""
-
-    def rates(
-        self,
-        i: int,
-        t: float,
-        q: np.ndarray,
-        dq: np.ndarray,
-        x: np.ndarray,
-        dx: np.ndarray,
-        state: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Torque u_i (n_i,) [N m] and the rate of the controller states at time t [s]."""
-
-    def set_controller_state(self, i: int, state: np.ndarray) -> None:
-        """Store the controller states of robot i at the end of a period."""
-
-
-@dataclass(frozen=True)
-class Tolerance:
-    """Error control of the closed-loop integrator (scipy's LSODA)."""
-
-    rtol: float = 1e-6
-    atol: float = 1e-8
-
-
-def integrate_closed_loop(
-    robot: int,
-    q0: np.ndarray,
-    dq0: np.ndarray,
-    feedback: Feedback,
-    sense: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
-    accelerate: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray],
-    t_eval: np.ndarray,
-    tolerance: Tolerance,
-) -> tuple[np.ndarray, int]:
-    """Integrate (1b) closed by a continuous-time law for one robot, from t_eval[0] to t_eval[-1].
-
-    The state is (q, dq, controller states); the plant senses the end effector x, dx at (q, dq)
-    and gives the joint accelerations under u (its disturbance mu added). LSODA (scipy) switches
-    between Adams and BDF steps with error control: the paper's gains make the start-up transient
-    a matter of microseconds and stiff, the rest of the run smooth.
-
-    Args:
-        robot: 0-based index.
-        q0, dq0: (n,) joint angles [rad] and rates [rad/s] at t_eval[0].
-        feedback: the law.
-        sense: (q, dq) -> (x, dx) [m, m/s], the plant's measurement of the end effector.
-        accelerate: (q, dq, u) -> ddq [rad/s^2], the plant's dynamics (1b) with u + mu.
-        t_eval: (K,) increasing times at which the state is returned [s].
-        tolerance: error control.
-
-    Returns:
-        (K, 2 n + c) states at t_eval, and the number of right-hand-side evaluations.
-
-    Raises:
-        DivergenceError: the integrator failed or the state became non-finite, with the time.
-    """
-    n = len(q0)
-    z0 = np.concatenate([q0, dq0, feedback.controller_state(robot)])
-
-    reached = [t_eval[0]]  # the latest time the integrator evaluated, for the error message
-
-    def rhs(tau: float, z: np.ndarray) -> np.ndarray:
-        reached[0] = max(reached[0], tau) if np.isfinite(z).all() else reached[0]
-        qq, vv = z[:n], z[n : 2 * n]
-        x, dx = sense(qq, vv)
-        u, dc = feedback.rates(robot, tau, qq, vv, x, dx, z[2 * n :])
-        return np.concatenate([vv, accelerate(qq, vv, u), dc])
-
-    if len(t_eval) < 2:  # nothing to integrate
-        return z0[None, :].copy(), 0
-    with np.errstate(all="ignore"):
-        sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), z0, method="LSODA", t_eval=t_eval,
-                        rtol=tolerance.rtol, atol=tolerance.atol)  # fmt: skip
-    done = sol.y.shape[1] if sol.y.ndim == 2 else 0
-    bad = ~np.isfinite(sol.y).all(axis=0) if done else np.array([True])
-    if not sol.success or done < len(t_eval) or bad.any():
-        raise DivergenceError(
-            f"closed loop diverged near t = {reached[0]:.6f} s, robot R{robot + 1}: "
-            f"{sol.message if not sol.success else 'non-finite state'}"
-        )
-    return sol.y.T.copy(), int(sol.nfev)
+    q: np.ndarray
+    dq: np.ndarray
+    sense: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+    accelerate: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 
 
 def _per_robot(values: Joints | None, dofs: Sequence[int], what: str) -> list[np.ndarray]:
@@ -184,7 +97,7 @@ def compose_arms(
     if bases.ndim != 2 or bases.shape[1] != 2:
         raise ValueError(f"bases must have shape (N, 2), got {bases.shape}")
     poses = np.column_stack([bases, np.zeros(len(bases))])
-    return scene.compile_scene(scene.compose(models, poses, arena=arena, freejoint=False))
+    return compile_scene(compose(models, poses, arena=arena, freejoint=False))
 
 
 class IdealArms:
@@ -207,6 +120,7 @@ class IdealArms:
 
     name = "ideal"
     max_acceleration = float("inf")  # torques are unlimited (the paper has no bound)
+    limited = False
 
     def __init__(
         self,
@@ -230,11 +144,7 @@ class IdealArms:
         """
         if substeps < 1:
             raise ValueError(f"substeps must be >= 1, got {substeps}")
-        cache: dict[str, ArmModel] = {}
-        for m in models:
-            if not isinstance(m, ArmModel) and m not in cache:
-                cache[m] = ArmModel(m)
-        self.arms = tuple(m if isinstance(m, ArmModel) else cache[m] for m in models)
+        self.arms = tuple(m if isinstance(m, ArmModel) else arm_model(m) for m in models)
         self.dofs = tuple(arm.n for arm in self.arms)
         self.q = _per_robot(q0, self.dofs, "q0")
         self.dq = _per_robot(dq0, self.dofs, "dq0")
@@ -283,24 +193,30 @@ class IdealArms:
         arm = self.arms[i]
         return arm.end_effector(q), arm.jacobian(q) @ dq
 
-    def solve_closed_loop(
-        self, i: int, feedback: Feedback, t_eval: np.ndarray, tolerance: Tolerance
-    ) -> np.ndarray:
-        """Robot i under a continuous-time law over t_eval (no hold): (1b) with Pinocchio's forward
-        dynamics, :func:`integrate_closed_loop`.
+    @property
+    def timestep(self) -> float:
+        """The RK4 step [s]."""
+        return self.period / self.substeps
 
-        Returns:
-            (K, 2 n + c) states (q, dq, controller states) at t_eval.
-        """
+    @property
+    def disturbances(self) -> list[np.ndarray]:
+        """The true mu_i of (1b)."""
+        return self.disturbance
+
+    def dynamics(self, i: int) -> ArmDynamics:
+        """Robot i as a continuous-time system: (1b) with Pinocchio's forward dynamics."""
         arm, mu = self.arms[i], self.disturbance[i]
-        z, nfev = integrate_closed_loop(
-            i, self.q[i], self.dq[i], feedback, lambda q, dq: self.sense(i, q, dq),
-            lambda q, dq, u: arm.forward_dynamics(q, dq, u + mu), t_eval, tolerance,
+        return ArmDynamics(
+            self.q[i], self.dq[i], lambda q, dq: self.sense(i, q, dq),
+            lambda q, dq, u: arm.forward_dynamics(q, dq, u + mu),
         )  # fmt: skip
-        n = arm.n
-        self.q[i], self.dq[i] = z[-1, :n].copy(), z[-1, n : 2 * n].copy()
-        self.physics_steps += nfev
-        return z
+
+    def place(self, i: int, q: np.ndarray, dq: np.ndarray, span: tuple[float, float],
+              evaluations: int) -> None:  # fmt: skip
+        """Robot i at (q, dq) after a continuous integration over ``span`` [s] that evaluated its
+        dynamics ``evaluations`` times."""
+        self.q[i], self.dq[i] = q.copy(), dq.copy()
+        self.physics_steps += evaluations
 
     def advance(self) -> None:
         """Integrate one control period; stop on a non-finite state, naming the robot."""
@@ -355,7 +271,7 @@ class MujocoArms(MujocoTeam):
         substeps: physics steps per control period.
     """
 
-    name = "mujoco"
+    limited = False  # the motors have no ctrl or force limit
 
     def __init__(
         self,
@@ -379,9 +295,10 @@ class MujocoArms(MujocoTeam):
             q0: N arrays (n_i,) of initial joint angles [rad]; None for the model's qpos0 (zeros).
             dq0: N arrays (n_i,) of initial joint rates [rad/s]; None for rest.
             disturbance: N arrays (n_i,) of constant joint disturbances mu_i [N m]; None for none.
-            arm_files: the MJCF file stem of each arm, for :meth:`solve_closed_loop`.
+            arm_files: the MJCF file stem of each arm, for :meth:`dynamics`.
         """
         self.arm_files = None if arm_files is None else tuple(arm_files)
+        self._warned: dict[int, np.ndarray] = {}  # MuJoCo warnings when dynamics(i) was taken
         self._singles: dict[str, tuple[mujoco.MjModel, mujoco.MjData]] = {}
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.model, self.data = model, mujoco.MjData(model)
@@ -443,6 +360,11 @@ class MujocoArms(MujocoTeam):
         self.data.qvel[self._qvel] = np.concatenate(_per_robot(dq, self.dofs, "dq0"))
         mujoco.mj_forward(self.model, self.data)
 
+    @property
+    def disturbances(self) -> list[np.ndarray]:
+        """The true mu_i of (1b), as applied."""
+        return np.split(self.data.qfrc_applied[self._qvel].copy(), self._split)
+
     def set_disturbance(self, mu: Joints | None) -> None:
         """Set the constant joint disturbances mu_i of (1b) as applied joint forces.
 
@@ -457,26 +379,13 @@ class MujocoArms(MujocoTeam):
         """Joint state, and the end effectors from MuJoCo's kinematics at the current qpos.
 
         After ``mj_step`` the positions in MjData belong to the state before the last step, so
-        the kinematics is recomputed first (``mj_kinematics``, state unchanged). The end-effector
-        velocity is sum_k dq_k axis_k x (p_ee - anchor_k) over the robot's hinges.
+        the kinematics is recomputed first (``mj_kinematics``, state unchanged).
         """
-        model, data = self.model, self.data
-        mujoco.mj_kinematics(model, data)
-        q = data.qpos[self._qpos]
-        dq = data.qvel[self._qvel]
-        origin = data.xpos[self._chassis]  # (N, 3)
-        rot = data.xmat[self._chassis].reshape(-1, 3, 3)  # chassis-to-world
-        ee = data.site_xpos[self._site]  # (N, 3)
-        lever = ee[self._robot_of_joint] - data.xanchor[self._joint_ids]
-        joint_vel = dq[:, None] * np.cross(data.xaxis[self._joint_ids], lever)
-        vel = np.zeros((self.n, 3))
-        np.add.at(vel, self._robot_of_joint, joint_vel)
-        # world -> chassis frame, then its (x, z): the paper's (x, y)
-        x = np.einsum("nji,nj->ni", rot, ee - origin)[:, [0, 2]]
-        dx = np.einsum("nji,nj->ni", rot, vel)[:, [0, 2]]
-        return ArmObservation(
-            tuple(np.split(q, self._split)), tuple(np.split(dq, self._split)), x, dx
-        )
+        mujoco.mj_kinematics(self.model, self.data)
+        q = tuple(np.split(self.data.qpos[self._qpos], self._split))
+        dq = tuple(np.split(self.data.qvel[self._qvel], self._split))
+        ends = [self._end_effector(i, dq[i]) for i in range(self.n)]
+        return ArmObservation(q, dq, np.array([x for x, _ in ends]), np.array([v for _, v in ends]))
 
     def _slices(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """qpos addresses, dof addresses and actuators of robot i."""
@@ -490,57 +399,56 @@ class MujocoArms(MujocoTeam):
         mujoco.mj_kinematics(self.model, self.data)
         return self._end_effector(i, dq)
 
-    def solve_closed_loop(
-        self, i: int, feedback: Feedback, t_eval: np.ndarray, tolerance: Tolerance
-    ) -> np.ndarray:
-        """Robot i under a continuous-time law over t_eval (no hold).
+    def dynamics(self, i: int) -> ArmDynamics:
+        """Robot i as a continuous-time system, on MuJoCo's compilation of its own MJCF file.
 
         MuJoCo supplies the physics: the forward dynamics (``mj_forward``: ``qacc`` under ``ctrl``
-        and the disturbance in ``qfrc_applied``) and the kinematics of the end effector;
-        :func:`integrate_closed_loop` integrates, because MuJoCo's fixed-step integrators hold the
-        torque over a step and the paper's law is continuous. The arms do not interact, so each is
-        integrated alone, on MuJoCo's compilation of its own MJCF file (the file the scene
-        attaches; ``arm_files``), a fifth of the cost of the 14-arm scene per evaluation; the
-        scene then takes the final state.
-
-        Returns:
-            (K, 2 n + c) states (q, dq, controller states) at t_eval.
+        and the disturbance in ``qfrc_applied``) and the kinematics of the end effector. The arms
+        do not interact, so each is its own model (the file the scene attaches; ``arm_files``), a
+        fifth of the cost of the 14-arm scene per evaluation. MuJoCo's fixed-step integrators
+        would hold the torque over a step; the paper's law is continuous, so its loop integrates.
         """
         if self.arm_files is None:
             raise ValueError("continuous integration needs the arms' MJCF files (arm_files)")
         model, data = self._single_arm(self.arm_files[i])
         qa, va, _ = self._slices(i)
         data.qfrc_applied[:] = self.data.qfrc_applied[va]
-        warned = data.warning.number.copy()
+        self._warned[i] = data.warning.number.copy()
         ee = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
         base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
+        joints = np.arange(model.njnt)
 
         def sense(q, dq):
             data.qpos[:], data.qvel[:] = q, dq
             mujoco.mj_kinematics(model, data)
-            rot = data.xmat[base].reshape(3, 3)
-            tip = data.site_xpos[ee]
-            vel = (dq[:, None] * np.cross(data.xaxis, tip - data.xanchor)).sum(axis=0)
-            return (rot.T @ (tip - data.xpos[base]))[[0, 2]], (rot.T @ vel)[[0, 2]]
+            return _task_state(data, base, ee, joints, dq)
 
         def accelerate(q, dq, u):
             data.qpos[:], data.qvel[:], data.ctrl[:] = q, dq, u
             mujoco.mj_forward(model, data)
             return data.qacc.copy()
 
-        q0, dq0 = self.data.qpos[qa].copy(), self.data.qvel[va].copy()
-        z, nfev = integrate_closed_loop(i, q0, dq0, feedback, sense, accelerate, t_eval, tolerance)
-        if (fresh := np.flatnonzero(data.warning.number > warned)).size:
+        return ArmDynamics(self.data.qpos[qa].copy(), self.data.qvel[va].copy(), sense, accelerate)
+
+    def place(self, i: int, q: np.ndarray, dq: np.ndarray, span: tuple[float, float],
+              evaluations: int) -> None:  # fmt: skip
+        """Robot i at (q, dq) in the scene after a continuous integration over ``span`` [s] that
+        evaluated :meth:`dynamics` ``evaluations`` times.
+
+        Raises:
+            DivergenceError: MuJoCo warned during the integration.
+        """
+        _, data = self._single_arm(self.arm_files[i])
+        if (fresh := np.flatnonzero(data.warning.number > self._warned.pop(i))).size:
             raise DivergenceError(
-                f"mujoco plant diverged in [{t_eval[0]:.4f}, {t_eval[-1]:.4f}] s, robot R{i + 1}: "
+                f"mujoco plant diverged in [{span[0]:.4f}, {span[1]:.4f}] s, robot R{i + 1}: "
                 f"MuJoCo warning {mujoco.mjtWarning(int(fresh[0])).name}"
             )
-        n = len(qa)
-        self.data.qpos[qa], self.data.qvel[va] = z[-1, :n], z[-1, n : 2 * n]
-        self.data.time = t_eval[-1]
+        qa, va, _ = self._slices(i)
+        self.data.qpos[qa], self.data.qvel[va] = q, dq
+        self.data.time = span[1]
         mujoco.mj_forward(self.model, self.data)
-        self.physics_steps += nfev
-        return z
+        self.physics_steps += evaluations
 
     def _single_arm(self, name: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
         """MuJoCo's compilation of one arm's MJCF file alone (cached per file)."""
@@ -554,12 +462,8 @@ class MujocoArms(MujocoTeam):
 
     def _end_effector(self, i: int, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """x, dx of robot i from MuJoCo's kinematics (computed), joint rates dq."""
-        data = self.data
         joints = self._joint_ids[self._robot_of_joint == i]
-        rot = data.xmat[self._chassis[i]].reshape(3, 3)
-        ee = data.site_xpos[self._site[i]]
-        vel = (dq[:, None] * np.cross(data.xaxis[joints], ee - data.xanchor[joints])).sum(axis=0)
-        return (rot.T @ (ee - data.xpos[self._chassis[i]]))[[0, 2]], (rot.T @ vel)[[0, 2]]
+        return _task_state(self.data, self._chassis[i], self._site[i], joints, dq)
 
     def actuate(self, command: Joints) -> np.ndarray:
         """Send joint torques to the motors for the next period.
@@ -572,3 +476,59 @@ class MujocoArms(MujocoTeam):
         """
         self.data.ctrl[self._ctrl] = np.concatenate(_per_robot(command, self.dofs, "torques"))
         return np.ones(self.n)
+
+
+def _task_state(
+    data: mujoco.MjData, base: int, site: int, joints: np.ndarray, dq: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The end effector in the paper's (x, y) from MuJoCo's computed kinematics: x = h(q) and
+    dx = sum_k dq_k axis_k x (p_ee - anchor_k) over the arm's hinges ``joints``, both in the frame
+    of body ``base`` (the chassis), whose (x, z) are the paper's (x, y)."""
+    rot = data.xmat[base].reshape(3, 3)  # chassis-to-world
+    tip = data.site_xpos[site]
+    vel = (dq[:, None] * np.cross(data.xaxis[joints], tip - data.xanchor[joints])).sum(axis=0)
+    return (rot.T @ (tip - data.xpos[base]))[[0, 2]], (rot.T @ vel)[[0, 2]]
+
+
+def initial_state(robots, rngs: dict[str, np.random.Generator]):
+    """(q, dq): N rows of initial joint angles [rad] and rates [rad/s] (rest where not given)."""
+    dq = (
+        robots.initial_dq
+        if robots.initial_dq is not None
+        else [[0.0] * len(q) for q in robots.initial_q]
+    )
+    return robots.initial_q, dq
+
+
+def disturbances(robots, rng: np.random.Generator) -> list[np.ndarray]:
+    """Constant joint disturbances mu_i of (1b), elements uniform in [-bound, bound] [N m]."""
+    bound = robots.disturbance_bound
+    return [rng.uniform(-bound, bound, len(q)) for q in robots.initial_q]
+
+
+def build(robots, plant: str, period: float, period_key: str, state, command: str,
+          rngs: dict[str, np.random.Generator]):  # fmt: skip
+    """The arm team at its initial joint ``state`` (q, dq), with disturbances drawn from the
+    ``disturbances`` stream.
+
+    Args:
+        robots: the validated ``[robots]`` table.
+        plant: ``ideal`` or ``mujoco``.
+        period: control period [s]; period_key: the scenario key that set it.
+        state: (q, dq) from :func:`initial_state`.
+        command: the law's command; arms take ``torque``.
+        rngs: the seed tree.
+
+    Raises:
+        ConfigError: the law does not command torques, or the period is not a whole number of
+            MJCF steps.
+    """
+    if command != "torque":
+        raise ConfigError("robots.models", f"arms take joint torques, this law commands {command}")
+    q0, dq0 = state
+    mu = disturbances(robots, rngs["disturbances"])
+    if plant == "ideal":
+        return IdealArms(robots.models, q0, dq0, period, 1, mu)
+    model = compose_arms(list(robots.models), arena="arena_arms")
+    substeps = period_ratio(period, model.opt.timestep, period_key)
+    return MujocoArms(model, robots.n, period, substeps, q0, dq0, mu, robots.models)

@@ -20,8 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from formation_mj.kinds import Law
 from formation_mj.network import Events, EventTriggered, Network, Periodic, SelfTriggered
-from formation_mj.plant import PointObservation
+from formation_mj.observations import PointObservation
 
 TWO_PI = 2 * math.pi
 
@@ -90,7 +91,7 @@ class CircleParams:
     length_unit: float = 1.0  # l_i / unit^2 is what enters e^{|l_i|}
 
 
-class CircleFormation:
+class CircleFormation(Law):
     """Law (14) on a schedule: periodic (12), event-triggered (23) or self-triggered (34)/(45).
 
     Each call is one sample k = t / h: decide which robots compute (events), let them refresh the
@@ -144,7 +145,7 @@ class CircleFormation:
             "tau_max_s": TWO_PI / (p.phi * (p.b + 1) * self.norm_lt * p.rho),
         }
 
-    def __call__(self, t: float, obs: PointObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def step(self, t: float, obs: PointObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Commands (N, 2) [m/s] and the signals of one sample."""
         p, k = self.p, round(t / self.h)
         p_hat = obs.positions - p.target  # eq. (5)

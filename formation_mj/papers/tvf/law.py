@@ -13,26 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from formation_mj.graph import FormationGraph
-from formation_mj.plant import Observation
-from formation_mj.spec import TvfLaw as TvfLawSpec
-
-
-def quadrifolium(t: float, radius: float, w: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """m(t) = a sin(2wt) [cos wt, sin wt] of §5, with its first two derivatives.
-
-    Returns:
-        m, dm/dt, d2m/dt2, each (2,) [m], [m/s], [m/s^2].
-    """
-    s2, c2 = math.sin(2 * w * t), math.cos(2 * w * t)
-    ex, ey = math.cos(w * t), math.sin(w * t)  # e(t); n(t) = (-ey, ex)
-    # r(t) = a sin 2wt along e(t), which turns at rate w: polar derivatives.
-    r, dr, ddr = radius * s2, 2 * w * radius * c2, -4 * w * w * radius * s2
-    radial, tangential = ddr - r * w * w, 2 * dr * w
-    return (
-        np.array([r * ex, r * ey]),
-        np.array([dr * ex - r * w * ey, dr * ey + r * w * ex]),
-        np.array([radial * ex - tangential * ey, radial * ey + tangential * ex]),
-    )
+from formation_mj.kinds import Law
+from formation_mj.leaders import Quadrifolium
+from formation_mj.observations import PoseObservation
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -77,39 +60,13 @@ class TvfParams:
     k_f: float
     d: float
     epsilon_factor: float
-    radius: float
-    w: float
+    leader: Quadrifolium  # m(t)
     mu_amplitude: float
 
     def mu(self, t: float) -> tuple[float, float]:
         """Scaling mu(t) = 1 + a sin(wt) of §5 and its derivative."""
-        a, w = self.mu_amplitude, self.w
+        a, w = self.mu_amplitude, self.leader.rate
         return 1 + a * math.sin(w * t), a * w * math.cos(w * t)
-
-    @classmethod
-    def from_spec(cls, law: "TvfLawSpec", n: int) -> "TvfParams":
-        """Parameters from a validated scenario's ``law`` table (1-based there, 0-based here)."""
-        graph = FormationGraph.from_edges(
-            n, [(e.source - 1, e.to - 1) for e in law.edges], law.leader - 1
-        )
-        c_sum = np.zeros((n, 2))
-        for e in law.edges:
-            c_sum[e.to - 1] += e.c
-        g = graph.in_degree
-        c_bar = np.divide(c_sum, g[:, None], out=np.zeros_like(c_sum), where=g[:, None] > 0)
-        return cls(
-            graph=graph,
-            c_bar=c_bar,
-            c_max=max(float(np.hypot(*e.c)) for e in law.edges),
-            front_point=law.front_point,
-            k_m=law.k_m,
-            k_f=law.k_f,
-            d=law.d,
-            epsilon_factor=law.epsilon_factor,
-            radius=law.quadrifolium_amplitude,
-            w=2 * np.pi / law.quadrifolium_period,
-            mu_amplitude=law.mu_amplitude,
-        )
 
     @property
     def gains(self) -> np.ndarray:
@@ -130,13 +87,14 @@ def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
     """
     a_inv = np.linalg.inv(p.graph.pinned_laplacian)
     norm_a_inv = float(np.sqrt(np.max(np.abs(np.linalg.eigvals(a_inv.T @ a_inv)))))
-    ts = np.linspace(0.0, 2 * np.pi / p.w, samples)
-    dm = np.array([quadrifolium(t, p.radius, p.w)[1] for t in ts])
-    ddm = np.array([quadrifolium(t, p.radius, p.w)[2] for t in ts])
+    w = p.leader.rate
+    ts = np.linspace(0.0, 2 * np.pi / w, samples)
+    dm = np.array([p.leader(t)[1] for t in ts])
+    ddm = np.array([p.leader(t)[2] for t in ts])
     speed = np.linalg.norm(dm, axis=1)
     turn_rate = np.abs(dm[:, 0] * ddm[:, 1] - dm[:, 1] * ddm[:, 0]) / speed**2
-    mu = 1 + p.mu_amplitude * np.sin(p.w * ts)
-    dmu = np.abs(p.mu_amplitude * p.w * np.cos(p.w * ts))
+    mu = 1 + p.mu_amplitude * np.sin(w * ts)
+    dmu = np.abs(p.mu_amplitude * w * np.cos(w * ts))
     # ||dC/dt|| = ||dmu R c + mu dR c|| <= (|dmu| + mu |w_n|) ||c||: R and dR/w_n are isometries.
     eta_m = float(speed.max())
     eta_c = float(((dmu + mu * turn_rate) * p.c_max).max())
@@ -146,7 +104,7 @@ def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
     return {"eta_hat": value, "norm_A_inv": norm_a_inv, "eta_m": eta_m, "eta_c": eta_c}
 
 
-class TvfLaw:
+class TvfLaw(Law):
     """Laws (23)-(24) with the repulsive fields (21)-(22), vectorised over robots.
 
     Each call maps one observation to (v_i, w_i) for every robot, and the signals the metrics use.
@@ -166,7 +124,7 @@ class TvfLaw:
         self.k = params.gains[:, None]
         self.constants = {"epsilon": self.epsilon, **bounds}
 
-    def __call__(self, t: float, obs: Observation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Command for every robot.
 
         Args:
@@ -174,7 +132,8 @@ class TvfLaw:
             obs: poses (N, 3) and body velocities (N, 2) [v m/s, w rad/s].
 
         Returns:
-            (N, 2) commands [v m/s, w rad/s], and signals: ``alpha``, ``alpha_star`` (N, 2) [m],
+            (N, 2) commands [v m/s, w rad/s], and signals: ``front_points`` alpha_i and
+            ``front_points_desired`` alpha_i* (N, 2) [m],
             ``error`` (N,) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m], ``field_active`` (N,).
         """
         p, n, ell = self.p, self.leader, self.p.front_point
@@ -193,7 +152,7 @@ class TvfLaw:
         alpha_star = self.averaging @ alpha + mu * p.c_bar @ rot.T
         # d alpha_i*/dt = (1/g_i) sum_j (d alpha_j/dt + dC_ji/dt), dC_ji/dt of eq. (9).
         alpha_star_dot = self.averaging @ alpha_dot + p.c_bar @ (dmu * rot + mu * drot).T
-        m, dm, _ = quadrifolium(t, p.radius, p.w)
+        m, dm, _ = p.leader(t)
         alpha_star[n], alpha_star_dot[n] = m, dm  # the leader tracks m(t), eq. (23)
         e = alpha - alpha_star  # eqs. (14)-(15)
         beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
@@ -203,8 +162,8 @@ class TvfLaw:
         command[:, 0] = c * u[:, 0] + s * u[:, 1]
         command[:, 1] = (c * u[:, 1] - s * u[:, 0]) / ell
         signals = {
-            "alpha": alpha,
-            "alpha_star": alpha_star,
+            "front_points": alpha,
+            "front_points_desired": alpha_star,
             "error": np.sqrt((e * e).sum(1)),
             "field_active": delta.any(axis=1),
         }

@@ -1,0 +1,62 @@
+"""What a law sees of its team at one control instant: plain arrays, one type per robot kind.
+
+Plants produce these, laws read them; neither side imports the other. NumPy only.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class PoseObservation:
+    """Wheeled robots as unicycles.
+
+    Attributes:
+        poses: (N, 3) x [m], y [m], theta [rad] of each wheel-axle midpoint.
+        velocities: (N, 2) v [m/s] (forward speed of the axle midpoint), w [rad/s] (yaw rate).
+    """
+
+    poses: np.ndarray
+    velocities: np.ndarray
+
+
+@dataclass(frozen=True)
+class PointObservation:
+    """Controlled points of the team, for laws that command a planar velocity.
+
+    Attributes:
+        positions: (N, 2) x [m], y [m] of each controlled point.
+        velocities: (N, 2) their velocity in the world frame [m/s].
+        poses: (N, 3) axle-midpoint poses of wheeled robots (None for point robots).
+    """
+
+    positions: np.ndarray
+    velocities: np.ndarray
+    poses: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class ArmObservation:
+    """A team of arms, possibly of different dof n_i.
+
+    Attributes:
+        q: N arrays (n_i,) of joint angles [rad] (relative angles, q_1 from the horizontal).
+        dq: N arrays (n_i,) of joint rates [rad/s].
+        x: (N, 2) end-effector positions, the paper's (x, y) [m], in each arm's chassis frame.
+        dx: (N, 2) end-effector velocities dx/dt = J(q) dq [m/s], same frame.
+    """
+
+    q: tuple[np.ndarray, ...]
+    dq: tuple[np.ndarray, ...]
+    x: np.ndarray
+    dx: np.ndarray
+
+
+Observation = PoseObservation | PointObservation | ArmObservation
+
+
+def columns(obs: Observation) -> dict[str, np.ndarray]:
+    """The recorded array fields of an observation (absent ones and per-robot tuples skipped: a
+    law that has those records them padded)."""
+    return {k: v for k, v in vars(obs).items() if isinstance(v, np.ndarray)}

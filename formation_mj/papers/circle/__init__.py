@@ -1,0 +1,1 @@
+"""Seed 000: distributed event- and self-triggered circular formation of anonymous robots."""

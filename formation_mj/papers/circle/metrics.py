@@ -1,0 +1,85 @@
+"""Seed 000's claim series and metrics: convergence, order, distances, Table 2's counts, Zeno."""
+
+import numpy as np
+
+from formation_mj.geometry import pair_distances
+from formation_mj.kinds import produces
+from formation_mj.metrics import claim_on, min_or_nan
+from formation_mj.recording import RunResult
+
+
+@produces(
+    "radius_error", "spacing_error", "ccw_order", "min_pair_distance", "min_body_distance",
+    "zeno_bound",
+)  # fmt: skip
+def signals(result: RunResult) -> dict[str, np.ndarray]:
+    """``radius_error`` max_i | ||p_hat_i|| - r | [m], ``spacing_error`` max_i |alpha_i - alpha_i*|
+    [rad], ``ccw_order`` 1 where Definition 1 holds (every alpha_i in (0, 2 pi), summing to 2 pi),
+    ``min_pair_distance`` of the controlled points and ``min_body_distance`` of the bodies (axle
+    midpoints of wheeled robots, the pucks' centres otherwise) [m], ``zeno_bound`` the smallest
+    lower bound (33)/(45) on the next inter-event time over the robots [s]."""
+    cols, law = result.recording.columns, result.spec.law
+    alpha = cols["alpha"]
+    order = (alpha > 0).all(axis=1) & np.isclose(alpha.sum(axis=1), 2 * np.pi, rtol=0, atol=1e-9)
+    return {
+        "radius_error": np.abs(cols["radius"] - law.radius).max(axis=1),
+        "spacing_error": np.abs(alpha - np.array(law.desired_angles)).max(axis=1),
+        "ccw_order": order.astype(float),
+        "min_pair_distance": pair_distances(cols["positions"]).min(axis=1),
+        "min_body_distance": pair_distances(cols.get("poses", cols["positions"])[..., :2]).min(
+            axis=1
+        ),
+        "zeno_bound": cols["zeno_bound"].min(axis=1),
+    }
+
+
+@produces(
+    "average_inter_event_period_s", "min_inter_event_s", "max_events_per_sample",
+    "computations_per_robot", "transmissions_per_robot", "computation_ratio",
+    "transmission_ratio", "samples", "threshold_underflow", "intervals_at_h_floor",
+)  # fmt: skip
+def counts(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Table 2's counts, per robot and averaged over the robots as Table 2 reports them (its
+    computations are the run length over the average inter-event period:
+    shared/notes/seed-000-circle-law.md), and how the events sit against the sampling."""
+    counts = result.counts
+    samples = len(result.recording.t)
+    intervals = np.concatenate(counts["inter_event_times"])
+    computations, transmissions = counts["computations"], counts["transmissions"]
+    return {
+        "average_inter_event_period_s": float(intervals.mean()) if intervals.size else float("nan"),
+        "min_inter_event_s": float(intervals.min()) if intervals.size else float("inf"),
+        "max_events_per_sample": float(counts["max_events_per_sample"]),
+        "computations_per_robot": float(computations.mean()),
+        "transmissions_per_robot": float(transmissions.mean()),
+        "computation_ratio": float(computations.sum() / (samples * len(computations))),
+        "transmission_ratio": float(transmissions.sum() / (samples * len(transmissions))),
+        "samples": float(samples),
+        "threshold_underflow": float(counts["threshold_underflow"]),
+        # share of inter-event intervals at the sampling floor h: where the sampling, not the law,
+        # kept the events apart
+        "intervals_at_h_floor": float(np.mean(intervals <= 1.5 * result.period))
+        if intervals.size
+        else float("nan"),
+    }
+
+
+@produces(
+    "radius_error_final", "spacing_error_final_rad", "order_defect_max_rad", "min_pair_distance",
+    "max_speed_m_s", "zeno_bound_min_s", "zeno_bound_min_after_settling_s",
+)  # fmt: skip
+def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Convergence at the end of the run, the order defect, the closest pass, the effort, and the
+    paper's Zeno bound over the run and after the ``zeno_bound`` claim's settling time."""
+    cols, t = result.recording.columns, result.recording.t
+    claim = claim_on(result, "zeno_bound", "above_after")
+    after = claim.after if claim is not None else np.inf
+    return {
+        "radius_error_final": float(series["radius_error"][-1]),
+        "spacing_error_final_rad": float(series["spacing_error"][-1]),
+        "order_defect_max_rad": float(np.abs(cols["alpha"].sum(axis=1) - 2 * np.pi).max()),
+        "min_pair_distance": float(series["min_pair_distance"].min()),
+        "max_speed_m_s": float(np.linalg.norm(cols["commands"], axis=-1).max()),
+        "zeno_bound_min_s": float(series["zeno_bound"].min()),
+        "zeno_bound_min_after_settling_s": min_or_nan(series["zeno_bound"][t >= after]),
+    }

@@ -1,0 +1,105 @@
+"""Seed 004's figures: task-space errors (Figs. 5-6), the formation (Fig. 7), the estimates."""
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from formation_mj.plots import figure_row, save
+from formation_mj.recording import Outcome
+
+
+def _robot_style(i: int, m: int) -> dict:
+    """Masters solid, slaves dashed (as Figs. 7, 10, 13)."""
+    return {"ls": "-" if i < m else "--", "lw": 0.9}
+
+
+def errors(outcomes: list[Outcome], path: Path) -> None:
+    """||x-tilde_i|| and ||x-tilde dot_i|| of every robot over time (Figs. 5-6, 8-9, 11-12),
+    log scale, with the claims' bounds."""
+    spec = outcomes[0].result.spec
+    m = spec.law.masters
+    fig, grid = plt.subplots(2, len(outcomes), figsize=(8 * len(outcomes), 9), squeeze=False)
+    fig.suptitle(f"{spec.name}: task-space position and velocity errors (cf. Figs. 5-6)")
+    for col, o in enumerate(outcomes):
+        t, cols = o.result.recording.t, o.result.recording.columns
+        for row, (key, unit) in enumerate((("x_tilde", "m"), ("x_tilde_dot", "m/s"))):
+            ax = grid[row, col]
+            err = np.linalg.norm(cols[key], axis=-1)
+            for i in range(err.shape[1]):
+                ax.semilogy(
+                    t, np.maximum(err[:, i], 1e-12), label=f"R{i + 1}", **_robot_style(i, m)
+                )
+            signal = "position_agreement" if row == 0 else "velocity_agreement"
+            for c in spec.claims:
+                if c.signal == signal and c.check == "below_after":
+                    ax.plot([c.after, t[-1]], [c.bound, c.bound], "r:", lw=1.2, label=c.id)
+            name = "x-tilde" if row == 0 else "x-tilde dot"
+            ax.set(title=f"{o.result.plant} plant: ||{name}_i||", xlabel="t [s]",
+                   ylabel=f"[{unit}]")  # fmt: skip
+            ax.grid(alpha=0.3, which="both")
+            ax.legend(fontsize=6, ncol=3)
+    save(fig, path)
+
+
+def formation(outcomes: list[Outcome], path: Path) -> None:
+    """End-effector paths in the plane with the reference trajectory x_0(t), and the formation at
+    the start and the end (Figs. 7, 10, 13): masters solid, slaves dashed."""
+    spec = outcomes[0].result.spec
+    m = spec.law.masters
+    fig, axes = figure_row(outcomes, f"{spec.name}: task-space formation (cf. Fig. 7)")
+    for ax, o in zip(axes, outcomes, strict=True):
+        t, x = o.result.recording.t, o.result.recording.columns["x"]
+        ref = spec.law.leader().path(t)
+        ax.plot(ref[:, 0], ref[:, 1], "k", lw=2.5, alpha=0.5, label="x_0(t)")
+        ax.plot(*ref[-1], "k*", ms=14)
+        for i in range(x.shape[1]):
+            (line,) = ax.plot(x[:, i, 0], x[:, i, 1], label=f"R{i + 1}", **_robot_style(i, m))
+            ax.plot(*x[0, i], "x", color=line.get_color(), ms=6)
+            ax.plot(*x[-1, i], "D" if i < m else "o", color=line.get_color(), ms=5)
+        ax.set(title=f"{o.result.plant} plant: x marks t = 0, filled marks t = {t[-1]:.0f} s",
+               xlabel="x [m]", ylabel="y [m]", aspect="equal")  # fmt: skip
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6, ncol=2, loc="upper left")
+        inset = ax.inset_axes([0.62, 0.02, 0.36, 0.36])
+        end = x[-1]
+        inset.plot(*ref[-1], "k*", ms=10)
+        inset.plot(end[:m, 0], end[:m, 1], "D", ms=4, label="masters")
+        inset.plot(end[m:, 0], end[m:, 1], "o", ms=4, label="slaves")
+        inset.set_title("formation at the end", fontsize=7)
+        inset.set_aspect("equal")
+        inset.tick_params(labelsize=6)
+    save(fig, path)
+
+
+def estimates(outcomes: list[Outcome], path: Path) -> None:
+    """The adaptive gains beta, the estimators' formation error, the link-length estimates and
+    how far Theorem 2's V_1 climbs back above its running minimum after t_1."""
+    spec = outcomes[0].result.spec
+    m = spec.law.masters
+    fig, grid = plt.subplots(2, 2 * len(outcomes), figsize=(8 * len(outcomes), 8), squeeze=False)
+    fig.suptitle(f"{spec.name}: estimators and adaptation")
+    for col, o in enumerate(outcomes):
+        t, cols = o.result.recording.t, o.result.recording.columns
+        a, b = grid[0, 2 * col], grid[0, 2 * col + 1]
+        for layer, name in enumerate(("beta_1/4", "beta_2/5", "beta_3/6")):
+            a.semilogy(t, np.maximum(cols["beta"][:, :, layer].max(axis=1), 1e-12), label=name)
+        a.set(title=f"{o.result.plant}: adaptive gains (max over robots)", xlabel="t [s]")
+        a.legend(fontsize=7)
+        b.semilogy(t, np.maximum(o.series["estimate_error"], 1e-16), "k", lw=0.9)
+        b.set(title="estimators' own formation error [m]", xlabel="t [s]")
+        c, d = grid[1, 2 * col], grid[1, 2 * col + 1]
+        theta = cols["theta_k"]
+        for i in range(theta.shape[1]):
+            for k in range(theta.shape[2]):
+                if not np.isnan(theta[0, i, k]):
+                    c.plot(t, theta[:, i, k], lw=0.7, **({"ls": "-"} if i < m else {"ls": "--"}))
+        c.set(title="link-length estimates theta-hat_k [m]", xlabel="t [s]")
+        d.semilogy(t, np.maximum(o.series["lyapunov_rise"], 1e-16), "k", lw=0.9)
+        d.set(title="V_1 rise above its running minimum / V_1(t_1)", xlabel="t [s]")
+        for ax in (a, b, c, d):
+            ax.grid(alpha=0.3, which="both")
+    save(fig, path)
+
+
+FIGURES = {"errors": errors, "formation": formation, "estimates": estimates}

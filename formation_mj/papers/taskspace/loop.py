@@ -1,0 +1,137 @@
+"""Seed 004's own loop: the paper's continuous-time law integrated with the plant (no hold).
+
+The plant supplies each arm's sensing and forward dynamics at any state (``plants.arms``
+:meth:`dynamics`); this loop integrates (1b) closed by the law with error control and hands the
+final state back (:meth:`place`). The plant never sees the law.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from formation_mj.errors import DivergenceError
+from formation_mj.kinds import Progress
+from formation_mj.observations import ArmObservation, columns
+from formation_mj.papers.taskspace.law import TaskspaceLaw
+from formation_mj.plants.arms import ArmDynamics
+from formation_mj.recording import Recording
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Error control of the closed-loop integrator (scipy's LSODA)."""
+
+    rtol: float = 1e-6
+    atol: float = 1e-8
+
+
+def integrate_closed_loop(
+    robot: int,
+    law: TaskspaceLaw,
+    arm: ArmDynamics,
+    t_eval: np.ndarray,
+    tolerance: Tolerance,
+) -> tuple[np.ndarray, int]:
+    """Integrate (1b) closed by a continuous-time law for one robot, from t_eval[0] to t_eval[-1].
+
+    The state is (q, dq, controller states); the plant senses the end effector x, dx at (q, dq)
+    and gives the joint accelerations under u (its disturbance mu added). LSODA (scipy) switches
+    between Adams and BDF steps with error control: the paper's gains make the start-up transient
+    a matter of microseconds and stiff, the rest of the run smooth.
+
+    Args:
+        robot: 0-based index.
+        law: the law; its controller states of ``robot`` start the adaptive part.
+        arm: the plant's robot (its state at t_eval[0], its sensing and dynamics).
+        t_eval: (K,) increasing times at which the state is returned [s].
+        tolerance: error control.
+
+    Returns:
+        (K, 2 n + c) states at t_eval, and the number of right-hand-side evaluations.
+
+    Raises:
+        DivergenceError: the integrator failed or the state became non-finite, with the time.
+    """
+    n = len(arm.q)
+    z0 = np.concatenate([arm.q, arm.dq, law.controller_state(robot)])
+
+    reached = [t_eval[0]]  # the latest time the integrator evaluated, for the error message
+
+    def rhs(tau: float, z: np.ndarray) -> np.ndarray:
+        reached[0] = max(reached[0], tau) if np.isfinite(z).all() else reached[0]
+        qq, vv = z[:n], z[n : 2 * n]
+        x, dx = arm.sense(qq, vv)
+        u, dc = law.rates(robot, tau, qq, vv, x, dx, z[2 * n :])
+        return np.concatenate([vv, arm.accelerate(qq, vv, u), dc])
+
+    if len(t_eval) < 2:  # nothing to integrate
+        return z0[None, :].copy(), 0
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), z0, method="LSODA", t_eval=t_eval,
+                        rtol=tolerance.rtol, atol=tolerance.atol)  # fmt: skip
+    done = sol.y.shape[1] if sol.y.ndim == 2 else 0
+    bad = ~np.isfinite(sol.y).all(axis=0) if done else np.array([True])
+    if not sol.success or done < len(t_eval) or bad.any():
+        raise DivergenceError(
+            f"closed loop diverged near t = {reached[0]:.6f} s, robot R{robot + 1}: "
+            f"{sol.message if not sol.success else 'non-finite state'}"
+        )
+    return sol.y.T.copy(), int(sol.nfev)
+
+
+def continuous(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | None) -> None:
+    """The run: estimators first, then each arm in one adaptive solve, then the signals.
+
+    The estimators take nothing from the arms (Remark 6), so they run over the whole run first;
+    masters are integrated before slaves, and under Remark 8 the slaves' estimators are run again
+    with the masters' measured end effectors at every estimator step. Signals are evaluated at
+    the control instants from the solutions.
+
+    Args:
+        law: the law, built with ``controller = "continuous"``.
+        plant: an arm plant (``plants.arms``): ``dynamics``, ``place`` and ``sense``.
+        rec: the recording, one row per control instant.
+        progress: called with the completed fraction.
+    """
+    t = rec.t
+    duration = t[-1] + law.period if len(t) else 0.0
+    grid = law.estimate(duration)
+    tol = Tolerance(law.p.rtol, law.p.atol)
+    n, m = law.n, law.m
+    on_grid = np.rint(t / law.estimator_step).astype(int)  # sample instants on the estimator grid
+    states: list[np.ndarray | None] = [None] * n
+    dofs = [c.arm.n for c in law.controllers]
+
+    def solve(i: int, t_eval: np.ndarray) -> np.ndarray:
+        z, evaluations = integrate_closed_loop(i, law, plant.dynamics(i), t_eval, tol)
+        d = dofs[i]
+        plant.place(i, z[-1, :d], z[-1, d : 2 * d], (t_eval[0], t_eval[-1]), evaluations)
+        if progress is not None:
+            progress(0.9 * (i + 1) / n)
+        return z
+
+    if law.p.measured_masters:  # masters first, on the estimator grid, then Remark 8's slaves
+        for i in range(m):
+            states[i] = solve(i, grid)
+        x_m = np.array(
+            [[plant.sense(i, z[: dofs[i]], z[dofs[i] : 2 * dofs[i]])[0] for z in states[i]]
+             for i in range(m)]
+        ).transpose(1, 0, 2)  # fmt: skip
+        law.estimate(duration, x_m)
+        for i in range(m):
+            states[i] = states[i][on_grid]
+        todo = range(m, n)
+    else:
+        todo = range(n)
+    for i in todo:
+        states[i] = solve(i, t)
+    for k, tk in enumerate(t):
+        q = tuple(states[i][k, : dofs[i]] for i in range(n))
+        dq = tuple(states[i][k, dofs[i] : 2 * dofs[i]] for i in range(n))
+        sensed = [plant.sense(i, q[i], dq[i]) for i in range(n)]
+        obs = ArmObservation(
+            q, dq, np.array([x for x, _ in sensed]), np.array([v for _, v in sensed])
+        )
+        _, signals = law.signals(tk, obs, [states[i][k, 2 * dofs[i] :] for i in range(n)])
+        rec.write(k, {**columns(obs), "demand_ratio": np.ones(n), **signals})

@@ -1,0 +1,1 @@
+"""Seed 001: time-varying formation tracking with collision avoidance (front-point control)."""

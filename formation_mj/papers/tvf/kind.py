@@ -1,0 +1,76 @@
+"""Seed 001 as a PaperKind: laws (23)-(24) built from the ``[law]`` table, Assumption 2 checked on
+the drawn poses."""
+
+import numpy as np
+
+from formation_mj.errors import ConfigError
+from formation_mj.geometry import min_front_point_gap
+from formation_mj.kinds import PaperKind
+from formation_mj.leaders import Quadrifolium
+from formation_mj.papers.tvf import metrics
+from formation_mj.papers.tvf.config import TvfConfig
+from formation_mj.papers.tvf.law import TvfLaw, TvfParams
+from formation_mj.schema import Robots
+
+
+def build(law: TvfConfig, robots: Robots, period: float, rng: np.random.Generator) -> TvfLaw:
+    """Laws (23)-(24) with the parameters of the file (1-based there, 0-based here)."""
+    n = robots.n
+    graph = law.graph(n)
+    c_sum = np.zeros((n, 2))
+    for e in law.edges:
+        c_sum[e.to - 1] += e.c
+    g = graph.in_degree
+    c_bar = np.divide(c_sum, g[:, None], out=np.zeros_like(c_sum), where=g[:, None] > 0)
+    return TvfLaw(
+        TvfParams(
+            graph=graph,
+            c_bar=c_bar,
+            c_max=max(float(np.hypot(*e.c)) for e in law.edges),
+            front_point=law.front_point,
+            k_m=law.k_m,
+            k_f=law.k_f,
+            d=law.d,
+            epsilon_factor=law.epsilon_factor,
+            leader=Quadrifolium(law.quadrifolium_amplitude, 2 * np.pi / law.quadrifolium_period),
+            mu_amplitude=law.mu_amplitude,
+        )
+    )
+
+
+def arrange(law: TvfConfig, robots: Robots, poses: np.ndarray, rng: np.random.Generator):
+    """The robots as the file names them, once Assumption 2 holds for the poses drawn."""
+    if min_front_point_gap(poses, law.front_point) < law.d:
+        raise ConfigError(
+            "robots.jitter", "this seed's jitter puts two front points closer than d (Assumption 2)"
+        )
+    return poses
+
+
+TVF = PaperKind(
+    name="tvf",
+    seed="001",
+    team="mobile",
+    config=TvfConfig,
+    build=build,
+    arrange=arrange,
+    signals=metrics.signals,
+    metrics=(metrics.tracking,),
+    constants=("epsilon", "eta_hat", "norm_A_inv", "eta_m", "eta_c"),
+    points="front_points",
+    figures="formation_mj.papers.tvf.figures",
+    rerun="formation_mj.papers.tvf.rerun",
+    report_rows=(
+        ("epsilon [1/s], field gain 4 (2 eta_hat / d)", ("epsilon",)),
+        ("eta_hat [m/s], Lemma 2 velocity bound", ("eta_hat",)),
+        ("||A^-1|| of Lemma 2", ("norm_A_inv",)),
+        ("eta_m, eta_c [m/s]", ("eta_m", "eta_c")),
+        (
+            "largest (v, w) commanded [m/s, rad/s]",
+            ("max_command_speed_m_s", "max_command_turn_rate_rad_s"),
+        ),
+        ("closing speed entering a field [m/s]", ("entry_closing_speed_m_s",)),
+        ("no-collision allowance [m]", ("entry_allowance_m",)),
+        ("time inside a repulsive field [s]", ("field_active_time_s",)),
+    ),
+)

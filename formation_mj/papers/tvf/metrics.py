@@ -1,0 +1,77 @@
+"""Seed 001's claim series and metrics: tracking and formation errors, distances, field use."""
+
+import numpy as np
+
+from formation_mj.geometry import pair_distances
+from formation_mj.kinds import produces
+from formation_mj.metrics import max_or_nan
+from formation_mj.recording import RunResult
+
+
+@produces("leader_error", "formation_error", "min_pair_distance", "min_axle_distance")
+def signals(result: RunResult) -> dict[str, np.ndarray]:
+    """``leader_error`` ||alpha_n - m||, ``formation_error`` (worst follower) ||alpha_i - alpha_i*||,
+    ``min_pair_distance`` of the front points and ``min_axle_distance`` of the axle midpoints (the
+    bodies) [m]."""
+    cols = result.recording.columns
+    leader = result.spec.law.leader - 1
+    error = cols["error"]
+    followers = np.delete(error, leader, axis=1)
+    return {
+        "leader_error": error[:, leader],
+        "formation_error": followers.max(axis=1),
+        "min_pair_distance": pair_distances(cols["front_points"]).min(axis=1),
+        "min_axle_distance": pair_distances(cols["poses"][..., :2]).min(axis=1),
+    }
+
+
+def settling_time(result: RunResult) -> float:
+    """Latest settling time any ``below_after`` claim of the scenario states [s]."""
+    return max((c.after for c in result.spec.claims if c.check == "below_after"), default=0.0)
+
+
+@produces(
+    "leader_error_final_m", "formation_error_final_m", "leader_error_max_after_settling_m",
+    "formation_error_max_after_settling_m", "max_error_after_settling", "min_pair_distance",
+    "min_pair_distance_time_s", "entry_closing_speed_m_s", "entry_allowance_m",
+    "max_command_speed_m_s", "max_command_turn_rate_rad_s", "field_active_time_s",
+    "field_activations",
+)  # fmt: skip
+def tracking(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """Errors after the claims' settling time, the closest pass, the no-collision allowance, the
+    commands and the field's use."""
+    t = result.recording.t
+    h = result.period
+    cols = result.recording.columns
+    after = t >= settling_time(result)
+    k_min = int(np.argmin(series["min_pair_distance"]))
+    dist = pair_distances(cols["front_points"])
+    d = result.spec.law.d
+    # Theorems 3-5 are for kinematic agents under a continuous-time law. A sampled law sees a pair
+    # enter the field (22) only at the next sample, after closing v_c h; a robot that accelerates at
+    # most a_max then needs v_c^2 / (4 a_max) more (both brake) before the pair stops closing.
+    entering = (dist[:-1] > d) & (dist[1:] <= d)
+    closing_speed = (dist[:-1] - dist[1:])[entering] / h
+    a_max = result.max_acceleration
+    allowance = closing_speed * h + closing_speed**2 / (4 * a_max)
+    return {
+        "leader_error_final_m": float(series["leader_error"][-1]),
+        "formation_error_final_m": float(series["formation_error"][-1]),
+        # NaN when the run ends before the settling time (a shortened run)
+        "leader_error_max_after_settling_m": max_or_nan(series["leader_error"][after]),
+        "formation_error_max_after_settling_m": max_or_nan(series["formation_error"][after]),
+        "max_error_after_settling": max(
+            max_or_nan(series["leader_error"][after]), max_or_nan(series["formation_error"][after])
+        ),
+        "min_pair_distance": float(series["min_pair_distance"][k_min]),
+        "min_pair_distance_time_s": float(t[k_min]),
+        "entry_closing_speed_m_s": float(closing_speed.max(initial=0.0)),
+        "entry_allowance_m": float(allowance.max(initial=0.0)),
+        "max_command_speed_m_s": float(np.abs(cols["commands"][..., 0]).max()),
+        "max_command_turn_rate_rad_s": float(np.abs(cols["commands"][..., 1]).max()),
+        "field_active_time_s": float(cols["field_active"].any(axis=1).sum() * h),
+        "field_activations": int(
+            np.count_nonzero(np.diff(cols["field_active"].astype(np.int8), axis=0) == 1)
+            + cols["field_active"][0].sum()
+        ),
+    }

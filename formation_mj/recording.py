@@ -1,0 +1,123 @@
+"""What a run leaves behind: the columnar recording, the run's result, and its judged outcome.
+
+Plain values (NumPy only): the runner fills them, metrics, claims and every output read them.
+"""
+
+from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:  # the scenario's validated spec; this module never needs pydantic itself
+    from formation_mj.schema import ScenarioSpec
+
+
+@dataclass
+class Recording:
+    """Columnar arrays of a run, one row per control step.
+
+    Attributes:
+        t: (K,) time of each control instant [s].
+        columns: name -> (K, ...) array: the observation's arrays (``poses`` (K, N, 3),
+            ``positions`` or ``x`` (K, N, 2), ``velocities`` ...), ``commands``, ``demand_ratio``
+            (K, N), and the law's signals.
+    """
+
+    t: np.ndarray
+    columns: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def write(self, k: int, row: dict[str, np.ndarray]) -> None:
+        """Store row k, allocating each column on first sight."""
+        for name, value in row.items():
+            col = self.columns.get(name)
+            if col is None:
+                value = np.asarray(value)
+                col = self.columns[name] = np.zeros((len(self.t), *value.shape), value.dtype)
+            col[k] = value
+
+
+@dataclass
+class RunResult:
+    """Everything a run produced, before metrics.
+
+    Attributes:
+        spec: the scenario as it ran.
+        plant: ``ideal`` or ``mujoco``.
+        seed: the root seed.
+        period: control period [s].
+        recording: the columns.
+        wall_time_s, sim_time_s: the loop's wall time and the simulated time [s].
+        physics_steps: integrator steps (continuous laws: right-hand-side evaluations).
+        timestep: the plant's integration step [s].
+        constants: the law's derived constants (name -> number).
+        counts: the law's counts after the run (events, messages ...), see ``Law.summary``.
+        max_acceleration: largest acceleration the plant's motors give [m/s^2] (inf: none).
+        limited: whether the plant's actuators have limits (demand ratios mean something).
+        disturbances: the plant's true constant disturbances per robot, where it has any.
+    """
+
+    spec: "ScenarioSpec"
+    plant: str
+    seed: int
+    period: float
+    recording: Recording
+    wall_time_s: float
+    physics_steps: int
+    sim_time_s: float
+    timestep: float
+    constants: dict[str, float]
+    counts: dict[str, Any]
+    max_acceleration: float = float("inf")
+    limited: bool = False
+    disturbances: list[np.ndarray] | None = None
+
+
+def decimation(result: RunResult) -> np.ndarray:
+    """(M,) indices of the recorded rows at the scenario's record period."""
+    step = max(1, round(result.spec.run.record_period / result.period))
+    return np.arange(0, len(result.recording.t), step)
+
+
+@dataclass(frozen=True)
+class ClaimResult:
+    """Outcome of one claim.
+
+    Attributes:
+        id: claim id from the scenario.
+        passed: whether the measured value satisfies the bound; None when the run ended before the
+            claim's settling time (a shortened run), so it could not be checked.
+        measured: the checked value (max after settling, or min over the run).
+        bound: the bound it is checked against.
+        margin: how far inside the bound (positive) or outside (negative) the measure is.
+        source: the paper's result behind it.
+        check: the kind of check (``below_after`` ...).
+        after: the settling time of the check [s].
+    """
+
+    id: str
+    passed: bool | None
+    measured: float
+    bound: float
+    margin: float
+    source: str
+    check: str
+    after: float
+
+    def as_dict(self) -> dict:
+        """JSON-ready dict."""
+        return asdict(self)
+
+
+@dataclass
+class Outcome:
+    """A run with its claim signals, metrics and claims."""
+
+    result: RunResult
+    series: dict[str, np.ndarray]
+    metrics: dict[str, float]
+    claims: list[ClaimResult]
+
+    @property
+    def passed(self) -> bool:
+        """Whether no claim fails (claims a shortened run could not check do not count)."""
+        return all(c.passed is not False for c in self.claims)

@@ -1,0 +1,322 @@
+"""The generic part of a scenario file, as frozen pydantic models; each paper's ``[law]`` table is
+its own model (``papers/<paper>/config.py``, a :class:`LawConfig`), chosen by ``law.kind``.
+
+Validators raise :class:`~formation_mj.errors.ConfigError` to name a precise key; ``spec.load`` turns
+every error into one line naming the file and the key.
+"""
+
+import re
+from typing import Annotated, Any, Literal
+
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    SerializeAsAny,
+    Strict,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
+
+from formation_mj.errors import ConfigError
+from formation_mj.resources import data_dir
+
+PlantName = Literal["ideal", "mujoco"]
+# Strict: "2" or true is not a number here (a strict float still takes an integer).
+Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
+Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+Count = Annotated[int, Strict(), Field(ge=1)]
+Fraction = Annotated[float, Strict(), Field(gt=0, lt=1, allow_inf_nan=False)]
+Vec2 = tuple[Finite, Finite]
+
+
+class Frozen(BaseModel):
+    """A table of a scenario file: unknown keys refused, immutable once validated."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+class Paper(Frozen):
+    """Which paper, and which part of it, the scenario reproduces."""
+
+    seed: str
+    citation: str
+    section: str
+
+
+class Run(Frozen):
+    """Length, seed and sampling of a run.
+
+    Attributes:
+        duration: simulated time [s].
+        seed: root of the seed tree.
+        control_period: period of the digital controller [s]; on MuJoCo a whole multiple of the MJCF
+            timestep.
+        plant_periods: per-plant override of ``control_period`` [s].
+        record_period: period of the stored trajectory [s] (metrics use every control step).
+    """
+
+    duration: Positive
+    seed: Annotated[int, Strict(), Field(ge=0)] = 0
+    control_period: Positive
+    plant_periods: dict[PlantName, Positive] = {}
+    record_period: Positive = 0.05
+
+    def period(self, plant: str) -> float:
+        """Control period [s] used on ``plant``."""
+        return self.plant_periods.get(plant, self.control_period)
+
+    def period_key(self, plant: str) -> str:
+        """The key that sets the control period on ``plant``, for error messages."""
+        return f"run.plant_periods.{plant}" if plant in self.plant_periods else "run.control_period"
+
+    def periods(self) -> dict[str, float]:
+        """Every control period the file sets, by the key that sets it."""
+        return {
+            "run.control_period": self.control_period,
+            **{f"run.plant_periods.{p}": h for p, h in self.plant_periods.items()},
+        }
+
+    @model_validator(mode="after")
+    def _record_period(self) -> "Run":
+        if self.record_period < self.control_period:
+            raise ConfigError("run.record_period", "shorter than run.control_period")
+        for key, h in self.periods().items():
+            ratio = self.record_period / h
+            if abs(ratio - round(ratio)) > 1e-9 * ratio:
+                raise ConfigError(key, "run.record_period is not a whole multiple of it")
+        return self
+
+
+class RandomPlacement(Frozen):
+    """Initial positions drawn from the seed: uniform over an annulus, headings uniform.
+
+    Attributes:
+        count: number of robots N.
+        center: centre of the annulus [m].
+        radius_min: inner radius [m] (a robot on the target has no direction to circle).
+        radius_max: outer radius [m].
+        min_separation: draws closer than this to an earlier robot are redrawn [m] (bodies must
+            not start inside each other).
+    """
+
+    count: Count
+    center: Vec2 = (0.0, 0.0)
+    radius_min: NonNegative
+    radius_max: Positive
+    min_separation: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _annulus(self) -> "RandomPlacement":
+        if self.radius_min >= self.radius_max:
+            raise ConfigError("robots.random.radius_min", "must be below radius_max")
+        return self
+
+
+def arm_dof(name: str) -> int:
+    """Number of hinge joints of an arm MJCF (``joint1``, ``joint2``, ...)."""
+    text = (data_dir("mjcf") / f"{name}.xml").read_text(encoding="utf-8")
+    return len(set(re.findall(r'<joint[^>]*name="(joint\d+)"', text)))
+
+
+class Robots(Frozen):
+    """The team: mobile robots (one MJCF model, initial poses) or arms (one model each, joints).
+
+    Attributes:
+        model: MJCF file name under ``mjcf/`` (without ``.xml``) of every mobile robot.
+        initial_poses: (N, 3) rows of x [m], y [m], theta [rad]; or
+        random: positions drawn from the seed.
+        jitter: std. dev. of a Gaussian perturbation of the initial poses drawn from the seed
+            [m, m, rad]; 0 keeps them exact.
+        front_point: distance of the controlled point ahead of a diff-drive robot's axle [m],
+            for laws that command a planar velocity (the front-point mapping of seed 001, eq. (3)).
+        models: one MJCF file name per robot, for a team of arms.
+        initial_q: N rows of initial joint angles [rad], one per arm (with ``models``).
+        initial_dq: N rows of initial joint rates [rad/s] (arms; default rest).
+        disturbance_bound: arms: the elements of each arm's constant joint disturbance mu_i of
+            (1b) are drawn uniformly from [-bound, bound] [N m], from the seed (0: none).
+    """
+
+    model: str = "diffdrive"
+    initial_poses: tuple[tuple[Finite, Finite, Finite], ...] | None = Field(None, min_length=1)
+    random: RandomPlacement | None = None
+    jitter: NonNegative = 0.0
+    front_point: Positive | None = None
+    models: tuple[str, ...] | None = Field(None, min_length=1)
+    initial_q: tuple[tuple[Finite, ...], ...] | None = Field(None, min_length=1)
+    initial_dq: tuple[tuple[Finite, ...], ...] | None = None
+    disturbance_bound: NonNegative = 0.0
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        if self.initial_q is not None:
+            return len(self.initial_q)
+        return len(self.initial_poses) if self.initial_poses is not None else self.random.count
+
+    @property
+    def team(self) -> str:
+        """``arms`` (joint states) or ``mobile`` (poses)."""
+        return "arms" if self.models is not None else "mobile"
+
+    @field_validator("model")
+    @classmethod
+    def _model_exists(cls, v: str) -> str:
+        if not (data_dir("mjcf") / f"{v}.xml").is_file():
+            raise ValueError(f"no MJCF file mjcf/{v}.xml")
+        return v
+
+    @model_validator(mode="after")
+    def _one_placement(self) -> "Robots":
+        if self.models is None:
+            if self.initial_q is not None or self.initial_dq is not None:
+                raise ConfigError("robots", "initial_q and initial_dq are for arms: give models")
+            if self.disturbance_bound:
+                raise ConfigError("robots.disturbance_bound", "a joint disturbance is for arms")
+            if (self.initial_poses is None) == (self.random is None):
+                raise ConfigError("robots", "give exactly one of initial_poses and random")
+            return self
+        for k, name in enumerate(self.models):
+            if not (data_dir("mjcf") / f"{name}.xml").is_file():
+                raise ConfigError(f"robots.models.{k}", f"no MJCF file mjcf/{name}.xml")
+            if arm_dof(name) < 2:
+                raise ConfigError(
+                    f"robots.models.{k}",
+                    f"mjcf/{name}.xml is not an arm (hinges joint1, joint2, ...)",
+                )
+        if self.initial_q is None or self.initial_poses is not None or self.random is not None:
+            raise ConfigError("robots", "arms (models) take initial_q, not poses")
+        if len(self.initial_q) != len(self.models):
+            raise ConfigError(
+                "robots.initial_q", f"{len(self.initial_q)} rows for {len(self.models)} arms"
+            )
+        rows = self.initial_dq if self.initial_dq is not None else self.initial_q
+        if len(rows) != len(self.models):
+            raise ConfigError("robots.initial_dq", f"{len(rows)} rows for {len(self.models)} arms")
+        for key, table in (("initial_q", self.initial_q), ("initial_dq", rows)):
+            for k, (row, name) in enumerate(zip(table, self.models, strict=True)):
+                if len(row) != arm_dof(name):
+                    raise ConfigError(
+                        f"robots.{key}.{k}", f"{name} has {arm_dof(name)} joints, got {len(row)}"
+                    )
+        return self
+
+
+class WeightedEdge(Frozen):
+    """Edge (j, i) of a communication graph: robot ``to`` hears robot ``from`` with weight w_ij."""
+
+    source: Annotated[int, Strict(), Field(ge=1, alias="from")]
+    to: Count
+    w: Positive = 1.0
+
+
+def check_edges(edges, n: int, rule=None) -> None:
+    """Endpoints among robots 1..n, no self-loops or duplicates, and a law's own ``rule``: an edge
+    -> None, or (key suffix, message) for an edge the law forbids."""
+    pairs = set()
+    for k, e in enumerate(edges):
+        for end, v in (("from", e.source), ("to", e.to)):
+            if v > n:
+                raise ConfigError(f"law.edges.{k}.{end}", f"robot {v} does not exist (N = {n})")
+        if e.source == e.to:
+            raise ConfigError(f"law.edges.{k}", "self-loop")
+        if rule is not None and (bad := rule(e)) is not None:
+            raise ConfigError(f"law.edges.{k}{bad[0]}", bad[1])
+        if (e.source, e.to) in pairs:
+            raise ConfigError(f"law.edges.{k}", "duplicate edge")
+        pairs.add((e.source, e.to))
+
+
+class LawConfig(Frozen):
+    """Base of every paper's ``[law]`` table.
+
+    Attributes:
+        kind: the paper's registered name.
+    """
+
+    kind: str
+
+    def check(self, robots: Robots, run: Run) -> None:
+        """Consistency with the team and the run; raise ConfigError naming the key."""
+
+
+class Claim(Frozen):
+    """A paper's promise as an executable check over a recorded signal.
+
+    ``below_after``: max of the signal over t >= after is <= bound.
+    ``min_at_least``: min of the signal over the whole run is >= bound - allowance, where
+    ``allowance`` names a metric (e.g. the distance a sampled controller cannot react within).
+    ``min_above``: min over the run is > bound. ``max_at_most``: max over the run is <= bound.
+    ``max_below``: max over the run is < bound. ``above_after``: min over t >= after is >= bound.
+    A signal may also name a scalar metric.
+    """
+
+    id: str
+    signal: str
+    check: Literal[
+        "below_after", "above_after", "min_at_least", "min_above", "max_at_most", "max_below"
+    ]
+    bound: Finite
+    after: NonNegative = 0.0
+    allowance: str = ""
+    source: str
+    why: str = ""
+
+
+class Published(Frozen):
+    """A number the paper publishes, beside the metric it is compared with."""
+
+    quantity: str
+    paper: str
+    metric: str
+
+
+class ScenarioSpec(Frozen):
+    """A named scenario, validated and frozen.
+
+    Validated with ``context={"config": the paper's LawConfig model, "team": its team kind}``
+    (``spec.load`` looks the paper up in the registry by ``law.kind``).
+    """
+
+    name: str
+    title: str
+    tags: tuple[str, ...] = ()
+    plants: tuple[PlantName, ...] = Field(("ideal", "mujoco"), min_length=1)
+    notes: str = ""
+    paper: Paper
+    run: Run
+    robots: Robots
+    law: SerializeAsAny[LawConfig]
+    claims: tuple[Claim, ...] = ()
+    published: tuple[Published, ...] = ()
+    source: str = Field(default="", exclude=True)
+
+    @field_validator("law", mode="wrap")
+    @classmethod
+    def _paper_law(cls, value: Any, handler, info: ValidationInfo) -> LawConfig:
+        config = (info.context or {}).get("config")
+        if config is None:
+            raise ValueError("no paper to validate the law with (use spec.load)")
+        if isinstance(value, config):
+            return value
+        return config.model_validate(value, context=info.context)
+
+    @model_validator(mode="after")
+    def _consistent(self, info: ValidationInfo) -> "ScenarioSpec":
+        team = (info.context or {}).get("team", self.robots.team)
+        if self.robots.team != team:
+            what = (
+                "arms: give robots.models and robots.initial_q"
+                if team == "arms"
+                else ("mobile robots, not arms")
+            )
+            raise ConfigError("robots.models", f"law kind {self.law.kind!r} drives {what}")
+        self.law.check(self.robots, self.run)
+        for k, c in enumerate(self.claims):
+            if c.after >= self.run.duration and c.check in ("below_after", "above_after"):
+                raise ConfigError(
+                    f"claims.{k}.after", "settling time is not before the end of the run"
+                )
+        return self

@@ -1,0 +1,215 @@
+"""Every registered paper keeps the registry's contract, and a new paper needs no generic change:
+a toy fourth paper (tests/toy_paper: law, metrics, kind) registers and runs end to end."""
+
+import importlib
+import json
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from formation_mj import spec
+from formation_mj.cli import main
+from formation_mj.evaluate import judge
+from formation_mj.kinds import PaperKind
+from formation_mj.metrics import common
+from formation_mj.outputs import write_figures
+from formation_mj.registry import PAPERS, Registry
+from formation_mj.runner import run
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = ROOT / "formation_mj"
+# the shortest run that leaves every series and metric defined (seed 004's stiff start is slow)
+SHORT = {"taskspace": 0.05}
+
+
+def first_scenario(kind: str) -> str:
+    return next(n for n in spec.builtin_names() if spec.load(n).law.kind == kind)
+
+
+@pytest.fixture(scope="module", params=sorted(PAPERS))
+def outcome(request):
+    """A short run of every registered paper on its ideal plant."""
+    s = spec.load(first_scenario(request.param))
+    return judge(run(s, "ideal", duration=SHORT.get(request.param, 0.5)))
+
+
+def test_every_paper_has_scenarios_and_a_unique_name():
+    kinds = {spec.load(n).law.kind for n in spec.builtin_names()}
+    assert kinds == set(PAPERS)
+    with pytest.raises(ValueError, match="registered already"):
+        Registry(*PAPERS.values(), PAPERS["circle"])
+
+
+def test_series_metrics_and_constants_are_the_ones_declared(outcome):
+    paper = PAPERS[outcome.result.spec.law.kind]
+    assert set(outcome.series) == paper.signal_names
+    assert set(outcome.metrics) == paper.metric_names | common.produces
+    assert set(outcome.result.constants) == set(paper.constants)
+    assert set(outcome.result.recording.columns) >= {paper.points, "demand_ratio"}
+    points = outcome.result.recording.columns[paper.points]
+    assert points.shape[1:] == (outcome.result.spec.robots.n, 2)
+
+
+def test_figures_render(outcome, tmp_path):
+    paths = write_figures([outcome, outcome], tmp_path)
+    assert paths
+    for path in paths:
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _leaves(node, key=""):
+    """(dotted key, value) of every scalar or array of scalars of a scenario table."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _leaves(v, f"{key}.{k}" if key else k)
+    elif isinstance(node, list) and any(isinstance(v, dict | list) for v in node):
+        for i, v in enumerate(node):
+            yield from _leaves(v, f"{key}.{i}")
+    else:
+        yield key, node
+
+
+def _toml(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    return repr(value)
+
+
+@pytest.mark.parametrize("name", spec.builtin_names())
+def test_every_key_round_trips_through_set(name):
+    """Setting every key of a scenario to its own value, written as a user writes it after --set,
+    gives the same scenario."""
+    raw = tomllib.loads(spec.resolve(name).read_text())
+    overrides = [f"{k}={_toml(v)}" for k, v in _leaves(raw) if k != "law.kind"]
+    assert len(overrides) > 20
+    assert spec.load(name, overrides).model_dump() == spec.load(name).model_dump()
+
+
+BLOCKED = """
+import importlib, importlib.abc, sys
+class Blocked(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name.split(".")[0] in {"mujoco", "dm_control", "pydantic"}:
+            raise ImportError(f"{name} is blocked")
+sys.meta_path.insert(0, Blocked())
+for name in sys.argv[1:]:
+    importlib.import_module(name)
+"""
+
+
+def test_laws_need_no_simulator_and_no_schema():
+    laws = sorted(p.parent.name for p in (PACKAGE / "papers").glob("*/law.py"))
+    assert set(laws) == set(PAPERS)
+    modules = [f"formation_mj.papers.{p}.law" for p in laws]
+    done = subprocess.run([sys.executable, "-c", BLOCKED, *modules], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    # and the check is real: a module that needs one of them fails under it
+    done = subprocess.run(
+        [sys.executable, "-c", BLOCKED, "formation_mj.schema"], capture_output=True
+    )
+    assert done.returncode != 0
+
+
+GENERIC = [
+    "claims", "cli", "evaluate", "formatting", "geometry", "graph", "kinds", "leaders", "metrics",
+    "network", "observations", "outputs", "plots", "recording", "report", "rerun_sink", "runner",
+    "schema", "spec", "sweep", "plants/__init__", "plants/base", "plants/mobile", "plants/arms",
+    "plants/scene",
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("module", GENERIC)
+def test_generic_modules_name_no_paper(module):
+    text = (PACKAGE / f"{module}.py").read_text()
+    assert "formation_mj.papers" not in text
+    for name in PAPERS:
+        assert f'"{name}"' not in text, name
+
+
+# --------------------------------------------------------------------------- a fourth paper
+
+TOY = """
+name = "toy-consensus"
+title = "Displacement consensus of four single integrators on a ring"
+plants = ["ideal", "mujoco"]
+[paper]
+seed = "toy"
+citation = "a test"
+section = "all of it"
+[run]
+duration = 4.0
+control_period = 0.01
+record_period = 0.05
+[robots]
+model = "point"
+initial_poses = [[-1.2, -0.9, 0.0], [0.8, -1.1, 0.0], [1.1, 0.9, 0.0], [-0.9, 1.2, 0.0]]
+[law]
+kind = "consensus"
+gain = 1.0
+offsets = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+edges = [
+  { from = 1, to = 2 }, { from = 2, to = 1 }, { from = 2, to = 3 }, { from = 3, to = 2 },
+  { from = 3, to = 4 }, { from = 4, to = 3 }, { from = 4, to = 1 }, { from = 1, to = 4 },
+]
+[[claims]]
+id = "agrees"
+signal = "disagreement"
+check = "below_after"
+bound = 0.01
+after = 3.0
+source = "consensus: the ring's lambda_2 = 2 makes the disagreement e^(-2 t)"
+[[published]]
+quantity = "disagreement at the end (m)"
+paper = "-> 0"
+metric = "disagreement_final_m"
+"""
+
+
+@pytest.fixture
+def toy(tmp_path, monkeypatch):
+    """The toy paper registered for this test only, and its scenario file."""
+    kind = importlib.import_module("toy_paper.kind").KIND
+    assert isinstance(kind, PaperKind)
+    monkeypatch.setitem(PAPERS._kinds, kind.name, kind)
+    path = tmp_path / "toy-consensus.toml"
+    path.write_text(TOY)
+    return path
+
+
+@pytest.mark.parametrize("plant", ["ideal", "mujoco"])
+def test_a_new_paper_runs_end_to_end(toy, tmp_path, capsys, plant):
+    out = tmp_path / "out"
+    assert main(["run", str(toy), "--plant", plant, "--out", str(out)]) == 0
+    assert "agrees" in capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    (claim,) = summary["claims"]
+    assert claim["passed"] is True
+    assert summary["metrics"]["rate"] == pytest.approx(2.0)  # k lambda_2 of the ring of four
+    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.npz"]
+    traj = np.load(out / "trajectory.npz")
+    assert traj["place_error"].shape == (80, 4)
+    if plant == "ideal":
+        # sampled at h, the slowest modes shrink by (1 - h k lambda_2) a step; the next mode
+        # (lambda_4 = 4) is (0.96 / 0.98)^300 = 0.2 % of them after 3 s
+        last = traj["place_error"].max(axis=1)
+        ratio = last[-1] / last[-21]  # one second, 100 steps of 0.01 s
+        assert ratio == pytest.approx((1 - 0.01 * 2.0) ** 100, rel=1e-2)
+
+
+def test_a_new_papers_bad_key_is_one_line(toy, capsys):
+    bad = toy.with_name("bad.toml")
+    bad.write_text(TOY.replace("gain = 1.0", "gain = 1.0\nspeed = 2.0"))
+    assert main(["run", str(bad), "--plant", "ideal"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "law.speed: unknown key" in err
+    bad.write_text(TOY.replace('kind = "consensus"', 'kind = "consensos"'))
+    assert main(["run", str(bad)]) == 2
+    assert "law.kind: unknown law kind 'consensos'" in capsys.readouterr().err
