@@ -81,7 +81,6 @@ class Plant(Protocol):
 
 
 Loop = Callable[[Law, Plant, Recording, Progress | None], None]
-Draw = Callable[[list[Outcome], Any], None]
 
 
 def produces(*names: str) -> Callable[[Callable], Callable]:
@@ -112,7 +111,6 @@ class PaperKind:
 
     Attributes:
         name: the ``kind`` of its scenarios' ``[law]`` table, e.g. ``"consensus"``.
-        seed: the seed paper it implements, e.g. ``"000"``.
         team: ``mobile`` or ``arms``: the module of ``formation_mj/plants/`` that builds its robots.
         config: pydantic model of the ``[law]`` table (a ``schema.LawConfig``), with its own checks.
         build: ``(config, robots, period, rng) -> Law``: a fresh law for one run; ``robots`` is the
@@ -138,7 +136,6 @@ class PaperKind:
     """
 
     name: str
-    seed: str
     team: Literal["mobile", "arms"]
     config: type
     build: Callable[[Any, Any, float, np.random.Generator], Law]

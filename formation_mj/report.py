@@ -20,13 +20,9 @@ COSTS = [
     ("physics steps per wall s", lambda o: o.result.physics_steps / o.result.wall_time_s),
     ("time with an actuator saturated [s]", lambda o: o.metrics["saturation_time_s"]),
     ("largest actuator demand / limit", lambda o: _limited(o, o.metrics["max_demand_ratio"])),
-    ("plant acceleration limit [m/s^2]", lambda o: _finite(o.metrics["max_acceleration_m_s2"])),
 ]
-
-
-def _finite(value: float) -> float | str:
-    """A limit, or none."""
-    return value if math.isfinite(value) else "no limit"
+# Rows every run may have, shown where some plant has a finite value (label, metric names).
+LIMITS = (("plant acceleration limit [m/s^2] (wheeled robots)", ("max_acceleration_m_s2",)),)
 
 
 def _limited(o: Outcome, value: float) -> float | str:
@@ -83,7 +79,7 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
     ]
     for name, get in COSTS:
         lines.append(f"| {name} | " + " | ".join(fmt(get(o)) for o in outcomes) + " |")
-    for name, keys in PAPERS[spec.law.kind].report_rows:
+    for name, keys in (*LIMITS, *PAPERS[spec.law.kind].report_rows):
         if any(math.isfinite(o.metrics[k]) for o in outcomes for k in keys):
             values = [", ".join(fmt(o.metrics[k]) for k in keys) for o in outcomes]
             lines.append(f"| {cell(name)} | " + " | ".join(values) + " |")

@@ -135,8 +135,9 @@ class Robots(Frozen):
         models: one MJCF file name per robot, for a team of arms.
         initial_q: N rows of initial joint angles [rad], one per arm (with ``models``).
         initial_dq: N rows of initial joint rates [rad/s] (arms; default rest).
-        disturbance_bound: arms: the elements of each arm's constant joint disturbance mu_i of
-            (1b) are drawn uniformly from [-bound, bound] [N m], from the seed (0: none).
+        disturbance_bound: arms (required): the elements of each arm's constant joint
+            disturbance mu_i of (1b) are drawn uniformly from [-bound, bound] [N m], from the
+            seed; 0 for none.
     """
 
     model: str = "diffdrive"
@@ -147,7 +148,7 @@ class Robots(Frozen):
     models: tuple[str, ...] | None = Field(None, min_length=1)
     initial_q: tuple[tuple[Finite, ...], ...] | None = Field(None, min_length=1)
     initial_dq: tuple[tuple[Finite, ...], ...] | None = None
-    disturbance_bound: NonNegative = 0.0
+    disturbance_bound: NonNegative | None = None
 
     @property
     def n(self) -> int:
@@ -173,7 +174,7 @@ class Robots(Frozen):
         if self.models is None:
             if self.initial_q is not None or self.initial_dq is not None:
                 raise ConfigError("robots", "initial_q and initial_dq are for arms: give models")
-            if self.disturbance_bound:
+            if self.disturbance_bound is not None:
                 raise ConfigError("robots.disturbance_bound", "a joint disturbance is for arms")
             if (self.initial_poses is None) == (self.random is None):
                 raise ConfigError("robots", "give exactly one of initial_poses and random")
@@ -188,6 +189,11 @@ class Robots(Frozen):
                 )
         if self.initial_q is None or self.initial_poses is not None or self.random is not None:
             raise ConfigError("robots", "arms (models) take initial_q, not poses")
+        if self.disturbance_bound is None:
+            raise ConfigError(
+                "robots.disturbance_bound",
+                "required for arms: the bound of the joint disturbances mu_i [N m], 0 for none",
+            )
         if len(self.initial_q) != len(self.models):
             raise ConfigError(
                 "robots.initial_q", f"{len(self.initial_q)} rows for {len(self.models)} arms"

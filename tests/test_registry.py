@@ -23,7 +23,7 @@ from formation_mj.runner import run
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "formation_mj"
 # the shortest run that leaves every series and metric defined (seed 004's stiff start is slow)
-SHORT = {"taskspace": 0.05}
+SHORT = {"taskspace": 0.02}
 
 
 def first_scenario(kind: str) -> str:
@@ -59,6 +59,23 @@ def test_figures_render(outcome, tmp_path):
     assert paths
     for path in paths:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_report_shows_the_papers_rows_and_tables(outcome, tmp_path):
+    from formation_mj import report
+
+    paper = PAPERS[outcome.result.spec.law.kind]
+    assert report.write([[outcome]], tmp_path, "test") is outcome.passed
+    md = (tmp_path / "report.md").read_text()
+    assert f"## {outcome.result.spec.name}:" in md
+    for label, keys in paper.report_rows:
+        shown = any(np.isfinite(outcome.metrics[k]) for k in keys)
+        assert (label.replace("|", "\\|") in md) == shown, label
+    if paper.report_tables is not None:
+        for line in paper.report_tables([[outcome]]):
+            assert line in md
+    runs = json.loads((tmp_path / "report.json").read_text())["scenarios"][0]["runs"]
+    assert runs[0]["metrics"].keys() == outcome.metrics.keys()
 
 
 def _leaves(node, key=""):

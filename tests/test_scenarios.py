@@ -90,9 +90,12 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
 
 
 def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
+    """A suite of two papers on a pool (every paper's report sections: test_registry.py)."""
     out = tmp_path / "reports"
-    code = main(["bench", "--suite", "paper", "--out", str(out), "--duration", "0.1"])
+    code = main(["bench", "--suite", "front-point", "--out", str(out), "--duration", "0.1"])
     report = json.loads((out / "report.json").read_text())
+    assert {spec.load(g["scenario"]).law.kind for g in report["scenarios"]} == {"circle", "tvf"}
+    assert "## Table 2 of seed 000" in (out / "report.md").read_text()
     assert code == (0 if report["passed"] else 1)
     md = (out / "report.md").read_text()
     for group in report["scenarios"]:

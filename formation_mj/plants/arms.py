@@ -149,7 +149,7 @@ class IdealArms:
         self.q = _per_robot(q0, self.dofs, "q0")
         self.dq = _per_robot(dq0, self.dofs, "dq0")
         self.torque = _per_robot(None, self.dofs, "u")
-        self.disturbance = _per_robot(disturbance, self.dofs, "disturbance")
+        self.disturbances = _per_robot(disturbance, self.dofs, "disturbance")
         self.period, self.substeps = period, int(substeps)
         self.time, self.physics_steps = 0.0, 0
 
@@ -164,7 +164,7 @@ class IdealArms:
         Args:
             mu: N arrays (n_i,) [N m]; None for none.
         """
-        self.disturbance = _per_robot(mu, self.dofs, "disturbance")
+        self.disturbances = _per_robot(mu, self.dofs, "disturbance")
 
     def observe(self) -> ArmObservation:
         """Joint state and the task kinematics x = h(q) (1a), dx = J(q) dq."""
@@ -198,14 +198,9 @@ class IdealArms:
         """The RK4 step [s]."""
         return self.period / self.substeps
 
-    @property
-    def disturbances(self) -> list[np.ndarray]:
-        """The true mu_i of (1b)."""
-        return self.disturbance
-
     def dynamics(self, i: int) -> ArmDynamics:
         """Robot i as a continuous-time system: (1b) with Pinocchio's forward dynamics."""
-        arm, mu = self.arms[i], self.disturbance[i]
+        arm, mu = self.arms[i], self.disturbances[i]
         return ArmDynamics(
             self.q[i], self.dq[i], lambda q, dq: self.sense(i, q, dq),
             lambda q, dq, u: arm.forward_dynamics(q, dq, u + mu),
@@ -222,7 +217,7 @@ class IdealArms:
         """Integrate one control period; stop on a non-finite state, naming the robot."""
         h = self.period / self.substeps
         for i, arm in enumerate(self.arms):
-            tau = self.torque[i] + self.disturbance[i]  # right-hand side u + mu of (1b)
+            tau = self.torque[i] + self.disturbances[i]  # right-hand side u + mu of (1b)
             q, dq = self.q[i], self.dq[i]
             for _ in range(self.substeps):
                 q, dq = _rk4_step(arm, q, dq, tau, h)
@@ -416,7 +411,7 @@ class MujocoArms(MujocoTeam):
         self._warned[i] = data.warning.number.copy()
         ee = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
         base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
-        joints = np.arange(model.njnt)
+        joints = slice(None)  # every hinge of the arm's own model
 
         def sense(q, dq):
             data.qpos[:], data.qvel[:] = q, dq
@@ -479,7 +474,7 @@ class MujocoArms(MujocoTeam):
 
 
 def _task_state(
-    data: mujoco.MjData, base: int, site: int, joints: np.ndarray, dq: np.ndarray
+    data: mujoco.MjData, base: int, site: int, joints: np.ndarray | slice, dq: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """The end effector in the paper's (x, y) from MuJoCo's computed kinematics: x = h(q) and
     dx = sum_k dq_k axis_k x (p_ee - anchor_k) over the arm's hinges ``joints``, both in the frame
@@ -500,7 +495,7 @@ def initial_state(robots, rngs: dict[str, np.random.Generator]):
     return robots.initial_q, dq
 
 
-def disturbances(robots, rng: np.random.Generator) -> list[np.ndarray]:
+def draw_disturbances(robots, rng: np.random.Generator) -> list[np.ndarray]:
     """Constant joint disturbances mu_i of (1b), elements uniform in [-bound, bound] [N m]."""
     bound = robots.disturbance_bound
     return [rng.uniform(-bound, bound, len(q)) for q in robots.initial_q]
@@ -526,7 +521,7 @@ def build(robots, plant: str, period: float, period_key: str, state, command: st
     if command != "torque":
         raise ConfigError("robots.models", f"arms take joint torques, this law commands {command}")
     q0, dq0 = state
-    mu = disturbances(robots, rngs["disturbances"])
+    mu = draw_disturbances(robots, rngs["disturbances"])
     if plant == "ideal":
         return IdealArms(robots.models, q0, dq0, period, 1, mu)
     model = compose_arms(list(robots.models), arena="arena_arms")

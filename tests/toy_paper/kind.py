@@ -34,7 +34,6 @@ def build(config, robots, period, rng):
 
 KIND = PaperKind(
     name="consensus",
-    seed="toy",
     team="mobile",
     config=ConsensusConfig,
     build=build,

@@ -38,7 +38,6 @@ def arrange(law: CircleConfig, robots: Robots, poses: np.ndarray, rng: np.random
 
 CIRCLE = PaperKind(
     name="circle",
-    seed="000",
     team="mobile",
     config=CircleConfig,
     build=build,

@@ -70,7 +70,6 @@ def choose_loop(law: TaskspaceConfig):
 
 TASKSPACE = PaperKind(
     name="taskspace",
-    seed="004",
     team="arms",
     config=TaskspaceConfig,
     build=build,

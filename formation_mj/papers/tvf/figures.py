@@ -2,11 +2,10 @@
 
 from pathlib import Path
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from formation_mj.geometry import pair_distances
-from formation_mj.plots import figure_row, save
+from formation_mj.plots import figure_row, plt, save
 from formation_mj.recording import Outcome
 
 

@@ -49,7 +49,6 @@ def arrange(law: TvfConfig, robots: Robots, poses: np.ndarray, rng: np.random.Ge
 
 TVF = PaperKind(
     name="tvf",
-    seed="001",
     team="mobile",
     config=TvfConfig,
     build=build,
