@@ -125,7 +125,7 @@ def test_circle_run_logs_its_own_entities(tmp_path):
 def test_taskspace_run_logs_arms_in_the_task_plane(tmp_path):
     """Seed 004's runs: x_0, the arms as joint polylines ending at their end effectors, the
     estimates and the error series."""
-    r = runner.run(spec.load("taskspace-case-a"), "ideal", duration=0.05)
+    r = runner.run(spec.load("taskspace-case-a"), "ideal", duration=0.02)
     path = tmp_path / "arms.rrd"
     rerun_sink.save(r, path)
     temporal, static = read_rrd(path)

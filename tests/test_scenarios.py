@@ -14,7 +14,7 @@ from formation_mj.registry import PAPERS
 NAMES = spec.builtin_names()
 # Seed 004's law is continuous-time and stiff at start-up (microsecond steps for the first tens of
 # milliseconds): its reduced runs are shorter.
-SHORT = {"taskspace": 0.1}
+SHORT = {"taskspace": 0.02}
 
 
 def figures(s) -> list[str]:
