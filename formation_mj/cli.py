@@ -5,17 +5,19 @@ Every FormationError becomes one line on stderr and exit status 2, before any ou
 
 import argparse
 import json
-import multiprocessing
+import math
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
-from formation_mj import outputs, report, spec, sweep
+from formation_mj import outputs, report, runner, spec, sweep
 from formation_mj.errors import FormationError, ScenarioError
 from formation_mj.evaluate import check_names, json_safe, judge, summary
 from formation_mj.recording import Outcome
 from formation_mj.runner import run
+from formation_mj.schema import MAGNITUDE
 
 
 class Progress:
@@ -65,22 +67,31 @@ def cmd_list(_: argparse.Namespace) -> int:
 
 def _check_run_args(s: spec.ScenarioSpec, args: argparse.Namespace) -> None:
     """Everything a run needs, checked before it starts (nothing is written on bad input)."""
-    if getattr(args, "seed", None) is not None and args.seed < 0:
-        raise ScenarioError("--seed", "", "must be a non-negative integer")
-    if args.duration is not None and args.duration < max(s.run.period(p) for p in s.plants):
+    plant = getattr(args, "plant", None)
+    if plant is not None and plant not in s.plants:
+        raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
+    plants = [plant] if plant is not None else list(s.plants)
+    if args.duration is not None and args.duration < max(s.run.period(p) for p in plants):
         raise ScenarioError("--duration", "", f"must be at least one control period of {s.name}")
+    for p in plants:  # a run too long to record is refused now, not after the others ran
+        runner.control_steps(s, p, s.run.duration if args.duration is None else args.duration)
     check_names(s)
-    if args.out:
-        outputs.check_destination(Path(args.out))
-    rrd = getattr(args, "rerun", None)
-    if rrd and not Path(rrd).expanduser().resolve().parent.is_dir():
-        raise ScenarioError("--rerun", rrd, "its folder does not exist")
+    if args.out is not None:
+        outputs.check_destination(args.out)
+    if getattr(args, "rerun", None) is not None:
+        outputs.check_recording(args.rerun)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Run one scenario on one plant."""
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
+    if args.seed is not None and not runner.seed_draws(s):
+        print(
+            f"formation-mj: warning: --seed {args.seed} changes nothing: {s.name} draws nothing "
+            "from its seed (fixed poses, no noise, no loss, no disturbance)",
+            file=sys.stderr,
+        )
     result = run(
         s,
         args.plant,
@@ -89,14 +100,15 @@ def cmd_run(args: argparse.Namespace) -> int:
         progress=Progress(f"{s.name} [{args.plant}]"),
     )
     outcome = judge(result)
-    if args.out:
-        with outputs.staged(Path(args.out)) as folder:
+    if args.out is not None:
+        with outputs.staged(args.out) as folder:
             outputs.write_run(outcome, folder)
-    if args.rerun or args.rerun_spawn:
+    if args.rerun is not None or args.rerun_spawn:
         from formation_mj import rerun_sink  # imported only when asked for: rerun is a sink
 
-        if args.rerun:
-            rerun_sink.save(result, args.rerun)
+        if args.rerun is not None:
+            with outputs.staged_file(args.rerun) as path:
+                rerun_sink.save(result, path)
         if args.rerun_spawn:
             rerun_sink.spawn(result)
     print(
@@ -116,11 +128,12 @@ def _bench_one(job: tuple[str, str, float | None]) -> Outcome:
     return judge(run(spec.load(name), plant, duration=duration))
 
 
-def _bench_line(outcome: Outcome) -> None:
+def _bench_line(outcome: Outcome, done: int, total: int, start: float) -> None:
     r = outcome.result
+    elapsed = time.perf_counter() - start
     print(
-        f"{r.spec.name} on {r.plant}: {'all claims pass' if outcome.passed else 'CLAIMS FAIL'}"
-        f" ({r.wall_time_s:.1f} s wall)",
+        f"[{done}/{total}, {elapsed:.0f} s] {r.spec.name} on {r.plant}: "
+        f"{'all claims pass' if outcome.passed else 'CLAIMS FAIL'} ({r.wall_time_s:.1f} s wall)",
         flush=True,
     )
 
@@ -134,20 +147,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for s in specs:
         _check_run_args(s, args)
     jobs = [(s.name, plant, args.duration) for s in specs for plant in s.plants]
-    workers = min(args.workers or sweep.default_workers(), len(jobs))
-    with outputs.staged(Path(args.out)) as folder:
+    workers = args.workers or sweep.default_workers()
+    start = time.perf_counter()
+    with outputs.staged(args.out) as folder:
         done: list[Outcome] = []
-        if workers <= 1:
-            for name, plant, duration in jobs:
-                s = next(x for x in specs if x.name == name)
-                progress = Progress(f"{name} [{plant}]")
-                done.append(judge(run(s, plant, duration=duration, progress=progress)))
-                _bench_line(done[-1])
-        else:  # independent runs, seeded from the files: the same bits whatever the pool size
-            with multiprocessing.get_context("spawn").Pool(workers) as pool:
-                for outcome in pool.imap(_bench_one, jobs):
-                    done.append(outcome)
-                    _bench_line(outcome)
+        # independent runs, seeded from the files: the same bits whatever the pool size
+        for outcome in sweep.parallel(_bench_one, jobs, workers):
+            done.append(outcome)
+            _bench_line(outcome, len(done), len(jobs), start)
         groups = [[o for o in done if o.result.spec.name == s.name] for s in specs]
         passed = report.write(groups, folder, args.suite)
     print(f"report: {Path(args.out) / 'report.md'}")
@@ -162,13 +169,18 @@ class _Parser(argparse.ArgumentParser):
 
 
 def sweep_table(summary: list[dict]) -> str:
-    """Plain-text table of a sweep's pass rates and worst cases."""
+    """Plain-text table of a sweep's pass rates and worst cases, and of the runs that failed."""
     lines = [
         f"{'grid point':28s} {'claim':22s} {'pass':>9s}  {'worst measured':>14s} "
         f"{'bound':>9s} {'margin':>10s}  seed"
     ]
+    failed = {}
     for row in summary:
         point = " ".join(row["overrides"]) or "(as shipped)"
+        if row["errors"]:
+            failed[point] = row
+        if row["claim"] is None:
+            continue
         if row["runs"] == 0:
             lines.append(f"{point:28s} {row['claim']:22s} {'n/a':>9s}")
             continue
@@ -177,52 +189,115 @@ def sweep_table(summary: list[dict]) -> str:
             f"{row['worst_measured']:14.4g} {row['bound']:9.4g} {row['worst_margin']:+10.3g}  "
             f"{row['worst_seed']}"
         )
+    for point, row in failed.items():
+        lines.append(
+            f"{point}: {row['errors']} run(s) failed; seed {row['first_error_seed']}: "
+            f"{row['first_error']}"
+        )
     return "\n".join(lines)
 
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a scenario over many seeds (and a grid), in parallel; print pass rates."""
-
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
-    if args.seeds < 1 or args.seed_start < 0:
-        raise ScenarioError("--seeds", "", "need at least one seed, starting at 0 or above")
+    if args.resume and args.out is None:
+        raise ScenarioError("--resume", "", "needs the --out of the interrupted sweep")
+    if args.seeds > 1 and not args.grid and not runner.seed_draws(s):
+        raise ScenarioError(
+            "--seeds",
+            "",
+            f"{s.name} draws nothing from its seed (fixed poses, no noise, no loss, no "
+            f"disturbance): {args.seeds} seeds would be {args.seeds} copies of one run",
+        )
     workers = args.workers or sweep.default_workers()
     seeds = list(range(args.seed_start, args.seed_start + args.seeds))
-    start = time.perf_counter()
-    rows = sweep.sweep(
-        args.scenario,
-        args.plant,
-        seeds,
-        workers,
-        tuple(args.set),
-        args.grid,
-        args.duration,
-        progress=Progress(f"sweep {s.name} [{args.plant}]"),
+    jobs, plan = sweep.plan(
+        args.scenario, args.plant, seeds, tuple(args.set), args.grid, args.duration
     )
+    journal = None
+    if args.out is not None:
+        journal = sweep.Journal(outputs.work_folder(args.out), plan, args.resume)
+    start = time.perf_counter()
+    try:
+        rows = sweep.execute(
+            jobs,
+            workers,
+            done=journal.rows if journal else None,
+            on_row=journal.add if journal else None,
+            progress=Progress(f"sweep {s.name} [{args.plant}]"),
+        )
+    except KeyboardInterrupt:
+        kept = len(journal.rows) if journal else 0
+        where = (
+            f"{kept} of {len(jobs)} runs kept in {journal.folder}; continue with --resume"
+            if journal
+            else "no --out, nothing kept"
+        )
+        print(f"formation-mj: interrupted: {where}", file=sys.stderr)
+        return 130
+    finally:
+        if journal:
+            journal.close()
     wall = time.perf_counter() - start
     summary = sweep.summarize(rows)
     table = sweep_table(summary)
     print(f"{s.name} on {args.plant}: {len(rows)} runs on {workers} workers in {wall:.1f} s wall")
     print(table)
-    if args.out:
-        with outputs.staged(Path(args.out)) as folder:
-            record = {
-                "scenario": s.name,
-                "plant": args.plant,
-                "seeds": seeds,
-                "workers": workers,
-                "wall_time_s": wall,
-                "summary": summary,
-                "runs": rows,
-            }
-            (folder / "sweep.json").write_text(json.dumps(json_safe(record), indent=1) + "\n")
-            (folder / "sweep.md").write_text(
-                f"# Sweep of {s.name} on {args.plant}\n\n{len(rows)} runs, seeds "
-                f"{seeds[0]}..{seeds[-1]}, {workers} workers, {wall:.1f} s wall.\n\n"
-                f"```\n{table}\n```\n"
-            )
+    if journal is not None:
+        # the results alone (no wall times, no pool size): a resumed sweep writes the same file
+        record = {
+            "scenario": s.name,
+            **plan,
+            "summary": summary,
+            "runs": [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows],
+        }
+        folder = journal.folder
+        (folder / "sweep.json").write_text(json.dumps(json_safe(record), indent=1) + "\n")
+        (folder / "sweep.md").write_text(
+            f"# Sweep of {s.name} on {args.plant}\n\n{len(rows)} runs, seeds "
+            f"{seeds[0]}..{seeds[-1]}, {workers} workers, {wall:.1f} s wall in the last "
+            f"session.\n\n```\n{table}\n```\n"
+        )
+        outputs.install(folder, args.out)
     return 0
+
+
+def _duration(text: str) -> float:
+    """A simulated time [s]: finite, positive, at most schema.MAGNITUDE."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value) or not 0 < value <= MAGNITUDE:
+        raise argparse.ArgumentTypeError(f"must be a finite time in (0, {MAGNITUDE:g}] s: {text}")
+    return value
+
+
+def _count(low: int, high: int) -> Callable[[str], int]:
+    """An integer flag in [low, high]."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"must be in [{low}, {high}]: {text}")
+        return value
+
+    return parse
+
+
+def _path(text: str) -> str:
+    """A destination path: not empty."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty path names nothing")
+    return text
+
+
+SEED = _count(0, 2**63 - 1)
+WORKERS = _count(1, 1024)
 
 
 def parser() -> argparse.ArgumentParser:
@@ -233,8 +308,8 @@ def parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run one scenario headless and print its claims")
     r.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
     r.add_argument("--plant", choices=["ideal", "mujoco"], default="mujoco")
-    r.add_argument("--seed", type=int, default=None)
-    r.add_argument("--duration", type=float, default=None, help="simulated seconds")
+    r.add_argument("--seed", type=SEED, default=None)
+    r.add_argument("--duration", type=_duration, default=None, help="simulated seconds")
     r.add_argument(
         "--set",
         action="append",
@@ -242,26 +317,29 @@ def parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="override a scenario value (validated like the file)",
     )
-    r.add_argument("--out", help="folder for summary.json, trajectory.npz and figures")
-    r.add_argument("--rerun", metavar="FILE.rrd", help="write a rerun recording")
+    r.add_argument("--out", type=_path, help="folder for summary.json, trajectory.npz, figures")
+    r.add_argument("--rerun", type=_path, metavar="FILE.rrd", help="write a rerun recording")
     r.add_argument("--rerun-spawn", action="store_true", help="open the rerun viewer")
     b = sub.add_parser("bench", help="run a suite headless on every plant; write a report")
     b.add_argument("--suite", default="paper", help="scenario tag selecting the suite")
-    b.add_argument("--out", default="reports")
-    b.add_argument("--duration", type=float, default=None, help="shorten every run (smoke tests)")
-    b.add_argument("--workers", type=int, default=0, help="processes (default: the cores)")
+    b.add_argument("--out", type=_path, default="reports")
+    b.add_argument("--duration", type=_duration, default=None, help="shorten every run (smoke)")
+    b.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")
     w = sub.add_parser(
         "sweep", help="Monte Carlo over seeds (and a grid of overrides), in parallel"
     )
     w.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
     w.add_argument("--plant", choices=["ideal", "mujoco"], default="ideal")
-    w.add_argument("--seeds", type=int, default=8, help="number of seeds")
-    w.add_argument("--seed-start", type=int, default=0)
-    w.add_argument("--workers", type=int, default=0, help="processes (default: the cores)")
+    w.add_argument("--seeds", type=_count(1, 100_000), default=8, help="number of seeds")
+    w.add_argument("--seed-start", type=_count(0, 2**63 - 100_001), default=0)
+    w.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")
     w.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...")
     w.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    w.add_argument("--duration", type=float, default=None, help="simulated seconds")
-    w.add_argument("--out", help="folder for sweep.json and sweep.md")
+    w.add_argument("--duration", type=_duration, default=None, help="simulated seconds")
+    w.add_argument("--out", type=_path, help="folder for sweep.json and sweep.md")
+    w.add_argument(
+        "--resume", action="store_true", help="finish the interrupted sweep kept for --out"
+    )
     return p
 
 
@@ -277,6 +355,9 @@ def main(argv: list[str] | None = None) -> int:
     except FormationError as exc:
         print(f"formation-mj: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: outputs are staged, so nothing half-written is left
+        print("formation-mj: interrupted", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # the reader went away (| head): stop quietly, as Unix tools do
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 1

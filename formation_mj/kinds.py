@@ -105,6 +105,10 @@ def _sampled(config: Any) -> Loop | None:
     return None
 
 
+def _no_draws(config: Any) -> tuple[str, ...]:
+    return ()
+
+
 @dataclass(frozen=True)
 class PaperKind:
     """Everything the generic modules need to know of one paper.
@@ -130,6 +134,8 @@ class PaperKind:
             robots before the plant is built; identity by default.
         loop: ``(config) -> Loop or None``: a loop of its own for this configuration, or None for
             the generic sampled loop.
+        seed_draws: ``(config) -> stream names``: the seed streams (``runner.SEED_STREAMS``) its
+            law draws from in this configuration (lossy networks, noisy sensors); none by default.
         report_rows: (label, metric names) rows of the report's cost table.
         report_tables: ``(groups) -> markdown lines`` of extra report sections over this paper's
             scenarios (each group: one scenario's outcomes, one per plant).
@@ -147,6 +153,7 @@ class PaperKind:
     rerun: str | None = None
     arrange: Callable[[Any, Any, Any, np.random.Generator], Any] = _identity
     loop: Callable[[Any], Loop | None] = _sampled
+    seed_draws: Callable[[Any], tuple[str, ...]] = _no_draws
     report_rows: tuple[tuple[str, tuple[str, ...]], ...] = ()
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
 

@@ -1,11 +1,13 @@
 """Write a run's files: summary.json, trajectory.npz (columnar), PNG figures.
 
-Folders are written beside their destination and moved into place when complete, so an error never
-leaves a half-written output folder.
+Folders are written beside their destination and moved into place when complete, so an error or an
+interrupt never leaves a half-written output folder; formation-mj replaces only a folder that carries
+its mark (``.formation-mj``) and holds nothing but the files the mark lists.
 """
 
 import importlib
 import json
+import os
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -19,46 +21,173 @@ from formation_mj.evaluate import summary
 from formation_mj.recording import Outcome, decimation
 from formation_mj.registry import PAPERS
 
-# A folder holding one of these is one of ours, and may be replaced by a new run.
-OUR_FILES = ("summary.json", "report.json")
+# formation-mj's own mark on a folder it wrote: the files it wrote there, one per line. A folder
+# is replaced only when it holds this mark and nothing else than the files the mark lists.
+MARKER = ".formation-mj"
+RRD_MAGIC = b"RRF"  # the first bytes of a rerun recording
 
 
-def check_destination(out: Path, flag: str = "--out") -> Path:
-    """``out`` as a folder we may create or replace, or a FormationError saying why not.
+def _owned(folder: Path) -> list[str] | None:
+    """The files formation-mj wrote in ``folder`` (from its mark), or None without a mark."""
+    mark = folder / MARKER
+    if not mark.is_file() or mark.is_symlink():
+        return None
+    try:
+        return mark.read_text(encoding="utf-8").split("\n")
+    except (OSError, UnicodeDecodeError):
+        return None
 
-    An existing folder is replaced only if it is empty or holds a previous run or report.
+
+def _probe(folder: Path, path: Path, flag: str) -> None:
+    """Create and remove a file in ``folder``: the only test of write access that holds for every
+    user and file system (permission bits say nothing to root, nor of /proc or a read-only mount)."""
+    try:
+        fd, name = tempfile.mkstemp(prefix=".formation-mj-probe.", dir=folder)
+        os.close(fd)
+        os.unlink(name)
+    except OSError as exc:
+        raise FormationError(f"{flag} {path}: cannot write in {folder} ({exc.strerror})") from None
+
+
+def _writable_ancestor(path: Path, flag: str) -> None:
+    """The nearest existing folder above ``path`` is a folder we may write in."""
+    ancestor = path.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise FormationError(f"{flag} {path}: {ancestor} is not a folder")
+    _probe(ancestor, path, flag)
+
+
+def check_destination(out: Path | str, flag: str = "--out") -> Path:
+    """The real folder (symlinks followed) that ``out`` names, if we may create or replace it, or
+    a FormationError saying why not.
+
+    An existing folder is replaced only if it is empty, or formation-mj's mark lists every file in it.
     """
+    if str(out).strip() == "":
+        raise FormationError(f"{flag}: an empty path names no folder")
     out = Path(out).expanduser()
-    resolved = out.resolve()
-    if resolved in (Path.cwd().resolve(), Path.home().resolve(), Path(resolved.anchor)):
+    real = Path(os.path.realpath(out))
+    if real in (Path.cwd().resolve(), Path.home().resolve(), Path(real.anchor)):
         raise FormationError(f"{flag} {out}: refusing to replace the current, home or root folder")
-    if out.exists() and not out.is_dir():
+    if real.exists() and not real.is_dir():
         raise FormationError(f"{flag} {out}: exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not any((out / f).is_file() for f in OUR_FILES):
-        raise FormationError(
-            f"{flag} {out}: folder exists and holds no earlier formation-mj output"
-        )
-    return out
+    if real.is_dir():
+        entries = sorted(p.name for p in real.iterdir())
+        owned = _owned(real)
+        if entries and owned is None:
+            raise FormationError(f"{flag} {out}: folder exists and is not a formation-mj output")
+        foreign = [e for e in entries if e != MARKER and e not in (owned or [])]
+        if foreign:
+            raise FormationError(
+                f"{flag} {out}: holds {foreign[0]!r}, which formation-mj did not write "
+                "(move it away to replace this output)"
+            )
+        _probe(real.parent, out, flag)  # the new output is staged beside the old one
+    else:
+        _writable_ancestor(real, flag)
+    return real
+
+
+def check_recording(path: Path | str, flag: str = "--rerun") -> Path:
+    """The file a rerun recording may be written to: a new file, or an earlier recording.
+
+    Raises:
+        FormationError: an empty path, a folder, a file that is not a recording, or no write access.
+    """
+    if str(path).strip() == "":
+        raise FormationError(f"{flag}: an empty path names no file")
+    path = Path(path).expanduser()
+    real = Path(os.path.realpath(path))
+    if real.is_dir():
+        raise FormationError(f"{flag} {path}: is a folder")
+    if real.exists():
+        try:
+            with real.open("rb") as f:
+                head = f.read(len(RRD_MAGIC))
+        except OSError as exc:
+            raise FormationError(f"{flag} {path}: cannot be read ({exc.strerror})") from None
+        if not real.is_file() or head != RRD_MAGIC:
+            raise FormationError(f"{flag} {path}: exists and is not a rerun recording")
+    if not real.parent.is_dir():
+        raise FormationError(f"{flag} {path}: its folder does not exist")
+    _probe(real.parent, path, flag)  # the recording is staged beside it
+    return real
 
 
 @contextmanager
-def staged(out: Path) -> Iterator[Path]:
-    """A temporary folder that replaces ``out`` when the block completes, and vanishes if it fails."""
-    out = check_destination(out)
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    except OSError as exc:
-        raise FormationError(f"--out {out}: cannot write there ({exc.strerror})") from None
-    tmp.chmod(0o755)  # mkdtemp makes it private; a report is for others to read
+def staged_file(path: Path | str, flag: str = "--rerun") -> Iterator[Path]:
+    """A temporary file beside ``path`` that replaces it when the block completes."""
+    real = check_recording(path, flag)
+    fd, name = tempfile.mkstemp(prefix=f".{real.name}.", dir=real.parent)
+    os.close(fd)
+    tmp = Path(name)
     try:
         yield tmp
     except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    os.chmod(tmp, 0o644)
+    os.replace(tmp, real)
+
+
+def install(folder: Path, out: Path | str, flag: str = "--out") -> None:
+    """Mark ``folder`` as ours and put it in the place of ``out`` (which it replaces, if ours).
+
+    The old output is moved aside before the new one is moved in, and removed after: an interrupt
+    leaves the old output or the new one, whole.
+    """
+    real = check_destination(out, flag)  # nothing foreign arrived while the run ran
+    mark(folder)
+    old = None
+    try:
+        if real.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{real.name}.old.", dir=real.parent))
+            real.rename(old / real.name)
+        folder.rename(real)
+    except BaseException:
+        if old is not None and not real.exists():  # put the old output back
+            (old / real.name).rename(real)
+        raise
+    finally:
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+
+
+@contextmanager
+def staged(out: Path | str, flag: str = "--out") -> Iterator[Path]:
+    """A temporary folder that replaces ``out`` when the block completes, and vanishes if it fails
+    or is interrupted: the old output stays whole, or the new one is there whole."""
+    real = check_destination(out, flag)
+    try:
+        real.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{real.name}.", dir=real.parent))
+    except OSError as exc:
+        raise FormationError(f"{flag} {out}: cannot write there ({exc.strerror})") from None
+    tmp.chmod(0o755)  # mkdtemp makes it private; a report is for others to read
+    try:
+        yield tmp
+        install(tmp, out, flag)
+    except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
-    if out.exists():
-        shutil.rmtree(out)
-    tmp.rename(out)
+
+
+def work_folder(out: Path | str, flag: str = "--out") -> Path:
+    """The folder beside ``out`` where a long job (a sweep) keeps its work until it completes:
+    ``.NAME.work``, kept when the job is interrupted, so that it can be resumed."""
+    real = check_destination(out, flag)
+    work = real.parent / f".{real.name}.work"
+    if work.exists() and not (work.is_dir() and _owned(work) is not None):
+        raise FormationError(f"{flag} {out}: {work} exists and is not formation-mj's work folder")
+    return work
+
+
+def mark(folder: Path) -> None:
+    """Put formation-mj's mark on a folder it is writing (to be installed later)."""
+    written = sorted(p.name for p in folder.iterdir() if p.name != MARKER)
+    (folder / MARKER).write_text("\n".join(written), encoding="utf-8")
 
 
 def trajectory(outcome: Outcome) -> dict[str, np.ndarray]:

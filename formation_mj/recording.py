@@ -25,15 +25,42 @@ class Recording:
 
     t: np.ndarray
     columns: dict[str, np.ndarray] = field(default_factory=dict)
+    budget: int | None = None
+
+    def reserve(self, size: float, key: str = "") -> None:
+        """Check that ``size`` bytes fit in the budget before they are allocated.
+
+        Raises:
+            RecordingSizeError: they do not; ``key`` names the scenario key that sized them
+                (empty: the run's length).
+        """
+        if self.budget is not None and size > self.budget:
+            raise RecordingSizeError(size, self.budget, key)
 
     def write(self, k: int, row: dict[str, np.ndarray]) -> None:
-        """Store row k, allocating each column on first sight."""
+        """Store row k, allocating each column on first sight.
+
+        Raises:
+            RecordingSizeError: the first row, times the rows, is more than ``budget`` bytes.
+        """
+        if not self.columns:
+            self.reserve(sum(np.asarray(v).nbytes for v in row.values()) * len(self.t))
         for name, value in row.items():
             col = self.columns.get(name)
             if col is None:
                 value = np.asarray(value)
                 col = self.columns[name] = np.zeros((len(self.t), *value.shape), value.dtype)
             col[k] = value
+
+
+class RecordingSizeError(MemoryError):
+    """A run's recording would not fit in the memory it may take."""
+
+    def __init__(self, size: float, budget: int, key: str = "") -> None:
+        self.size, self.budget, self.key = size, budget, key
+        super().__init__(
+            f"the recording needs {size / 2**30:.3g} GiB, over {budget / 2**30:.3g} GiB"
+        )
 
 
 @dataclass

@@ -4,15 +4,17 @@ Seeds come from one tree: ``SeedSequence(seed)`` spawns a fixed list of named st
 stream never changes the bits of another, and the same seed gives the same bits.
 """
 
+import math
+import os
 import time
 
 import numpy as np
 
 from formation_mj import plants
-from formation_mj.errors import ConfigError, ScenarioError
+from formation_mj.errors import ConfigError, DivergenceError, ScenarioError
 from formation_mj.kinds import Law, Plant, Progress
 from formation_mj.observations import columns
-from formation_mj.recording import Recording, RunResult
+from formation_mj.recording import Recording, RecordingSizeError, RunResult
 from formation_mj.registry import PAPERS
 from formation_mj.schema import ScenarioSpec
 
@@ -25,13 +27,55 @@ def seed_streams(seed: int) -> dict[str, np.random.Generator]:
     return {name: np.random.default_rng(c) for name, c in zip(SEED_STREAMS, children, strict=True)}
 
 
+def seed_draws(spec: ScenarioSpec) -> tuple[str, ...]:
+    """The inputs a scenario's seed draws (names of ``SEED_STREAMS``): empty where every run of it
+    is the same whatever the seed."""
+    paper = PAPERS[spec.law.kind]
+    drawn = {*plants.team(paper.team).seed_draws(spec.robots), *paper.seed_draws(spec.law)}
+    return tuple(name for name in SEED_STREAMS if name in drawn)
+
+
+def memory_budget() -> int:
+    """Bytes a run's recording may take: half of the machine's memory."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES") // 2
+    except (ValueError, OSError, AttributeError):  # not a POSIX system: no check
+        return 2**62
+
+
+def control_steps(spec: ScenarioSpec, plant: str, duration: float) -> int:
+    """Number of control periods in ``duration`` [s] on ``plant``; refuses a run shorter than one
+    period, or one whose clock alone (8 bytes a period) would not fit in memory.
+
+    Raises:
+        ScenarioError: naming the key (the CLI's ``--duration`` is checked before, by the CLI).
+    """
+    period = spec.run.period(plant)
+    ratio = duration / period
+    if not math.isfinite(ratio) or ratio >= memory_budget() / 8:
+        raise ScenarioError(
+            spec.source,
+            spec.run.period_key(plant),
+            f"{duration:g} s at {period:g} s per period is more periods than memory can record",
+        )
+    steps = round(ratio)
+    if steps < 1:
+        raise ScenarioError(spec.source, "run.duration", "shorter than one control period")
+    return steps
+
+
 def sampled(law: Law, plant: Plant, rec: Recording, progress: Progress | None) -> None:
     """The digital loop: observe, command, hold over one period, record; every control period."""
     steps = len(rec.t)
     tick = max(1, steps // 100)
     for k in range(steps):
         obs = plant.observe()
-        command, signals = law.step(float(rec.t[k]), obs)
+        try:
+            command, signals = law.step(float(rec.t[k]), obs)
+        except ArithmeticError as exc:  # Python float arithmetic (math, **) raises, numpy does not
+            raise DivergenceError(
+                f"the law's arithmetic failed at step {k}, t = {rec.t[k]:.4f} s: {exc}"
+            ) from None
         ratio = plant.actuate(command)
         if isinstance(command, np.ndarray):
             signals = {"commands": command, **signals}
@@ -86,16 +130,22 @@ def run(
     if plant not in spec.plants:
         raise ScenarioError(spec.source, "plants", f"plant {plant!r} is not offered here")
     seed = spec.run.seed if seed is None else seed
-    duration = spec.run.duration if duration is None else duration
+    asked, duration = duration, spec.run.duration if duration is None else duration
     period = spec.run.period(plant)
-    steps = round(duration / period)
-    if steps < 1:
-        raise ScenarioError(spec.source, "run.duration", "shorter than one control period")
+    steps = control_steps(spec, plant, duration)
     law, sim = setup(spec, plant, seed)
-    rec = Recording(t=np.arange(steps) * period)
+    rec = Recording(t=np.arange(steps) * period, budget=memory_budget())
     loop = PAPERS[spec.law.kind].loop(spec.law) or sampled
     start = time.perf_counter()
-    loop(law, sim, rec, progress)
+    try:
+        with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks
+            loop(law, sim, rec, progress)
+    except RecordingSizeError as exc:  # raised at the first row, before anything is allocated
+        if exc.key:
+            where = (spec.source, exc.key)
+        else:
+            where = ("--duration", "") if asked is not None else (spec.source, "run.duration")
+        raise ScenarioError(*where, f"{duration:g} s is too long to record: {exc}") from None
     wall = time.perf_counter() - start
     if progress is not None:
         progress(1.0)

@@ -23,11 +23,17 @@ from formation_mj.errors import ConfigError
 from formation_mj.resources import data_dir
 
 PlantName = Literal["ideal", "mujoco"]
+# Every number of a scenario is an SI quantity of a laboratory-scale team (metres, seconds,
+# radians, gains of order one to a thousand). Beyond 1e6 none means anything, and the laws' squares
+# and exponentials of it leave the range of a double: such a value is refused, not run.
+MAGNITUDE = 1e6
+# Robots of one team: a scene of a thousand bodies is already far beyond any paper here.
+MAX_ROBOTS = 1000
 # Strict: "2" or true is not a number here (a strict float still takes an integer).
-Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Strict(), Field(allow_inf_nan=False)]
-Count = Annotated[int, Strict(), Field(ge=1)]
+Positive = Annotated[float, Strict(), Field(gt=0, le=MAGNITUDE, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0, le=MAGNITUDE, allow_inf_nan=False)]
+Finite = Annotated[float, Strict(), Field(ge=-MAGNITUDE, le=MAGNITUDE, allow_inf_nan=False)]
+Count = Annotated[int, Strict(), Field(ge=1, le=MAX_ROBOTS)]
 Fraction = Annotated[float, Strict(), Field(gt=0, lt=1, allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
 
@@ -59,7 +65,7 @@ class Run(Frozen):
     """
 
     duration: Positive
-    seed: Annotated[int, Strict(), Field(ge=0)] = 0
+    seed: Annotated[int, Strict(), Field(ge=0, lt=2**63)] = 0
     control_period: Positive
     plant_periods: dict[PlantName, Positive] = {}
     record_period: Positive = 0.05
@@ -213,7 +219,7 @@ class Robots(Frozen):
 class WeightedEdge(Frozen):
     """Edge (j, i) of a communication graph: robot ``to`` hears robot ``from`` with weight w_ij."""
 
-    source: Annotated[int, Strict(), Field(ge=1, alias="from")]
+    source: Annotated[int, Strict(), Field(ge=1, le=MAX_ROBOTS, alias="from")]
     to: Count
     w: Positive = 1.0
 

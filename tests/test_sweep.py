@@ -64,18 +64,103 @@ def test_cli_sweep_writes_its_files(tmp_path, capsys):
     assert (out / "sweep.md").read_text().startswith("# Sweep of circle-st-uniform")
 
 
-def test_a_run_that_fails_in_a_worker_is_reported_not_hung():
-    """Errors raised inside pool workers travel back (they pickle) and stop the sweep."""
-    import pickle
+def test_a_failing_run_is_a_row_with_its_seed_and_the_sweep_goes_on():
+    """A run that diverges (k_r far beyond the sampled loop's stability) is recorded, not fatal."""
+    rows = sweep("circle-et-uniform", "ideal", [0, 1], 2, grid=["law.k_r=0.002,1000"], duration=0.5)
+    ok, bad = rows[:2], rows[2:]
+    assert all(r["error"] is None and r["claims"] for r in ok)
+    assert [r["seed"] for r in bad] == [0, 1]
+    assert all("diverged" in r["error"] and r["claims"] == [] for r in bad)
+    by_point = {tuple(r["overrides"]): r for r in summarize(rows)}
+    failed = by_point[("law.k_r=1000",)]
+    assert (failed["errors"], failed["first_error_seed"], failed["runs"]) == (2, 0, 0)
+    assert by_point[("law.k_r=0.002",)]["errors"] == 0
 
-    err = ScenarioError("f.toml", "law.k", "bad")
-    assert str(pickle.loads(pickle.dumps(err))) == str(err)
-    with pytest.raises(ScenarioError, match="min_separation"):
-        sweep(
-            "circle-et-uniform",
-            "ideal",
-            [0, 1],
-            2,
-            ("robots.random.min_separation=500.0",),
-            duration=0.1,
-        )
+
+SWEEP = ["sweep", "circle-st-uniform", "--plant", "ideal", "--seeds", "4", "--duration", "0.5"]
+
+
+def test_an_interrupted_sweep_resumes_to_the_same_sweep_json(tmp_path, monkeypatch, capsys):
+    import formation_mj.sweep as sweep_mod
+
+    assert main([*SWEEP, "--workers", "2", "--out", str(tmp_path / "whole")]) == 0
+    add, ran = sweep_mod.Journal.add, []
+
+    def add_then_interrupt(self, row):
+        add(self, row)
+        if len(self.rows) == 2:
+            raise KeyboardInterrupt
+
+    def counted(job):
+        ran.append(job.index)
+        return one(job)
+
+    one = sweep_mod._one
+    monkeypatch.setattr(sweep_mod.Journal, "add", add_then_interrupt)
+    monkeypatch.setattr(sweep_mod, "_one", counted)
+    out = tmp_path / "cut"
+    capsys.readouterr()
+    assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "2 of 4 runs kept" in err[0] and "--resume" in err[0]
+    assert not out.exists() and (tmp_path / ".cut.work" / "runs.jsonl").is_file()
+    # a fresh sweep may not throw the kept runs away; another plan may not resume them
+    assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 2
+    assert main([*SWEEP, "--workers", "1", "--out", str(out), "--resume", "--seed-start", "1"]) == 2
+    monkeypatch.setattr(sweep_mod.Journal, "add", add)
+    assert main([*SWEEP, "--workers", "1", "--out", str(out), "--resume"]) == 0
+    assert ran == [0, 1, 2, 3]  # nothing run twice
+    assert (out / "sweep.json").read_bytes() == (tmp_path / "whole" / "sweep.json").read_bytes()
+    assert not (tmp_path / ".cut.work").exists()
+
+
+def test_ctrl_c_stops_the_workers_keeps_the_finished_runs_and_exits_130(tmp_path):
+    """A real SIGINT to the process group, as a terminal sends it, during a pooled sweep."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "mc"
+    args = [*SWEEP[:5], "12", *SWEEP[6:], "--workers", "2", "--out", str(out)]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "formation_mj.cli", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    journal = tmp_path / ".mc.work" / "runs.jsonl"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not (journal.exists() and journal.read_text()):
+        time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    kept = len(journal.read_text().splitlines())
+    assert f"{kept} of 12 runs kept" in err
+    left = deadline = time.monotonic() + 10  # no worker left behind in the group
+    while left and time.monotonic() < deadline:
+        try:
+            os.killpg(proc.pid, 0)
+            time.sleep(0.1)
+        except ProcessLookupError:
+            left = None
+    assert left is None, "processes of the sweep outlived it"
+
+
+def test_bad_sweep_flags_and_seeds_that_draw_nothing(tmp_path, capsys):
+    for bad in (["--workers", "-1"], ["--workers", "0"], ["--seeds", "0"], ["--resume"]):
+        assert main([*SWEEP, *bad]) == 2
+        assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    # tvf-quadrifolium has fixed poses and no noise: seeds would be copies of one run
+    assert main(["sweep", "tvf-quadrifolium", "--seeds", "3"]) == 2
+    assert "draws nothing from its seed" in capsys.readouterr().err
+    assert (
+        main(["run", "tvf-quadrifolium", "--plant", "ideal", "--duration", "0.01", "--seed", "3"])
+        == 0
+    )
+    assert "changes nothing" in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())

@@ -33,7 +33,7 @@ import numpy as np
 from formation_mj.dynamics import ArmModel, arm_model
 from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.observations import ArmObservation
-from formation_mj.plants.base import MujocoTeam, period_ratio
+from formation_mj.plants.base import MUJOCO_SAYS, MujocoTeam, listen_to_mujoco, period_ratio
 from formation_mj.plants.scene import compile_scene, compose
 from formation_mj.resources import mjcf_path
 
@@ -406,6 +406,7 @@ class MujocoArms(MujocoTeam):
         if self.arm_files is None:
             raise ValueError("continuous integration needs the arms' MJCF files (arm_files)")
         model, data = self._single_arm(self.arm_files[i])
+        listen_to_mujoco()
         qa, va, _ = self._slices(i)
         data.qfrc_applied[:] = self.data.qfrc_applied[va]
         self._warned[i] = data.warning.number.copy()
@@ -435,9 +436,10 @@ class MujocoArms(MujocoTeam):
         """
         _, data = self._single_arm(self.arm_files[i])
         if (fresh := np.flatnonzero(data.warning.number > self._warned.pop(i))).size:
+            said = f" ({MUJOCO_SAYS[-1]})" if MUJOCO_SAYS else ""
             raise DivergenceError(
                 f"mujoco plant diverged in [{span[0]:.4f}, {span[1]:.4f}] s, robot R{i + 1}: "
-                f"MuJoCo warning {mujoco.mjtWarning(int(fresh[0])).name}"
+                f"MuJoCo warning {mujoco.mjtWarning(int(fresh[0])).name}{said}"
             )
         qa, va, _ = self._slices(i)
         self.data.qpos[qa], self.data.qvel[va] = q, dq
@@ -483,6 +485,11 @@ def _task_state(
     tip = data.site_xpos[site]
     vel = (dq[:, None] * np.cross(data.xaxis[joints], tip - data.xanchor[joints])).sum(axis=0)
     return (rot.T @ (tip - data.xpos[base]))[[0, 2]], (rot.T @ vel)[[0, 2]]
+
+
+def seed_draws(robots) -> tuple[str, ...]:
+    """The seed streams this team draws from: the joint disturbances mu_i, where bounded above 0."""
+    return ("disturbances",) if robots.disturbance_bound > 0 else ()
 
 
 def initial_state(robots, rngs: dict[str, np.random.Generator]):

@@ -2,11 +2,28 @@
 and the whole number of physics steps in a control period."""
 
 import math
+from collections import deque
 
 import mujoco
 import numpy as np
 
 from formation_mj.errors import ConfigError, DivergenceError
+
+# The state a period starts from, enough to replay it bit for bit (MuJoCo is deterministic).
+_STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+# MuJoCo's own warning texts, collected instead of printed: a divergence quotes them in its one line.
+MUJOCO_SAYS: deque[str] = deque(maxlen=4)
+
+
+def listen_to_mujoco() -> None:
+    """Collect MuJoCo's warnings in MUJOCO_SAYS (set when a plant starts: importing dm_control
+    installs a handler of its own, which logs them as extra lines)."""
+    mujoco.set_mju_user_warning(MUJOCO_SAYS.append)
+
+
+def _finite(data: mujoco.MjData) -> bool:
+    return bool(np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all())
 
 
 def period_ratio(period: float, timestep: float, key: str) -> int:
@@ -72,32 +89,55 @@ class MujocoTeam:
         return owner
 
     def advance(self) -> None:
-        """Step the physics through one control period; stop on a warning or a non-finite state."""
+        """Step the physics through one control period; stop on a warning or a non-finite state,
+        naming the physics step that failed (the period is replayed step by step to find it)."""
+        if getattr(self, "_start", None) is None:
+            self._start = np.empty(mujoco.mj_stateSize(self.model, _STATE))
+            listen_to_mujoco()
         before = self.data.warning.number.copy()
-        start_qvel = self.data.qvel.copy()  # to name the culprit if the period blows up
+        mujoco.mj_getState(self.model, self.data, self._start, _STATE)
+        MUJOCO_SAYS.clear()
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         self.physics_steps += self.substeps
-        fresh = np.flatnonzero(self.data.warning.number > before)
-        finite = np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()
-        if fresh.size == 0 and finite:
+        if (self.data.warning.number == before).all() and _finite(self.data):
             return
-        if finite:
+        self._diverged(before)
+
+    def _diverged(self, before: np.ndarray) -> None:
+        """Replay the period from its start, one step at a time, up to the step that fails; raise."""
+        model, data = self.model, self.data
+        first = self.physics_steps - self.substeps
+        mujoco.mj_setState(model, data, self._start, _STATE)
+        data.warning.number[:] = before
+        MUJOCO_SAYS.clear()
+        failed = 0  # steps replayed up to the one that fails
+        while failed < self.substeps:
+            failed += 1
+            began, qvel, seen = data.time, data.qvel.copy(), data.warning.number.copy()
+            mujoco.mj_step(model, data)
+            fresh = np.flatnonzero(data.warning.number > seen)
+            if fresh.size or not _finite(data):
+                break
+        self.physics_steps = first + failed
+        if fresh.size:
             kind = int(fresh[0])
-            bad_dofs = self._warning_dofs(kind, int(self.data.warning.lastinfo[kind]))
-            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}"
+            bad_dofs = self._warning_dofs(kind, int(data.warning.lastinfo[kind]))
+            said = f" ({MUJOCO_SAYS[0]})" if MUJOCO_SAYS else ""
+            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}{said}"
         else:
             # a NaN spreads to every body the constraint solver couples within one step, so name
-            # the robot whose state was already bad, or else the fastest one, at the period's start
-            bad = ~np.isfinite(start_qvel)
-            bad_dofs = (
-                np.flatnonzero(bad) if bad.any() else np.array([np.argmax(np.abs(start_qvel))])
-            )
+            # the robot whose state was already bad, or else the fastest one, before the step
+            bad = ~np.isfinite(qvel)
+            bad_dofs = np.flatnonzero(bad) if bad.any() else np.array([np.argmax(np.abs(qvel))])
             what = "non-finite state"
-        robots = sorted({int(self._dof_robot[k]) for k in bad_dofs if self._dof_robot[k] >= 0})
+        robots = sorted({int(self._dof_robot[d]) for d in bad_dofs if self._dof_robot[d] >= 0})
         who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
+        joint = mujoco.mjtObj.mjOBJ_JOINT
+        joints = sorted({mujoco.mj_id2name(model, joint, model.dof_jntid[d]) for d in bad_dofs})
+        where = f" (joint {', '.join(j or '?' for j in joints)})" if joints else ""
         raise DivergenceError(
-            f"mujoco plant diverged at physics step {self.physics_steps}, "
-            f"t = {self.time:.4f} s, {who}: {what}"
+            f"mujoco plant diverged in physics step {self.physics_steps}, from "
+            f"t = {began:.4f} s, {who}{where}: {what}"
         )
 
     def _warning_dofs(self, kind: int, info: int) -> np.ndarray:

@@ -8,7 +8,7 @@ from pydantic import Field, Strict
 
 from formation_mj.errors import ConfigError
 from formation_mj.papers.circle.law import left_null_vector, spacing_laplacian
-from formation_mj.schema import Fraction, LawConfig, Positive, Robots, Run, Vec2
+from formation_mj.schema import MAGNITUDE, Fraction, LawConfig, Positive, Robots, Run, Vec2
 
 
 class CircleConfig(LawConfig):
@@ -40,7 +40,7 @@ class CircleConfig(LawConfig):
     desired_angles: tuple[Positive, ...] = Field(min_length=2)
     trigger: Literal["periodic", "event", "self"]
     sigma: Fraction = 0.5
-    rho: Annotated[float, Strict(), Field(gt=1, allow_inf_nan=False)] = 1.5
+    rho: Annotated[float, Strict(), Field(gt=1, le=MAGNITUDE, allow_inf_nan=False)] = 1.5
     b: Positive = 1.0
     a: Positive = 0.05
     trigger_length_unit: Positive = 1.0

@@ -96,6 +96,8 @@ def continuous(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | No
     """
     t = rec.t
     duration = t[-1] + law.period if len(t) else 0.0
+    estimates = (duration / law.estimator_step + 1) * law.n * 6 * 8  # (K + 1, 3, N, 2) floats
+    rec.reserve(estimates, "law.estimator_step")
     grid = law.estimate(duration)
     tol = Tolerance(law.p.rtol, law.p.atol)
     n, m = law.n, law.m

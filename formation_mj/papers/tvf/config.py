@@ -9,6 +9,7 @@ from formation_mj.errors import ConfigError
 from formation_mj.geometry import min_front_point_gap
 from formation_mj.graph import FormationGraph, static_formation
 from formation_mj.schema import (
+    MAX_ROBOTS,
     Count,
     Frozen,
     LawConfig,
@@ -30,7 +31,7 @@ class Edge(Frozen):
         c: c_ji = R_i - R_j, desired position of i relative to j in the static formation [m].
     """
 
-    source: Annotated[int, Strict(), Field(ge=1, alias="from")]
+    source: Annotated[int, Strict(), Field(ge=1, le=MAX_ROBOTS, alias="from")]
     to: Count
     c: Vec2
 
