@@ -1,6 +1,8 @@
-"""Command line: ``formation-mj list | run | bench``.
+"""Command line: ``formation-mj list | run | bench | sweep``.
 
-Every FormationError becomes one line on stderr and exit status 2, before any output is written.
+Every FormationError becomes one line on stderr and exit status 2, before any output is written;
+Ctrl-C becomes one line and exit status 130, with staged outputs removed (a sweep keeps its
+finished runs for ``--resume``).
 """
 
 import argparse
@@ -58,9 +60,10 @@ def cmd_list(_: argparse.Namespace) -> int:
     """Print the built-in scenarios."""
     for name in spec.builtin_names():
         s = spec.load(name)
+        draws = ",".join(runner.seed_draws(s)) or "nothing"
         print(
             f"{s.name:24s} seed {s.paper.seed}  plants {','.join(s.plants):13s} "
-            f"tags {','.join(s.tags)}\n{'':24s} {s.paper.section}"
+            f"tags {','.join(s.tags)}\n{'':24s} {s.paper.section}\n{'':24s} its seed draws {draws}"
         )
     return 0
 

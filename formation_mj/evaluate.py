@@ -82,6 +82,7 @@ def summary(outcome: Outcome) -> dict:
             "paper": r.spec.paper.model_dump(),
             "plant": r.plant,
             "seed": r.seed,
+            "seed_draws": list(r.seed_draws),
             "sim_time_s": r.sim_time_s,
             "wall_time_s": r.wall_time_s,
             "physics_steps": r.physics_steps,

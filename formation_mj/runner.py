@@ -30,8 +30,7 @@ def seed_streams(seed: int) -> dict[str, np.random.Generator]:
 def seed_draws(spec: ScenarioSpec) -> tuple[str, ...]:
     """The inputs a scenario's seed draws (names of ``SEED_STREAMS``): empty where every run of it
     is the same whatever the seed."""
-    paper = PAPERS[spec.law.kind]
-    drawn = {*plants.team(paper.team).seed_draws(spec.robots), *paper.seed_draws(spec.law)}
+    drawn = {*spec.robots.seed_draws, *PAPERS[spec.law.kind].seed_draws(spec.law)}
     return tuple(name for name in SEED_STREAMS if name in drawn)
 
 
@@ -164,4 +163,5 @@ def run(
         max_acceleration=sim.max_acceleration,
         limited=sim.limited,
         disturbances=sim.disturbances,
+        seed_draws=seed_draws(spec),
     )

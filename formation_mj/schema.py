@@ -168,6 +168,12 @@ class Robots(Frozen):
         """``arms`` (joint states) or ``mobile`` (poses)."""
         return "arms" if self.models is not None else "mobile"
 
+    @property
+    def seed_draws(self) -> tuple[str, ...]:
+        """The seed streams the team draws from: random or jittered poses, bounded disturbances."""
+        poses = self.random is not None or self.jitter > 0
+        return ("initial_poses",) * poses + ("disturbances",) * bool(self.disturbance_bound)
+
     @field_validator("model")
     @classmethod
     def _model_exists(cls, v: str) -> str:

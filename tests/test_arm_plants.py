@@ -201,15 +201,17 @@ def test_divergence_names_step_time_and_robot():
     torque = [t.copy() for t in ZERO]
     torque[4][1] = np.nan  # robot R5: MuJoCo refuses the ctrl with a warning
     mj.actuate(torque)
-    with pytest.raises(DivergenceError, match=r"physics step 5, t = 0\.0100 s, R5: .*BADCTRL"):
+    match = r"physics step 1, from t = 0\.0000 s, R5 \(joint r5/joint2\): .*BADCTRL"
+    with pytest.raises(DivergenceError, match=match):
         mj.advance()
 
     mj = _mujoco(q0=Q0, dq0=DQ0)
     mj.actuate(ZERO)
     mj.advance()
     mj.data.qvel[mj.model.joint("r12/joint2").dofadr[0]] = np.inf  # robot R12 blows up
-    # no auto-reset: the time keeps counting and the state stays non-finite
-    with pytest.raises(DivergenceError, match=r"physics step 10, t = 0\.0200 s, R12: non-finite"):
+    # no auto-reset: the time keeps counting; the first step of the period fails, on R12's dof
+    match = r"physics step 6, from t = 0\.0100 s, R12 \(joint r12/joint2\): .*QVEL at DOF"
+    with pytest.raises(DivergenceError, match=match):
         mj.advance()
 
     ideal = IdealArms(MODELS, Q0, DQ0, PERIOD, 4)

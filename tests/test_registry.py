@@ -22,8 +22,10 @@ from formation_mj.runner import run
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "formation_mj"
-# the shortest run that leaves every series and metric defined (seed 004's stiff start is slow)
-SHORT = {"taskspace": 0.02}
+# the shortest run that leaves every series and metric defined (seed 004's stiff start is slow:
+# two control periods of 1 ms)
+SHORT = {"taskspace": 0.002}
+SHORT_SET = {"taskspace": ("run.control_period=0.001", "run.record_period=0.001")}
 
 
 def first_scenario(kind: str) -> str:
@@ -33,7 +35,7 @@ def first_scenario(kind: str) -> str:
 @pytest.fixture(scope="module", params=sorted(PAPERS))
 def outcome(request):
     """A short run of every registered paper on its ideal plant."""
-    s = spec.load(first_scenario(request.param))
+    s = spec.load(first_scenario(request.param), SHORT_SET.get(request.param, ()))
     return judge(run(s, "ideal", duration=SHORT.get(request.param, 0.5)))
 
 
@@ -210,7 +212,12 @@ def test_a_new_paper_runs_end_to_end(toy, tmp_path, capsys, plant):
     (claim,) = summary["claims"]
     assert claim["passed"] is True
     assert summary["metrics"]["rate"] == pytest.approx(2.0)  # k lambda_2 of the ring of four
-    assert sorted(p.name for p in out.iterdir()) == ["summary.json", "trajectory.npz"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        ".formation-mj",
+        "summary.json",
+        "trajectory.npz",
+    ]
+    assert (out / ".formation-mj").read_text().split() == ["summary.json", "trajectory.npz"]
     traj = np.load(out / "trajectory.npz")
     assert traj["place_error"].shape == (80, 4)
     if plant == "ideal":

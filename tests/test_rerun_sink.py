@@ -125,7 +125,8 @@ def test_circle_run_logs_its_own_entities(tmp_path):
 def test_taskspace_run_logs_arms_in_the_task_plane(tmp_path):
     """Seed 004's runs: x_0, the arms as joint polylines ending at their end effectors, the
     estimates and the error series."""
-    r = runner.run(spec.load("taskspace-case-a"), "ideal", duration=0.02)
+    short = ("run.control_period=0.001", "run.record_period=0.001")  # the stiff start is slow
+    r = runner.run(spec.load("taskspace-case-a", short), "ideal", duration=0.002)
     path = tmp_path / "arms.rrd"
     rerun_sink.save(r, path)
     temporal, static = read_rrd(path)

@@ -49,8 +49,8 @@ def test_mujoco_divergence_names_step_time_and_robot():
     plant.actuate(np.zeros((5, 2)))
     plant.advance()
     plant.data.qvel[plant._qvel[3, 0]] = np.inf  # robot R4 blows up
-    # no auto-reset: the clock reports the end of the second period, not a reset to 0
-    with pytest.raises(DivergenceError, match=r"physics step 10, t = 0\.0200 s, R4"):
+    # the period is replayed to its first failing step (no auto-reset: the clock is not put to 0)
+    with pytest.raises(DivergenceError, match=r"physics step 6, from t = 0\.0100 s, R4 .*QVEL"):
         plant.advance()
 
 
@@ -59,7 +59,8 @@ def test_mujoco_warning_on_a_bad_control_names_its_robot():
     _, plant = setup(s, "mujoco", 0)
     plant.actuate(np.zeros((5, 2)))
     plant.data.ctrl[plant._ctrl[2, 1]] = np.nan  # R3's right wheel motor
-    with pytest.raises(DivergenceError, match=r"R3: MuJoCo warning mjWARN_BADCTRL"):
+    match = r"step 1, .* R3 \(joint r3/right_wheel_joint\): MuJoCo warning mjWARN_BADCTRL \(Nan"
+    with pytest.raises(DivergenceError, match=match):
         plant.advance()
 
 

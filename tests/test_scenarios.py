@@ -12,9 +12,17 @@ from formation_mj.cli import main
 from formation_mj.registry import PAPERS
 
 NAMES = spec.builtin_names()
-# Seed 004's law is continuous-time and stiff at start-up (microsecond steps for the first tens of
-# milliseconds): its reduced runs are shorter.
-SHORT = {"taskspace": 0.02}
+# Seed 004's law is continuous-time and stiff at start-up (microsecond steps for the first
+# millisecond, about 1000 right-hand sides per arm): its reduced runs are two control periods of
+# 1 ms, one estimator step each; the pipeline they run is the one of the shipped 10 ms period.
+SHORT = {"taskspace": 0.002}
+SHORT_SET = {"taskspace": ("run.control_period=0.001", "run.record_period=0.001")}
+
+
+def shortened(name: str) -> tuple:
+    """The scenario and the overrides of its reduced run."""
+    kind = spec.load(name).law.kind
+    return spec.load(name, SHORT_SET.get(kind, ())), SHORT_SET.get(kind, ())
 
 
 def figures(s) -> list[str]:
@@ -46,12 +54,14 @@ def test_scene_compiles_steps_cleanly_and_names_everything(name):
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("plant", ["ideal", "mujoco"])
 def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
-    s = spec.load(name)
+    s, overrides = shortened(name)
     if plant not in s.plants:
         pytest.skip(f"{name} offers no {plant} plant")
     out = tmp_path / "run"
     length = reduced(s)
-    assert main(["run", name, "--plant", plant, "--duration", str(length), "--out", str(out)]) == 0
+    sets = [arg for o in overrides for arg in ("--set", o)]
+    argv = ["run", name, "--plant", plant, "--duration", str(length), *sets, "--out", str(out)]
+    assert main(argv) == 0
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
     assert {

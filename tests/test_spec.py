@@ -184,7 +184,7 @@ def test_out_never_replaces_a_folder_that_is_not_ours(tmp_path, capsys):
     (precious / "chapter1.tex").write_text("years of work")
     args = ["run", "tvf-quadrifolium", "--plant", "ideal", "--duration", "0.1"]
     assert main([*args, "--out", str(precious)]) == 2
-    assert "holds no earlier formation-mj output" in capsys.readouterr().err
+    assert "is not a formation-mj output" in capsys.readouterr().err
     assert (precious / "chapter1.tex").read_text() == "years of work"
     ours = tmp_path / "run"
     assert main([*args, "--out", str(ours)]) == 0

@@ -1,8 +1,7 @@
 """Plants by robot kind: ``mobile`` (wheeled robots and pucks) and ``arms``, each the only code that
 touches its MuJoCo data, each with the paper's ideal model beside it as the oracle.
 
-A team module offers ``seed_draws(robots)`` (the seed streams it draws from), ``initial_state(robots,
-rngs)`` and ``build(robots, plant, period, period_key,
+A team module offers ``initial_state(robots, rngs)`` and ``build(robots, plant, period, period_key,
 state, command, rngs)``; a paper names its team, and the runner imports that module only.
 """
 

@@ -487,11 +487,6 @@ def _task_state(
     return (rot.T @ (tip - data.xpos[base]))[[0, 2]], (rot.T @ vel)[[0, 2]]
 
 
-def seed_draws(robots) -> tuple[str, ...]:
-    """The seed streams this team draws from: the joint disturbances mu_i, where bounded above 0."""
-    return ("disturbances",) if robots.disturbance_bound > 0 else ()
-
-
 def initial_state(robots, rngs: dict[str, np.random.Generator]):
     """(q, dq): N rows of initial joint angles [rad] and rates [rad/s] (rest where not given)."""
     dq = (

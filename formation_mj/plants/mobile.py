@@ -282,11 +282,6 @@ class MujocoPoint(MujocoTeam):
         return np.abs(u).max(axis=1) / self.limit
 
 
-def seed_draws(robots) -> tuple[str, ...]:
-    """The seed streams this team draws from: the initial poses, where random or jittered."""
-    return ("initial_poses",) if robots.random is not None or robots.jitter > 0 else ()
-
-
 def initial_state(robots, rngs: dict[str, np.random.Generator]) -> np.ndarray:
     """(N, 3) initial poses from the ``[robots]`` table, in file order.
 
