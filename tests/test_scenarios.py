@@ -17,6 +17,9 @@ NAMES = spec.builtin_names()
 # 1 ms, one estimator step each; the pipeline they run is the one of the shipped 10 ms period.
 SHORT = {"taskspace": 0.002}
 SHORT_SET = {"taskspace": ("run.control_period=0.001", "run.record_period=0.001")}
+# Seed 004's topologies (b), (c) and the master failure differ from (a) in the graph alone (the
+# failure comes at 10 s): on MuJoCo, (a) and the baseline law (24)-(25) run the plant's one path.
+MUJOCO_ARMS_ELSEWHERE = {"taskspace-case-b", "taskspace-case-c", "taskspace-master-failure"}
 
 
 def shortened(name: str) -> tuple:
@@ -57,6 +60,8 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     s, overrides = shortened(name)
     if plant not in s.plants:
         pytest.skip(f"{name} offers no {plant} plant")
+    if plant == "mujoco" and name in MUJOCO_ARMS_ELSEWHERE:
+        pytest.skip("the same MuJoCo arm plant and law as taskspace-case-a (ideal runs it)")
     out = tmp_path / "run"
     length = reduced(s)
     sets = [arg for o in overrides for arg in ("--set", o)]
@@ -102,7 +107,19 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
 def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
     """A suite of two papers on a pool (every paper's report sections: test_registry.py)."""
     out = tmp_path / "reports"
-    code = main(["bench", "--suite", "front-point", "--out", str(out), "--duration", "0.1"])
+    code = main(
+        [
+            "bench",
+            "--suite",
+            "front-point",
+            "--out",
+            str(out),
+            "--duration",
+            "0.1",
+            "--workers",
+            "1",
+        ]
+    )  # fmt: skip  (the pool: test_sweep.py)
     report = json.loads((out / "report.json").read_text())
     assert {spec.load(g["scenario"]).law.kind for g in report["scenarios"]} == {"circle", "tvf"}
     assert "## Table 2 of seed 000" in (out / "report.md").read_text()
@@ -116,9 +133,10 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
             assert (out / f"{group['scenario']}-{png}.png").is_file()
 
 
-@pytest.mark.parametrize(("plant", "duration"), [("ideal", 40.0), ("mujoco", None)])
+@pytest.mark.parametrize(("plant", "duration"), [("mujoco", None)])
 def test_tvf_claims_pass_as_shipped(plant, duration):
-    """The issue's promise: every claim of tvf-quadrifolium holds (MuJoCo at its full 160 s)."""
+    """The issue's promise: every claim of tvf-quadrifolium holds (MuJoCo at its full length; the
+    ideal plant's full-length run is bench's)."""
     from formation_mj.evaluate import judge
     from formation_mj.runner import run
 
