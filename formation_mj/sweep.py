@@ -12,6 +12,7 @@ import json
 import multiprocessing
 import os
 import signal
+import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -189,7 +190,16 @@ def parallel(fn: Callable, items: list, workers: int, ordered: bool = True) -> I
     if workers <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    pool = multiprocessing.get_context("spawn").Pool(min(workers, len(items)), _quiet_worker)
+    # Workers are born ignoring Ctrl-C (an ignored signal stays ignored across exec, and Python
+    # then installs no KeyboardInterrupt handler), so that a worker still importing cannot print
+    # a traceback; the initializer keeps it so for workers the pool starts later.
+    main = threading.current_thread() is threading.main_thread()  # signals are the main thread's
+    parent = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        pool = multiprocessing.get_context("spawn").Pool(min(workers, len(items)), _quiet_worker)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, parent)
     try:
         yield from (pool.imap if ordered else pool.imap_unordered)(fn, items)
         pool.close()

@@ -123,7 +123,8 @@ def test_ctrl_c_stops_the_workers_keeps_the_finished_runs_and_exits_130(tmp_path
     import time
 
     out = tmp_path / "mc"
-    args = [*SWEEP[:5], "12", *SWEEP[6:], "--workers", "2", "--out", str(out)]
+    # 400 runs of about 0.1 s: far from done when the first row is on disk, however busy the machine
+    args = [*SWEEP[:5], "400", *SWEEP[6:], "--workers", "2", "--out", str(out)]
     proc = subprocess.Popen(
         [sys.executable, "-m", "formation_mj.cli", *args],
         stdout=subprocess.PIPE,
@@ -140,7 +141,7 @@ def test_ctrl_c_stops_the_workers_keeps_the_finished_runs_and_exits_130(tmp_path
     assert proc.returncode == 130, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     kept = len(journal.read_text().splitlines())
-    assert f"{kept} of 12 runs kept" in err
+    assert f"{kept} of 400 runs kept" in err
     left = deadline = time.monotonic() + 10  # no worker left behind in the group
     while left and time.monotonic() < deadline:
         try:
