@@ -105,7 +105,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     outcome = judge(result)
     if args.out is not None:
         with outputs.staged(args.out) as folder:
-            outputs.write_run(outcome, folder)
+            outputs.write_run(outcome, folder, figures=not args.no_figures)
     if args.rerun is not None or args.rerun_spawn:
         from formation_mj import rerun_sink  # imported only when asked for: rerun is a sink
 
@@ -322,6 +322,7 @@ def parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--out", type=_path, help="folder for summary.json, trajectory.npz, figures")
     r.add_argument("--rerun", type=_path, metavar="FILE.rrd", help="write a rerun recording")
+    r.add_argument("--no-figures", action="store_true", help="write the numbers, draw nothing")
     r.add_argument("--rerun-spawn", action="store_true", help="open the rerun viewer")
     b = sub.add_parser("bench", help="run a suite headless on every plant; write a report")
     b.add_argument("--suite", default="paper", help="scenario tag selecting the suite")

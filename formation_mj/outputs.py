@@ -214,8 +214,10 @@ def write_figures(outcomes: list[Outcome], folder: Path, prefix: str = "") -> li
     return paths
 
 
-def write_run(outcome: Outcome, folder: Path) -> None:
-    """summary.json, trajectory.npz and the figures of one run into an existing ``folder``."""
+def write_run(outcome: Outcome, folder: Path, figures: bool = True) -> None:
+    """summary.json, trajectory.npz and (unless not ``figures``) the figures of one run into an
+    existing ``folder``; the numbers first, the figures (the slow part) last."""
     (folder / "summary.json").write_text(json.dumps(summary(outcome), indent=2) + "\n")
     np.savez_compressed(folder / "trajectory.npz", **trajectory(outcome))
-    write_figures([outcome], folder)
+    if figures:
+        write_figures([outcome], folder)

@@ -66,7 +66,10 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     length = reduced(s)
     sets = [arg for o in overrides for arg in ("--set", o)]
     argv = ["run", name, "--plant", plant, "--duration", str(length), *sets, "--out", str(out)]
-    assert main(argv) == 0
+    # seed 004's figures (14 arms, legends) cost more than its short runs: drawn once here, and for
+    # every paper in test_registry.py
+    draw = s.law.kind != "taskspace" or (name, plant) == ("taskspace-case-a", "ideal")
+    assert main([*argv] if draw else [*argv, "--no-figures"]) == 0
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
     assert {
@@ -101,7 +104,10 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
         state = "poses" if s.robots.model != "point" else "positions"
         assert traj[state].shape == (len(traj["t"]), s.robots.n, 3 if state == "poses" else 2)
     for png in figures(s):
-        assert (out / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        if draw:
+            assert (out / f"{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        else:
+            assert not (out / f"{png}.png").exists()
 
 
 def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
