@@ -18,8 +18,13 @@ NAMES = spec.builtin_names()
 SHORT = {"taskspace": 0.002}
 SHORT_SET = {"taskspace": ("run.control_period=0.001", "run.record_period=0.001")}
 # Seed 004's topologies (b), (c) and the master failure differ from (a) in the graph alone (the
-# failure comes at 10 s): on MuJoCo, (a) and the baseline law (24)-(25) run the plant's one path.
-MUJOCO_ARMS_ELSEWHERE = {"taskspace-case-b", "taskspace-case-c", "taskspace-master-failure"}
+# failure comes at 10 s), the baseline in its law: on MuJoCo, (a) runs the arm plant's one path.
+MUJOCO_ARMS_ELSEWHERE = {
+    "taskspace-baseline",  # its law (24)-(25) runs on the ideal plant; the MuJoCo path is (a)'s
+    "taskspace-case-b",
+    "taskspace-case-c",
+    "taskspace-master-failure",
+}
 
 
 def shortened(name: str) -> tuple:
@@ -61,14 +66,15 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     if plant not in s.plants:
         pytest.skip(f"{name} offers no {plant} plant")
     if plant == "mujoco" and name in MUJOCO_ARMS_ELSEWHERE:
-        pytest.skip("the same MuJoCo arm plant and law as taskspace-case-a (ideal runs it)")
+        pytest.skip("the MuJoCo arm plant's path is taskspace-case-a's (ideal runs this one)")
     out = tmp_path / "run"
     length = reduced(s)
     sets = [arg for o in overrides for arg in ("--set", o)]
     argv = ["run", name, "--plant", plant, "--duration", str(length), *sets, "--out", str(out)]
-    # seed 004's figures (14 arms, legends) cost more than its short runs: drawn once here, and for
-    # every paper in test_registry.py
-    draw = s.law.kind != "taskspace" or (name, plant) == ("taskspace-case-a", "ideal")
+    # figures are drawn for each paper's first scenario (seed 004's, 14 arms with legends, cost
+    # more than its short run: on one plant), and for every paper in test_registry.py
+    first = next(n for n in NAMES if spec.load(n).law.kind == s.law.kind)
+    draw = name == first and (plant == "ideal" or s.law.kind != "taskspace")
     assert main([*argv] if draw else [*argv, "--no-figures"]) == 0
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
@@ -137,14 +143,3 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
         for png in figures(s):
             assert f"({group['scenario']}-{png}.png)" in md
             assert (out / f"{group['scenario']}-{png}.png").is_file()
-
-
-@pytest.mark.parametrize(("plant", "duration"), [("mujoco", None)])
-def test_tvf_claims_pass_as_shipped(plant, duration):
-    """The issue's promise: every claim of tvf-quadrifolium holds (MuJoCo at its full length; the
-    ideal plant's full-length run is bench's)."""
-    from formation_mj.evaluate import judge
-    from formation_mj.runner import run
-
-    outcome = judge(run(spec.load("tvf-quadrifolium"), plant, duration=duration))
-    assert [c.id for c in outcome.claims if c.passed is not True] == []

@@ -182,7 +182,7 @@ def test_out_never_replaces_a_folder_that_is_not_ours(tmp_path, capsys):
     precious = tmp_path / "thesis"
     precious.mkdir()
     (precious / "chapter1.tex").write_text("years of work")
-    args = ["run", "tvf-quadrifolium", "--plant", "ideal", "--duration", "0.1"]
+    args = ["run", "tvf-quadrifolium", "--plant", "ideal", "--duration", "0.1", "--no-figures"]
     assert main([*args, "--out", str(precious)]) == 2
     assert "is not a formation-mj output" in capsys.readouterr().err
     assert (precious / "chapter1.tex").read_text() == "years of work"
