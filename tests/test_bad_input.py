@@ -252,6 +252,12 @@ FLAGS = (
         ["sweep", "circle-et-uniform", "--resume"],
         ["sweep", "circle-et-uniform", "--plant", "real"],
         ["sweep", "tvf-quadrifolium", "--seeds", "4"],
+        # on the default plant (MuJoCo), checked when its scene is built, before the run
+        ["run", "tvf-quadrifolium", "--set", "run.control_period=0.005", "--duration", "0.1"],
+        ["run", "tvf-quadrifolium", "--set", "robots.model=arena", "--duration", "0.1"],
+        ["run", "tvf-quadrifolium", "--set", "robots.initial_poses.1=[-1.4, 0.5, -1.5708]"],
+        ["run", "tvf-quadrifolium", "--duration", "0.001"],
+        ["run", "tvf-quadrifolium", "--rerun", "/no/such/folder/x.rrd", "--duration", "0.1"],
     ]
 )
 

@@ -128,39 +128,6 @@ def test_not_toml(tmp_path):
         spec.load(str(bad))
 
 
-@pytest.mark.parametrize(
-    "argv",
-    [
-        ["run", "no-such-scenario"],
-        ["run", "tvf-quadrifolium", "--set", "law.k_f=0"],
-        ["run", "tvf-quadrifolium", "--set", "law.gain=3"],
-        ["run", "tvf-quadrifolium", "--set", "law.edges.5.from=2"],
-        ["run", "tvf-quadrifolium", "--set", "run.control_period=0.005", "--duration", "0.1"],
-        ["run", "tvf-quadrifolium", "--duration", "-1"],
-        ["bench", "--suite", "no-such-tag"],
-        ["run", "tvf-quadrifolium", "--seed", "-1"],
-        ["run", "tvf-quadrifolium", "--seed", "1.5"],
-        ["run", "tvf-quadrifolium", "--plant", "foo"],
-        ["run", "tvf-quadrifolium", "--set", "law.k_m=true"],
-        ["run", "tvf-quadrifolium", "--set", "law.leader=5.0"],
-        ["run", "tvf-quadrifolium", "--set", "claims.0.signal=nothing"],
-        ["run", "tvf-quadrifolium", "--set", "published.0.metric=nothing"],
-        ["run", "tvf-quadrifolium", "--set", "robots.model=arena", "--duration", "0.1"],
-        ["run", "tvf-quadrifolium", "--set", "robots.initial_poses.1=[-1.4, 0.5, -1.5708]"],
-        ["run", "tvf-quadrifolium", "--duration", "0.001"],
-        ["run", "tvf-quadrifolium", "--rerun", "/no/such/folder/x.rrd", "--duration", "0.1"],
-    ],
-)
-def test_cli_bad_input_is_one_line_exit_2_nothing_written(argv, tmp_path, capsys):
-    out = tmp_path / "out"
-    assert main([*argv, "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("formation-mj: ")
-    assert "Traceback" not in err
-    assert not out.exists()
-    assert list(tmp_path.iterdir()) == []
-
-
 def test_cli_bad_file_in_a_real_process(tvf_raw, write_scenario, tmp_path):
     raw = copy.deepcopy(tvf_raw)
     raw["law"]["k_m"] = -2.0
