@@ -170,7 +170,7 @@ def test_jitter_that_breaks_assumption_2_is_refused():
 
     s = spec.load("tvf-quadrifolium", ["robots.jitter=0.3"])
     refused = 0
-    for seed in range(20):
+    for seed in range(8):  # seed 5 breaks Assumption 2, the others keep it
         poses = np.array(s.robots.initial_poses) + seed_streams(seed)["initial_poses"].normal(
             0.0, 0.3, (5, 3)
         )

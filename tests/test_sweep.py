@@ -123,8 +123,9 @@ def test_ctrl_c_stops_the_workers_keeps_the_finished_runs_and_exits_130(tmp_path
     import time
 
     out = tmp_path / "mc"
-    # 400 runs of about 0.1 s: far from done when the first row is on disk, however busy the machine
-    args = [*SWEEP[:5], "400", *SWEEP[6:], "--workers", "2", "--out", str(out)]
+    # 400 runs of 20 s simulated (about half a second of wall each): minutes of work, far from done
+    # when the first row is on disk, however busy the machine
+    args = [*SWEEP[:5], "400", "--duration", "20", "--workers", "2", "--out", str(out)]
     proc = subprocess.Popen(
         [sys.executable, "-m", "formation_mj.cli", *args],
         stdout=subprocess.PIPE,
