@@ -159,7 +159,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             done.append(outcome)
             _bench_line(outcome, len(done), len(jobs), start)
         groups = [[o for o in done if o.result.spec.name == s.name] for s in specs]
-        passed = report.write(groups, folder, args.suite)
+        passed = report.write(groups, folder, args.suite, figures=not args.no_figures)
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
 
@@ -329,6 +329,7 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--out", type=_path, default="reports")
     b.add_argument("--duration", type=_duration, default=None, help="shorten every run (smoke)")
     b.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")
+    b.add_argument("--no-figures", action="store_true", help="the report's numbers, no figures")
     w = sub.add_parser(
         "sweep", help="Monte Carlo over seeds (and a grid of overrides), in parallel"
     )

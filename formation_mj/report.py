@@ -97,13 +97,15 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
     return [*lines, ""]
 
 
-def write(groups: list[list[Outcome]], out: Path, suite: str) -> bool:
-    """report.md, report.json and figures into ``out``; returns whether every claim passed."""
+def write(groups: list[list[Outcome]], out: Path, suite: str, figures: bool = True) -> bool:
+    """report.md, report.json and (unless not ``figures``) the figures into ``out``; returns whether
+    every claim passed."""
     lines = [f"# formation-mj {__version__}: suite `{suite}`", ""]
     data = []
+    draw = figures
     for outcomes in groups:
         name = outcomes[0].result.spec.name
-        figures = write_figures(outcomes, out, prefix=f"{name}-")
+        figures = write_figures(outcomes, out, prefix=f"{name}-") if draw else []
         lines += scenario_section(outcomes, figures, out)
         data.append({"scenario": name, "runs": [summary(o) for o in outcomes]})
     for kind in dict.fromkeys(g[0].result.spec.law.kind for g in groups):  # in suite order

@@ -78,6 +78,10 @@ def test_report_shows_the_papers_rows_and_tables(outcome, tmp_path):
             assert line in md
     runs = json.loads((tmp_path / "report.json").read_text())["scenarios"][0]["runs"]
     assert runs[0]["metrics"].keys() == outcome.metrics.keys()
+    name, module = outcome.result.spec.name, paper.figures
+    for png in importlib.import_module(module).FIGURES if module else ():
+        assert f"({name}-{png}.png)" in md  # the figures sit beside the report, linked from it
+        assert (tmp_path / f"{name}-{png}.png").read_bytes()[:4] == b"\x89PNG"
 
 
 def _leaves(node, key=""):

@@ -72,9 +72,9 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     sets = [arg for o in overrides for arg in ("--set", o)]
     argv = ["run", name, "--plant", plant, "--duration", str(length), *sets, "--out", str(out)]
     # figures are drawn for each paper's first scenario (seed 004's, 14 arms with legends, cost
-    # more than its short run: on one plant), and for every paper in test_registry.py
+    # more than its short runs: in test_registry.py only, as every paper's are)
     first = next(n for n in NAMES if spec.load(n).law.kind == s.law.kind)
-    draw = name == first and (plant == "ideal" or s.law.kind != "taskspace")
+    draw = name == first and s.law.kind != "taskspace"
     assert main([*argv] if draw else [*argv, "--no-figures"]) == 0
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
@@ -117,29 +117,18 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
 
 
 def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
-    """A suite of two papers on a pool (every paper's report sections: test_registry.py)."""
+    """A suite of two papers, each scenario on both plants (every paper's report sections and
+    figures: test_registry.py; the pool: test_sweep.py)."""
     out = tmp_path / "reports"
-    code = main(
-        [
-            "bench",
-            "--suite",
-            "front-point",
-            "--out",
-            str(out),
-            "--duration",
-            "0.1",
-            "--workers",
-            "1",
-        ]
-    )  # fmt: skip  (the pool: test_sweep.py)
+    argv = ["bench", "--suite", "front-point", "--out", str(out), "--duration", "0.1"]
+    code = main([*argv, "--workers", "1", "--no-figures"])
     report = json.loads((out / "report.json").read_text())
     assert {spec.load(g["scenario"]).law.kind for g in report["scenarios"]} == {"circle", "tvf"}
-    assert "## Table 2 of seed 000" in (out / "report.md").read_text()
-    assert code == (0 if report["passed"] else 1)
     md = (out / "report.md").read_text()
+    assert "## Table 2 of seed 000" in md
+    assert code == (0 if report["passed"] else 1)
     for group in report["scenarios"]:
         s = spec.load(group["scenario"])
         assert [r["plant"] for r in group["runs"]] == list(s.plants)
-        for png in figures(s):
-            assert f"({group['scenario']}-{png}.png)" in md
-            assert (out / f"{group['scenario']}-{png}.png").is_file()
+    assert not list(out.glob("*.png")) and ".png)" not in md
+    assert sorted(p.name for p in out.iterdir()) == [".formation-mj", "report.json", "report.md"]
