@@ -16,7 +16,6 @@ from formation_mj.cli import main
 from formation_mj.evaluate import judge
 from formation_mj.kinds import PaperKind
 from formation_mj.metrics import common
-from formation_mj.outputs import write_figures
 from formation_mj.registry import PAPERS, Registry
 from formation_mj.runner import run
 
@@ -56,18 +55,12 @@ def test_series_metrics_and_constants_are_the_ones_declared(outcome):
     assert points.shape[1:] == (outcome.result.spec.robots.n, 2)
 
 
-def test_figures_render(outcome, tmp_path):
-    paths = write_figures([outcome, outcome], tmp_path)
-    assert paths
-    for path in paths:
-        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-
-
-def test_report_shows_the_papers_rows_and_tables(outcome, tmp_path):
+def test_report_shows_the_papers_rows_tables_and_figures(outcome, tmp_path):
+    """A scenario's section, and its figures drawn with one column per plant (two here)."""
     from formation_mj import report
 
     paper = PAPERS[outcome.result.spec.law.kind]
-    assert report.write([[outcome]], tmp_path, "test") is outcome.passed
+    assert report.write([[outcome, outcome]], tmp_path, "test") is outcome.passed
     md = (tmp_path / "report.md").read_text()
     assert f"## {outcome.result.spec.name}:" in md
     for label, keys in paper.report_rows:
@@ -81,7 +74,7 @@ def test_report_shows_the_papers_rows_and_tables(outcome, tmp_path):
     name, module = outcome.result.spec.name, paper.figures
     for png in importlib.import_module(module).FIGURES if module else ():
         assert f"({name}-{png}.png)" in md  # the figures sit beside the report, linked from it
-        assert (tmp_path / f"{name}-{png}.png").read_bytes()[:4] == b"\x89PNG"
+        assert (tmp_path / f"{name}-{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def _leaves(node, key=""):
