@@ -42,7 +42,11 @@ def figures(s) -> list[str]:
 
 
 def reduced(s) -> float:
-    """Length of a scenario's reduced end-to-end run [s]."""
+    """Length of a scenario's reduced end-to-end run [s]: for (b), (c) and the master failure one
+    control period, which builds their graphs' laws, runs their estimators over the run's grid and
+    writes every output; the arms' integration from the stiff start is (a)'s and the baseline's."""
+    if s.name in MUJOCO_ARMS_ELSEWHERE - {"taskspace-baseline"}:
+        return s.run.control_period
     return SHORT.get(s.law.kind, 2.0)
 
 
@@ -92,8 +96,8 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     assert summary["scenario"] == name and summary["plant"] == plant
     assert summary["sim_time_s"] == pytest.approx(length)
     if PAPERS[s.law.kind].loop(s.law) is not None:
-        # adaptive steps: at least one right-hand side per robot per control period
-        assert summary["physics_steps"] >= s.robots.n * round(length / s.run.period(plant))
+        # adaptive steps: at least one right-hand side per robot per control interval
+        assert summary["physics_steps"] >= s.robots.n * (round(length / s.run.period(plant)) - 1)
     else:
         assert summary["physics_steps"] == round(length / summary["timestep_s"])
     for c in summary["claims"]:
