@@ -157,6 +157,19 @@ def test_out_never_replaces_a_folder_that_is_not_ours(tmp_path, capsys):
     assert main([*args, "--out", str(ours)]) == 0
     assert main([*args, "--out", str(ours)]) == 0  # an earlier run of ours is replaced
     assert (ours / "summary.json").is_file()
+    # a file dropped into our output makes it not ours alone: refused, and the file survives
+    (ours / "notes.txt").write_text("mine")
+    assert main([*args, "--out", str(ours)]) == 2
+    assert "'notes.txt', which formation-mj did not write" in capsys.readouterr().err
+    assert (ours / "notes.txt").read_text() == "mine"
+    # a symlinked --out: the folder it points to is written (and replaced), the link stays
+    target, link = tmp_path / "elsewhere", tmp_path / "link"
+    target.mkdir()
+    link.symlink_to(target)
+    for _ in range(2):
+        assert main([*args, "--out", str(link)]) == 0
+        assert link.is_symlink() and (target / "summary.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["elsewhere", "link", "run", "thesis"]
 
 
 def test_usage_errors_are_one_line(capsys):
@@ -182,3 +195,24 @@ def test_jitter_that_breaks_assumption_2_is_refused():
         else:
             setup(s, "ideal", seed)
     assert refused > 0
+
+
+def test_an_interrupted_write_leaves_the_old_output_whole(tmp_path, monkeypatch, capsys):
+    from formation_mj import outputs
+
+    args = ["run", "tvf-quadrifolium", "--plant", "ideal", "--duration", "0.1", "--no-figures"]
+    out = tmp_path / "run"
+    assert main([*args, "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    write = outputs.write_run
+
+    def interrupted(outcome, folder, figures=True):
+        write(outcome, folder, figures)
+        raise KeyboardInterrupt  # Ctrl-C with the new files half in place
+
+    monkeypatch.setattr(outputs, "write_run", interrupted)
+    capsys.readouterr()
+    assert main([*args, "--seed", "1", "--out", str(out)]) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == "formation-mj: interrupted"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]  # no staging folder left
