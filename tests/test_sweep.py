@@ -132,6 +132,8 @@ def test_ctrl_c_stops_the_workers_keeps_the_finished_runs_and_exits_130(tmp_path
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        # as from a terminal: a shell's background job (CI's, say) would pass Ctrl-C on ignored
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     journal = tmp_path / ".mc.work" / "runs.jsonl"
     deadline = time.monotonic() + 120
