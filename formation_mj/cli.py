@@ -187,10 +187,13 @@ def sweep_table(summary: list[dict]) -> str:
         if row["runs"] == 0:
             lines.append(f"{point:28s} {row['claim']:22s} {'n/a':>9s}")
             continue
+        measured, margin = (
+            "n/a" if row[k] is None else format(row[k], f)
+            for k, f in (("worst_measured", "14.4g"), ("worst_margin", "+10.3g"))
+        )
         lines.append(
             f"{point:28s} {row['claim']:22s} {row['passed']:>4d}/{row['runs']:<4d}  "
-            f"{row['worst_measured']:14.4g} {row['bound']:9.4g} {row['worst_margin']:+10.3g}  "
-            f"{row['worst_seed']}"
+            f"{measured:>14s} {row['bound']:9.4g} {margin:>10s}  {row['worst_seed']}"
         )
     for point, row in failed.items():
         lines.append(

@@ -59,6 +59,20 @@ def _writable_ancestor(path: Path, flag: str) -> None:
     _probe(ancestor, path, flag)
 
 
+def _one_line(check):
+    """A path check whose OSError (a name too long, a folder we may not look into) is one line."""
+
+    def checked(path, flag: str = check.__defaults__[0]):
+        try:
+            return check(path, flag)
+        except OSError as exc:
+            raise FormationError(f"{flag} {path}: {exc.strerror or exc}") from None
+
+    checked.__doc__, checked.__name__ = check.__doc__, check.__name__
+    return checked
+
+
+@_one_line
 def check_destination(out: Path | str, flag: str = "--out") -> Path:
     """The real folder (symlinks followed) that ``out`` names, if we may create or replace it, or
     a FormationError saying why not.
@@ -73,6 +87,8 @@ def check_destination(out: Path | str, flag: str = "--out") -> Path:
         raise FormationError(f"{flag} {out}: refusing to replace the current, home or root folder")
     if real.exists() and not real.is_dir():
         raise FormationError(f"{flag} {out}: exists and is not a folder")
+    if os.path.ismount(real):  # it cannot be renamed into place: give a folder inside it
+        raise FormationError(f"{flag} {out}: is a mount point; name a folder inside it")
     if real.is_dir():
         entries = sorted(p.name for p in real.iterdir())
         owned = _owned(real)
@@ -90,6 +106,7 @@ def check_destination(out: Path | str, flag: str = "--out") -> Path:
     return real
 
 
+@_one_line
 def check_recording(path: Path | str, flag: str = "--rerun") -> Path:
     """The file a rerun recording may be written to: a new file, or an earlier recording.
 

@@ -30,6 +30,13 @@ def builtin_names() -> list[str]:
 
 def resolve(name_or_path: str) -> Path:
     """A built-in scenario name or a path to a TOML file -> the file's path."""
+    try:
+        return _resolve(name_or_path)
+    except OSError as exc:  # a name too long, a folder we may not look into
+        raise ScenarioError(name_or_path, "", f"cannot be read ({exc.strerror or exc})") from None
+
+
+def _resolve(name_or_path: str) -> Path:
     p = Path(name_or_path)
     if p.suffix == ".toml":
         if not p.is_file():

@@ -21,7 +21,7 @@ from formation_mj import outputs
 from formation_mj import spec as spec_mod
 from formation_mj.errors import FormationError, ScenarioError
 from formation_mj.evaluate import check_names, json_safe, judge
-from formation_mj.runner import run
+from formation_mj.runner import control_steps, run
 
 PLAN = "plan.json"  # what the sweep runs: resuming needs the same plan
 JOURNAL = "runs.jsonl"  # one finished row per line, in the order they finished
@@ -93,6 +93,9 @@ def plan(
         check_names(s)
         if plant not in s.plants:
             raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
+        if duration is not None and duration < s.run.period(plant):
+            raise ScenarioError("--duration", "", f"shorter than one control period ({point})")
+        control_steps(s, plant, s.run.duration if duration is None else duration)
         specs.append(spec_mod.to_dict(s))
     jobs = [
         Job(k, scenario, (*overrides, *p), plant, seed, duration)
@@ -130,12 +133,17 @@ class Journal:
             raise FormationError(f"--resume: no interrupted sweep is kept in {folder}")
         else:
             folder.mkdir(parents=True)
+            outputs.mark(folder)  # ours from the start: a later sweep may resume it, or replace it
             plan_file.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
             journal.touch()
-            outputs.mark(folder)  # ours: a later sweep may resume it, or replace it
+            outputs.mark(folder)
         self.rows = {}
         if journal.exists():
-            for line in journal.read_text(encoding="utf-8").splitlines():
+            text = journal.read_text(encoding="utf-8")
+            if text and not text.endswith("\n"):  # a line cut by a hard kill: drop it, redo its run
+                text = text[: text.rfind("\n") + 1]
+                journal.write_text(text, encoding="utf-8")
+            for line in text.splitlines():
                 try:
                     row = json.loads(line)
                 except json.JSONDecodeError:  # a line cut by a hard kill: that run is redone
@@ -170,6 +178,7 @@ def execute(
     todo = [j for j in jobs if j.index not in rows]
 
     def take(row: dict) -> None:
+        row = json.loads(json.dumps(json_safe(row)))  # as the journal keeps it: inf, NaN -> null
         rows[row["job"]] = row
         if on_row is not None:
             on_row(row)
@@ -257,7 +266,8 @@ def summarize(rows: list[dict]) -> list[dict]:
         for k, first in enumerate(judged[0]["claims"]):
             results = [(r["claims"][k], r["seed"]) for r in judged]
             checked = [(c, seed) for c, seed in results if c["passed"] is not None]
-            worst = min(checked, key=lambda cs: cs[0]["margin"], default=(None, None))
+            # a null margin (not finite) is the worst: nothing says how far it is from its bound
+            worst = min(checked, key=_margin, default=(None, None))
             out.append(
                 {
                     "overrides": list(point),
@@ -274,6 +284,11 @@ def summarize(rows: list[dict]) -> list[dict]:
                 }
             )
     return out
+
+
+def _margin(claim_seed: tuple[dict, int]) -> tuple[bool, float]:
+    margin = claim_seed[0]["margin"]
+    return (margin is not None, margin if margin is not None else 0.0)
 
 
 def default_workers() -> int:

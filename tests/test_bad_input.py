@@ -252,6 +252,19 @@ FLAGS = (
         ["sweep", "circle-et-uniform", "--resume"],
         ["sweep", "circle-et-uniform", "--plant", "real"],
         ["sweep", "tvf-quadrifolium", "--seeds", "4"],
+        ["sweep", "circle-et-uniform", "--grid", "run.duration=0.001,10"],
+        [
+            "sweep",
+            "circle-et-uniform",
+            "--duration",
+            "0.05",
+            "--grid",
+            "run.control_period=0.01,0.1",
+        ],
+        ["run", "a" * 300],
+        ["run", "circle-et-uniform", "--plant", "ideal", "--out", "/tmp/" + "b" * 300],
+        ["run", "circle-et-uniform", "--plant", "ideal", "--rerun", "/tmp/" + "c" * 300 + ".rrd"],
+        ["run", "circle-et-uniform", "--plant", "ideal", "--out", "/proc"],
         # on the default plant (MuJoCo), checked when its scene is built, before the run
         ["run", "tvf-quadrifolium", "--set", "run.control_period=0.005", "--duration", "0.1"],
         ["run", "tvf-quadrifolium", "--set", "robots.model=arena", "--duration", "0.1"],
@@ -264,8 +277,8 @@ FLAGS = (
 
 @pytest.mark.parametrize("argv", FLAGS, ids=" ".join)
 def test_bad_flag(argv, tmp_path, capsys):
-    refused([*argv, *(["--out", "o"] if argv and argv[0] in ("run", "sweep") else [])],
-            tmp_path, capsys)  # fmt: skip
+    out = ["--out", "o"] if argv and argv[0] in ("run", "sweep") and "--out" not in argv else []
+    refused([*argv, *out], tmp_path, capsys)
 
 
 def _destinations(tmp: Path) -> list[list[str]]:

@@ -168,3 +168,30 @@ def test_bad_sweep_flags_and_seeds_that_draw_nothing(tmp_path, capsys):
     )
     assert "changes nothing" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+def test_null_margins_are_the_worst_and_print_as_n_a():
+    """inf and NaN margins become null in the journal; a resumed sweep summarises those rows."""
+    from formation_mj.cli import sweep_table
+
+    def row(seed, margin):
+        claim = {"id": "c", "passed": False, "margin": margin, "measured": None, "bound": 1.0}
+        return {"seed": seed, "overrides": [], "error": None, "claims": [claim]}
+
+    (line,) = summarize([row(0, -0.5), row(1, None)])
+    assert (line["worst_seed"], line["worst_margin"]) == (1, None)
+    assert "n/a" in sweep_table([line])
+
+
+def test_a_journal_line_cut_by_a_hard_kill_is_dropped_and_its_run_redone(tmp_path):
+    from formation_mj.sweep import JOURNAL, PLAN, Journal
+
+    folder, plan = tmp_path / ".s.work", {"seeds": [0, 1]}
+    Journal(folder, plan, resume=False).close()
+    (folder / JOURNAL).write_text('{"job": 0, "seed": 0}\n{"job": 1, "se')
+    journal = Journal(folder, plan, resume=True)
+    assert list(journal.rows) == [0]
+    journal.add({"job": 1, "seed": 1})
+    journal.close()
+    assert list(Journal(folder, plan, resume=True).rows) == [0, 1]
+    assert json.loads((folder / PLAN).read_text()) == plan

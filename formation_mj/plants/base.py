@@ -122,8 +122,11 @@ class MujocoTeam:
         if fresh.size:
             kind = int(fresh[0])
             bad_dofs = self._warning_dofs(kind, int(data.warning.lastinfo[kind]))
-            said = f" ({MUJOCO_SAYS[0]})" if MUJOCO_SAYS else ""
-            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}{said}"
+            name = mujoco.mjtWarning(kind).name
+            # MuJoCo's own text of this warning (another may have fired in the same step)
+            key = f" {name.removeprefix('mjWARN_BAD')} "
+            said = next((t for t in MUJOCO_SAYS if key in t), MUJOCO_SAYS[0] if MUJOCO_SAYS else "")
+            what = f"MuJoCo warning {name}" + (f" ({said})" if said else "")
         else:
             # a NaN spreads to every body the constraint solver couples within one step, so name
             # the robot whose state was already bad, or else the fastest one, before the step
