@@ -73,11 +73,8 @@ def _check_run_args(s: spec.ScenarioSpec, args: argparse.Namespace) -> None:
     plant = getattr(args, "plant", None)
     if plant is not None and plant not in s.plants:
         raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
-    plants = [plant] if plant is not None else list(s.plants)
-    if args.duration is not None and args.duration < max(s.run.period(p) for p in plants):
-        raise ScenarioError("--duration", "", f"must be at least one control period of {s.name}")
-    for p in plants:  # a run too long to record is refused now, not after the others ran
-        runner.control_steps(s, p, s.run.duration if args.duration is None else args.duration)
+    for p in [plant] if plant is not None else s.plants:  # too short or too long, refused now
+        runner.control_steps(s, p, args.duration)
     check_names(s)
     if args.out is not None:
         outputs.check_destination(args.out)

@@ -5,6 +5,7 @@ interrupt never leaves a half-written output folder; formation-mj replaces only 
 its mark (``.formation-mj``) and holds nothing but the files the mark lists.
 """
 
+import functools
 import importlib
 import json
 import os
@@ -62,13 +63,13 @@ def _writable_ancestor(path: Path, flag: str) -> None:
 def _one_line(check):
     """A path check whose OSError (a name too long, a folder we may not look into) is one line."""
 
+    @functools.wraps(check)
     def checked(path, flag: str = check.__defaults__[0]):
         try:
             return check(path, flag)
         except OSError as exc:
             raise FormationError(f"{flag} {path}: {exc.strerror or exc}") from None
 
-    checked.__doc__, checked.__name__ = check.__doc__, check.__name__
     return checked
 
 
@@ -120,11 +121,8 @@ def check_recording(path: Path | str, flag: str = "--rerun") -> Path:
     if real.is_dir():
         raise FormationError(f"{flag} {path}: is a folder")
     if real.exists():
-        try:
-            with real.open("rb") as f:
-                head = f.read(len(RRD_MAGIC))
-        except OSError as exc:
-            raise FormationError(f"{flag} {path}: cannot be read ({exc.strerror})") from None
+        with real.open("rb") as f:
+            head = f.read(len(RRD_MAGIC))
         if not real.is_file() or head != RRD_MAGIC:
             raise FormationError(f"{flag} {path}: exists and is not a rerun recording")
     if not real.parent.is_dir():

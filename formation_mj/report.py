@@ -102,11 +102,10 @@ def write(groups: list[list[Outcome]], out: Path, suite: str, figures: bool = Tr
     every claim passed."""
     lines = [f"# formation-mj {__version__}: suite `{suite}`", ""]
     data = []
-    draw = figures
     for outcomes in groups:
         name = outcomes[0].result.spec.name
-        figures = write_figures(outcomes, out, prefix=f"{name}-") if draw else []
-        lines += scenario_section(outcomes, figures, out)
+        pngs = write_figures(outcomes, out, prefix=f"{name}-") if figures else []
+        lines += scenario_section(outcomes, pngs, out)
         data.append({"scenario": name, "runs": [summary(o) for o in outcomes]})
     for kind in dict.fromkeys(g[0].result.spec.law.kind for g in groups):  # in suite order
         tables = PAPERS[kind].report_tables

@@ -42,25 +42,34 @@ def memory_budget() -> int:
         return 2**62
 
 
-def control_steps(spec: ScenarioSpec, plant: str, duration: float) -> int:
-    """Number of control periods in ``duration`` [s] on ``plant``; refuses a run shorter than one
-    period, or one whose clock alone (8 bytes a period) would not fit in memory.
+def _length_key(spec: ScenarioSpec, duration: float | None) -> tuple[str, str]:
+    """(source, key) that set a run's length: ``--duration`` when given, else the file's."""
+    return ("--duration", "") if duration is not None else (spec.source, "run.duration")
+
+
+def control_steps(spec: ScenarioSpec, plant: str, duration: float | None = None) -> int:
+    """Number of control periods in ``duration`` [s] (None: the file's ``run.duration``) on
+    ``plant``; refuses a run shorter than one period, or one whose clock alone (8 bytes a period)
+    would not fit in memory. The one length check of ``run``, ``bench`` and ``sweep``.
 
     Raises:
-        ScenarioError: naming the key (the CLI's ``--duration`` is checked before, by the CLI).
+        ScenarioError: naming ``--duration`` or the file's key.
     """
     period = spec.run.period(plant)
-    ratio = duration / period
+    length = spec.run.duration if duration is None else duration
+    ratio = length / period
     if not math.isfinite(ratio) or ratio >= memory_budget() / 8:
         raise ScenarioError(
             spec.source,
             spec.run.period_key(plant),
-            f"{duration:g} s at {period:g} s per period is more periods than memory can record",
+            f"{length:g} s at {period:g} s per period is more periods than memory can record",
         )
-    steps = round(ratio)
-    if steps < 1:
-        raise ScenarioError(spec.source, "run.duration", "shorter than one control period")
-    return steps
+    if ratio < 1 - 1e-9:
+        raise ScenarioError(
+            *_length_key(spec, duration),
+            f"{length:g} s is shorter than one control period of {spec.name} ({period:g} s)",
+        )
+    return round(ratio)
 
 
 def sampled(law: Law, plant: Plant, rec: Recording, progress: Progress | None) -> None:
@@ -129,9 +138,9 @@ def run(
     if plant not in spec.plants:
         raise ScenarioError(spec.source, "plants", f"plant {plant!r} is not offered here")
     seed = spec.run.seed if seed is None else seed
+    steps = control_steps(spec, plant, duration)
     asked, duration = duration, spec.run.duration if duration is None else duration
     period = spec.run.period(plant)
-    steps = control_steps(spec, plant, duration)
     law, sim = setup(spec, plant, seed)
     rec = Recording(t=np.arange(steps) * period, budget=memory_budget())
     loop = PAPERS[spec.law.kind].loop(spec.law) or sampled
@@ -140,10 +149,7 @@ def run(
         with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks
             loop(law, sim, rec, progress)
     except RecordingSizeError as exc:  # raised at the first row, before anything is allocated
-        if exc.key:
-            where = (spec.source, exc.key)
-        else:
-            where = ("--duration", "") if asked is not None else (spec.source, "run.duration")
+        where = (spec.source, exc.key) if exc.key else _length_key(spec, asked)
         raise ScenarioError(*where, f"{duration:g} s is too long to record: {exc}") from None
     wall = time.perf_counter() - start
     if progress is not None:

@@ -93,9 +93,7 @@ def plan(
         check_names(s)
         if plant not in s.plants:
             raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
-        if duration is not None and duration < s.run.period(plant):
-            raise ScenarioError("--duration", "", f"shorter than one control period ({point})")
-        control_steps(s, plant, s.run.duration if duration is None else duration)
+        control_steps(s, plant, duration)
         specs.append(spec_mod.to_dict(s))
     jobs = [
         Job(k, scenario, (*overrides, *p), plant, seed, duration)

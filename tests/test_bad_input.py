@@ -299,9 +299,22 @@ def _destinations(tmp: Path) -> list[list[str]]:
     run = ["run", "circle-et-uniform", "--plant", "ideal", "--duration", "0.1"]
     cases = [
         [*run, "--out", d]
-        for d in ("", " ", "a-file", "thesis", "ours", "legacy", "link-to-thesis", ".", "/",
-                  os.path.expanduser("~"), "/proc/x", "/proc/x/y", "a-file/sub")
-    ]  # fmt: skip
+        for d in (
+            "",
+            " ",
+            "a-file",
+            "thesis",
+            "ours",
+            "legacy",
+            "link-to-thesis",
+            ".",
+            "/",
+            os.path.expanduser("~"),
+            "/proc/x",
+            "/proc/x/y",
+            "a-file/sub",
+        )
+    ]
     cases += [
         [*run, "--rerun", r]
         for r in ("", ".", "thesis", "a-file", "notes.rrd", "/proc/x.rrd", "no/such/x.rrd")
@@ -389,8 +402,12 @@ def _fuzz_once(argv: list[str], capsys) -> None:
         refused(argv, Path(tmp), capsys)
 
 
-FUZZ = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                HealthCheck.function_scoped_fixture], derandomize=True)  # fmt: skip
+FUZZ = settings(
+    max_examples=100,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+    derandomize=True,
+)
 
 
 @FUZZ

@@ -63,14 +63,18 @@ def test_scene_compiles_steps_cleanly_and_names_everything(name):
     assert np.isfinite(data.qpos).all()
 
 
-@pytest.mark.parametrize("name", NAMES)
-@pytest.mark.parametrize("plant", ["ideal", "mujoco"])
+# every scenario on every plant it offers, but the MuJoCo arm plant's one path only once
+END_TO_END = [
+    (name, plant)
+    for name in NAMES
+    for plant in spec.load(name).plants
+    if not (plant == "mujoco" and name in MUJOCO_ARMS_ELSEWHERE)
+]
+
+
+@pytest.mark.parametrize(("name", "plant"), END_TO_END)
 def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     s, overrides = shortened(name)
-    if plant not in s.plants:
-        pytest.skip(f"{name} offers no {plant} plant")
-    if plant == "mujoco" and name in MUJOCO_ARMS_ELSEWHERE:
-        pytest.skip("the MuJoCo arm plant's path is taskspace-case-a's (ideal runs this one)")
     out = tmp_path / "run"
     length = reduced(s)
     sets = [arg for o in overrides for arg in ("--set", o)]

@@ -33,7 +33,7 @@ import numpy as np
 from formation_mj.dynamics import ArmModel, arm_model
 from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.observations import ArmObservation
-from formation_mj.plants.base import MUJOCO_SAYS, MujocoTeam, listen_to_mujoco, period_ratio
+from formation_mj.plants.base import MujocoTeam, listen_to_mujoco, mujoco_says, period_ratio
 from formation_mj.plants.scene import compile_scene, compose
 from formation_mj.resources import mjcf_path
 
@@ -436,10 +436,11 @@ class MujocoArms(MujocoTeam):
         """
         _, data = self._single_arm(self.arm_files[i])
         if (fresh := np.flatnonzero(data.warning.number > self._warned.pop(i))).size:
-            said = f" ({MUJOCO_SAYS[-1]})" if MUJOCO_SAYS else ""
+            kind = int(fresh[0])
+            said = mujoco_says(kind)
             raise DivergenceError(
                 f"mujoco plant diverged in [{span[0]:.4f}, {span[1]:.4f}] s, robot R{i + 1}: "
-                f"MuJoCo warning {mujoco.mjtWarning(int(fresh[0])).name}{said}"
+                f"MuJoCo warning {mujoco.mjtWarning(kind).name}" + (f" ({said})" * bool(said))
             )
         qa, va, _ = self._slices(i)
         self.data.qpos[qa], self.data.qvel[va] = q, dq

@@ -17,9 +17,17 @@ MUJOCO_SAYS: deque[str] = deque(maxlen=4)
 
 
 def listen_to_mujoco() -> None:
-    """Collect MuJoCo's warnings in MUJOCO_SAYS (set when a plant starts: importing dm_control
-    installs a handler of its own, which logs them as extra lines)."""
+    """Collect MuJoCo's warnings in MUJOCO_SAYS from now on (set when a plant starts: importing
+    dm_control installs a handler of its own, which logs them as extra lines)."""
+    MUJOCO_SAYS.clear()
     mujoco.set_mju_user_warning(MUJOCO_SAYS.append)
+
+
+def mujoco_says(kind: int) -> str:
+    """MuJoCo's own text of warning ``kind`` since the last clear (another may have fired in the
+    same step), or the first text, or ""."""
+    key = f" {mujoco.mjtWarning(kind).name.removeprefix('mjWARN_BAD')} "
+    return next((t for t in MUJOCO_SAYS if key in t), MUJOCO_SAYS[0] if MUJOCO_SAYS else "")
 
 
 def _finite(data: mujoco.MjData) -> bool:
@@ -63,6 +71,7 @@ class MujocoTeam:
     physics_steps = 0
     limited = True  # motors with control and force ranges
     disturbances = None
+    _start: np.ndarray | None = None
 
     @property
     def time(self) -> float:
@@ -91,7 +100,7 @@ class MujocoTeam:
     def advance(self) -> None:
         """Step the physics through one control period; stop on a warning or a non-finite state,
         naming the physics step that failed (the period is replayed step by step to find it)."""
-        if getattr(self, "_start", None) is None:
+        if self._start is None:  # the buffer of a period's start state, made once
             self._start = np.empty(mujoco.mj_stateSize(self.model, _STATE))
             listen_to_mujoco()
         before = self.data.warning.number.copy()
@@ -122,11 +131,8 @@ class MujocoTeam:
         if fresh.size:
             kind = int(fresh[0])
             bad_dofs = self._warning_dofs(kind, int(data.warning.lastinfo[kind]))
-            name = mujoco.mjtWarning(kind).name
-            # MuJoCo's own text of this warning (another may have fired in the same step)
-            key = f" {name.removeprefix('mjWARN_BAD')} "
-            said = next((t for t in MUJOCO_SAYS if key in t), MUJOCO_SAYS[0] if MUJOCO_SAYS else "")
-            what = f"MuJoCo warning {name}" + (f" ({said})" if said else "")
+            said = mujoco_says(kind)
+            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}" + (f" ({said})" * bool(said))
         else:
             # a NaN spreads to every body the constraint solver couples within one step, so name
             # the robot whose state was already bad, or else the fastest one, before the step
