@@ -13,13 +13,15 @@ import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from formation_mj import outputs, report, runner, spec, sweep
 from formation_mj.errors import FormationError, ScenarioError
-from formation_mj.evaluate import check_names, json_safe, judge, summary
-from formation_mj.recording import Outcome
-from formation_mj.runner import run
-from formation_mj.schema import MAGNITUDE
+
+# Each command imports what it runs: ``list`` and ``--help`` start without NumPy, pydantic, MuJoCo,
+# Pinocchio or matplotlib (a run imports matplotlib only to draw and rerun only to record).
+if TYPE_CHECKING:
+    from formation_mj import spec
+    from formation_mj.recording import Outcome
 
 
 class Progress:
@@ -41,7 +43,7 @@ class Progress:
         sys.stderr.flush()
 
 
-def claims_table(outcome: Outcome) -> str:
+def claims_table(outcome: "Outcome") -> str:
     """Plain-text table of a run's claims."""
     rows = [("claim", "result", "measured", "bound", "margin", "source")]
     for c in outcome.claims:
@@ -57,19 +59,23 @@ def claims_table(outcome: Outcome) -> str:
 
 
 def cmd_list(_: argparse.Namespace) -> int:
-    """Print the built-in scenarios."""
-    for name in spec.builtin_names():
-        s = spec.load(name)
-        draws = ",".join(runner.seed_draws(s)) or "nothing"
+    """Print the built-in scenarios, as their files state them."""
+    from formation_mj import catalog
+
+    for s in catalog.entries():
+        draws = ",".join(s.seed_draws) or "nothing"
         print(
-            f"{s.name:24s} seed {s.paper.seed}  plants {','.join(s.plants):13s} "
-            f"tags {','.join(s.tags)}\n{'':24s} {s.paper.section}\n{'':24s} its seed draws {draws}"
+            f"{s.name:24s} seed {s.seed}  plants {','.join(s.plants):13s} "
+            f"tags {','.join(s.tags)}\n{'':24s} {s.section}\n{'':24s} its seed draws {draws}"
         )
     return 0
 
 
-def _check_run_args(s: spec.ScenarioSpec, args: argparse.Namespace) -> None:
+def _check_run_args(s: "spec.ScenarioSpec", args: argparse.Namespace) -> None:
     """Everything a run needs, checked before it starts (nothing is written on bad input)."""
+    from formation_mj import outputs, runner
+    from formation_mj.evaluate import check_names
+
     plant = getattr(args, "plant", None)
     if plant is not None and plant not in s.plants:
         raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
@@ -84,6 +90,9 @@ def _check_run_args(s: spec.ScenarioSpec, args: argparse.Namespace) -> None:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """Run one scenario on one plant."""
+    from formation_mj import outputs, runner, spec
+    from formation_mj.evaluate import judge, summary
+
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
     if args.seed is not None and not runner.seed_draws(s):
@@ -92,7 +101,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             "from its seed (fixed poses, no noise, no loss, no disturbance)",
             file=sys.stderr,
         )
-    result = run(
+    result = runner.run(
         s,
         args.plant,
         seed=args.seed,
@@ -123,12 +132,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench_one(job: tuple[str, str, float | None]) -> Outcome:
+def _bench_one(job: tuple[str, str, float | None]) -> "Outcome":
+    from formation_mj import spec
+    from formation_mj.evaluate import judge
+    from formation_mj.runner import run
+
     name, plant, duration = job
     return judge(run(spec.load(name), plant, duration=duration))
 
 
-def _bench_line(outcome: Outcome, done: int, total: int, start: float) -> None:
+def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None:
     r = outcome.result
     elapsed = time.perf_counter() - start
     print(
@@ -140,6 +153,8 @@ def _bench_line(outcome: Outcome, done: int, total: int, start: float) -> None:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
+    from formation_mj import outputs, report, spec, sweep
+
     names = [n for n in spec.builtin_names() if args.suite in spec.load(n).tags]
     if not names:
         raise ScenarioError("--suite", args.suite, "no built-in scenario carries this tag")
@@ -202,6 +217,9 @@ def sweep_table(summary: list[dict]) -> str:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a scenario over many seeds (and a grid), in parallel; print pass rates."""
+    from formation_mj import outputs, runner, spec, sweep
+    from formation_mj.evaluate import json_safe
+
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
     if args.resume and args.out is None:
@@ -268,6 +286,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 
 def _duration(text: str) -> float:
     """A simulated time [s]: finite, positive, at most schema.MAGNITUDE."""
+    from formation_mj.schema import MAGNITUDE
+
     try:
         value = float(text)
     except ValueError:

@@ -105,17 +105,12 @@ def _sampled(config: Any) -> Loop | None:
     return None
 
 
-def _no_draws(config: Any) -> tuple[str, ...]:
-    return ()
-
-
 @dataclass(frozen=True)
 class PaperKind:
     """Everything the generic modules need to know of one paper.
 
     Attributes:
         name: the ``kind`` of its scenarios' ``[law]`` table, e.g. ``"consensus"``.
-        team: ``mobile`` or ``arms``: the module of ``formation_mj/plants/`` that builds its robots.
         config: pydantic model of the ``[law]`` table (a ``schema.LawConfig``), with its own checks.
         build: ``(config, robots, period, rng) -> Law``: a fresh law for one run; ``robots`` is the
             validated ``[robots]`` table, ``period`` the control period [s], ``rng`` the seed
@@ -134,15 +129,12 @@ class PaperKind:
             robots before the plant is built; identity by default.
         loop: ``(config) -> Loop or None``: a loop of its own for this configuration, or None for
             the generic sampled loop.
-        seed_draws: ``(config) -> stream names``: the seed streams (``runner.SEED_STREAMS``) its
-            law draws from in this configuration (lossy networks, noisy sensors); none by default.
         report_rows: (label, metric names) rows of the report's cost table.
         report_tables: ``(groups) -> markdown lines`` of extra report sections over this paper's
             scenarios (each group: one scenario's outcomes, one per plant).
     """
 
     name: str
-    team: Literal["mobile", "arms"]
     config: type
     build: Callable[[Any, Any, float, np.random.Generator], Law]
     signals: Callable[[RunResult], Signals]
@@ -153,9 +145,14 @@ class PaperKind:
     rerun: str | None = None
     arrange: Callable[[Any, Any, Any, np.random.Generator], Any] = _identity
     loop: Callable[[Any], Loop | None] = _sampled
-    seed_draws: Callable[[Any], tuple[str, ...]] = _no_draws
     report_rows: tuple[tuple[str, tuple[str, ...]], ...] = ()
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
+
+    @property
+    def team(self) -> Literal["mobile", "arms"]:
+        """``mobile`` or ``arms``: the module of ``formation_mj/plants/`` that builds its robots
+        (its ``[law]`` model says which robots the law drives)."""
+        return self.config.team
 
     @property
     def signal_names(self) -> frozenset[str]:

@@ -81,7 +81,7 @@ class RunResult:
         max_acceleration: largest acceleration the plant's motors give [m/s^2] (inf: none).
         limited: whether the plant's actuators have limits (demand ratios mean something).
         disturbances: the plant's true constant disturbances per robot, where it has any.
-        seed_draws: the inputs the seed drew (``runner.SEED_STREAMS`` names); empty: none.
+        seed_draws: the inputs the seed drew (``catalog.SEED_STREAMS`` names); empty: none.
     """
 
     spec: "ScenarioSpec"

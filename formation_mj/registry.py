@@ -1,43 +1,70 @@
 """PAPERS: the one registry of papers, by the ``kind`` their scenario files name.
 
-A new paper is a new folder ``formation_mj/papers/<paper>/`` and one line below.
+A new paper is a new folder ``formation_mj/papers/<paper>/`` and one line below. The folder's
+``config.py`` names its ``[law]`` model ``CONFIG`` and its ``kind.py`` its PaperKind ``KIND``; each
+is imported on first use, so reading a scenario imports its paper's config alone (``list`` and
+``--help`` import no law, plant or dynamics), and running it imports that one paper.
 """
 
+import importlib
 from collections.abc import Iterator, Mapping
 
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.circle.kind import CIRCLE
-from formation_mj.papers.taskspace.kind import TASKSPACE
-from formation_mj.papers.tvf.kind import TVF
+from formation_mj.schema import LawConfig
 
 
 class Registry(Mapping[str, PaperKind]):
-    """Papers by name; registering a name twice is an error."""
+    """Papers by name, each given as the package that holds it or as a PaperKind already built;
+    a name given twice is an error."""
 
-    def __init__(self, *kinds: PaperKind) -> None:
+    def __init__(self, *kinds: PaperKind, **packages: str) -> None:
+        self._packages: dict[str, str] = {}
         self._kinds: dict[str, PaperKind] = {}
+        for name, package in packages.items():
+            self._claim(name)
+            self._packages[name] = package
         for kind in kinds:
             self.register(kind)
 
+    def _claim(self, name: str) -> None:
+        if name in self:
+            raise ValueError(f"a paper named {name!r} is registered already")
+
     def register(self, kind: PaperKind) -> PaperKind:
-        """Add a paper.
+        """Add a paper already built.
 
         Raises:
             ValueError: a paper of that name is registered already.
         """
-        if kind.name in self._kinds:
-            raise ValueError(f"a paper named {kind.name!r} is registered already")
+        self._claim(kind.name)
         self._kinds[kind.name] = kind
         return kind
 
+    def config(self, name: str) -> type[LawConfig]:
+        """The ``[law]`` model of paper ``name``, without importing the rest of the paper."""
+        if name in self._kinds:
+            return self._kinds[name].config
+        return importlib.import_module(f"{self._packages[name]}.config").CONFIG
+
     def __getitem__(self, name: str) -> PaperKind:
-        return self._kinds[name]
+        kind = self._kinds.get(name)
+        if kind is None:
+            kind = importlib.import_module(f"{self._packages[name]}.kind").KIND
+            self._kinds[name] = kind
+        return kind
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._kinds or name in self._packages
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self._kinds)
+        return iter({**self._packages, **self._kinds})
 
     def __len__(self) -> int:
-        return len(self._kinds)
+        return len({**self._packages, **self._kinds})
 
 
-PAPERS = Registry(CIRCLE, TVF, TASKSPACE)
+PAPERS = Registry(
+    circle="formation_mj.papers.circle",
+    tvf="formation_mj.papers.tvf",
+    taskspace="formation_mj.papers.taskspace",
+)

@@ -11,14 +11,13 @@ import time
 import numpy as np
 
 from formation_mj import plants
+from formation_mj.catalog import SEED_STREAMS
 from formation_mj.errors import ConfigError, DivergenceError, ScenarioError
 from formation_mj.kinds import Law, Plant, Progress
 from formation_mj.observations import columns
 from formation_mj.recording import Recording, RecordingSizeError, RunResult
 from formation_mj.registry import PAPERS
 from formation_mj.schema import ScenarioSpec
-
-SEED_STREAMS = ("initial_poses", "sensors", "network", "disturbances")
 
 
 def seed_streams(seed: int) -> dict[str, np.random.Generator]:
@@ -30,7 +29,7 @@ def seed_streams(seed: int) -> dict[str, np.random.Generator]:
 def seed_draws(spec: ScenarioSpec) -> tuple[str, ...]:
     """The inputs a scenario's seed draws (names of ``SEED_STREAMS``): empty where every run of it
     is the same whatever the seed."""
-    drawn = {*spec.robots.seed_draws, *PAPERS[spec.law.kind].seed_draws(spec.law)}
+    drawn = {*spec.robots.seed_draws, *spec.law.seed_draws}
     return tuple(name for name in SEED_STREAMS if name in drawn)
 
 

@@ -6,7 +6,7 @@ every error into one line naming the file and the key.
 """
 
 import re
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (
     BaseModel,
@@ -19,6 +19,7 @@ from pydantic import (
     model_validator,
 )
 
+from formation_mj.catalog import PLANTS, team_draws
 from formation_mj.errors import ConfigError
 from formation_mj.resources import data_dir
 
@@ -171,8 +172,7 @@ class Robots(Frozen):
     @property
     def seed_draws(self) -> tuple[str, ...]:
         """The seed streams the team draws from: random or jittered poses, bounded disturbances."""
-        poses = self.random is not None or self.jitter > 0
-        return ("initial_poses",) * poses + ("disturbances",) * bool(self.disturbance_bound)
+        return team_draws(vars(self))
 
     @field_validator("model")
     @classmethod
@@ -255,9 +255,16 @@ class LawConfig(Frozen):
     """
 
     kind: str
+    team: ClassVar[Literal["mobile", "arms"]] = "mobile"  # the robots its law drives
 
     def check(self, robots: Robots, run: Run) -> None:
         """Consistency with the team and the run; raise ConfigError naming the key."""
+
+    @property
+    def seed_draws(self) -> tuple[str, ...]:
+        """The seed streams (``catalog.SEED_STREAMS``) the law draws from in this configuration
+        (lossy networks, noisy sensors): none by default."""
+        return ()
 
 
 class Claim(Frozen):
@@ -294,14 +301,14 @@ class Published(Frozen):
 class ScenarioSpec(Frozen):
     """A named scenario, validated and frozen.
 
-    Validated with ``context={"config": the paper's LawConfig model, "team": its team kind}``
+    Validated with ``context={"config": the paper's LawConfig model}``
     (``spec.load`` looks the paper up in the registry by ``law.kind``).
     """
 
     name: str
     title: str
     tags: tuple[str, ...] = ()
-    plants: tuple[PlantName, ...] = Field(("ideal", "mujoco"), min_length=1)
+    plants: tuple[PlantName, ...] = Field(PLANTS, min_length=1)
     notes: str = ""
     paper: Paper
     run: Run
@@ -323,7 +330,7 @@ class ScenarioSpec(Frozen):
 
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> "ScenarioSpec":
-        team = (info.context or {}).get("team", self.robots.team)
+        team = type(self.law).team
         if self.robots.team != team:
             what = (
                 "arms: give robots.models and robots.initial_q"

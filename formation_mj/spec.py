@@ -10,22 +10,12 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from formation_mj.catalog import builtin_names, scenario_dir
 from formation_mj.errors import ConfigError, ScenarioError
 from formation_mj.registry import PAPERS
-from formation_mj.resources import data_dir
 from formation_mj.schema import ScenarioSpec
 
 __all__ = ["ScenarioSpec", "builtin_names", "load", "parse_override", "resolve", "to_dict"]
-
-
-def scenario_dir() -> Path:
-    """The built-in scenarios folder."""
-    return data_dir("scenarios")
-
-
-def builtin_names() -> list[str]:
-    """Names of the built-in scenarios, sorted."""
-    return sorted(p.stem for p in scenario_dir().glob("*.toml"))
 
 
 def resolve(name_or_path: str) -> Path:
@@ -85,7 +75,7 @@ def _apply(raw: dict, key: str, value: Any, source: str) -> None:
 
 
 def _paper_of(raw: dict, source: str, overridden: dict[str, str]):
-    """The registered paper that ``law.kind`` names."""
+    """The ``[law]`` model of the registered paper that ``law.kind`` names."""
     law = raw.get("law")
     if not isinstance(law, dict):
         raise _named(ScenarioError(source, "law", "required table is missing"), overridden)
@@ -94,7 +84,7 @@ def _paper_of(raw: dict, source: str, overridden: dict[str, str]):
         known = ", ".join(sorted(PAPERS))
         error = ScenarioError(source, "law.kind", f"unknown law kind {kind!r} (known: {known})")
         raise _named(error, overridden)
-    return PAPERS[kind]
+    return PAPERS.config(kind)
 
 
 def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> ScenarioSpec:
@@ -122,11 +112,9 @@ def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> Scen
         key, value = parse_override(text)
         _apply(raw, key, value, f"{source} (--set {text})")
         overridden[key] = text
-    paper = _paper_of(raw, source, overridden)
+    config = _paper_of(raw, source, overridden)
     try:
-        spec = ScenarioSpec.model_validate(
-            raw, context={"config": paper.config, "team": paper.team}
-        )
+        spec = ScenarioSpec.model_validate(raw, context={"config": config})
     except ValidationError as exc:
         raise _scenario_error(exc, source, overridden) from None
     return spec.model_copy(update={"source": source})

@@ -140,3 +140,33 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
         assert [r["plant"] for r in group["runs"]] == list(s.plants)
     assert not list(out.glob("*.png")) and ".png)" not in md
     assert sorted(p.name for p in out.iterdir()) == [".formation-mj", "report.json", "report.md"]
+
+
+def test_list_shows_each_scenario_as_validated():
+    """``list`` reads the files without validating them: what it shows is what ``spec.load``
+    makes of them (a paper whose law draws from the seed must say so in catalog.entries too)."""
+    from formation_mj import catalog, runner
+
+    for entry in catalog.entries():
+        s = spec.load(entry.name)
+        assert (entry.name, entry.seed, entry.section) == (s.name, s.paper.seed, s.paper.section)
+        assert (entry.plants, entry.tags) == (s.plants, s.tags)
+        assert entry.seed_draws == runner.seed_draws(s)
+
+
+def test_list_and_help_import_no_numerics():
+    """A fast start: ``list`` and ``--help`` import neither NumPy nor pydantic nor any plant."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys, contextlib, io\n"
+        "from formation_mj.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    main(['list']); main(['--help']); main(['run', '--help'])\n"
+        "heavy = {'numpy', 'pydantic', 'mujoco', 'pinocchio', 'scipy', 'matplotlib', 'rerun',\n"
+        "         'dm_control'}\n"
+        "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True)
+    assert out.stdout.strip() == "[]"

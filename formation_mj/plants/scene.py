@@ -1,12 +1,15 @@
 """Compose a scene: N robot MJCFs (one model for all, or one each) on an arena at planar poses."""
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
-from dm_control import mjcf
 
 from formation_mj.resources import mjcf_path
+
+if TYPE_CHECKING:  # dm_control is imported when a scene is composed: an ideal run never needs it
+    from dm_control import mjcf
 
 
 def compose(
@@ -14,7 +17,7 @@ def compose(
     poses: np.ndarray,
     arena: str = "arena",
     freejoint: bool = True,
-) -> mjcf.RootElement:
+) -> "mjcf.RootElement":
     """Attach one fresh copy of a robot MJCF per pose to ``mjcf/ARENA.xml``.
 
     Robot i (from 0) is namespaced ``r{i+1}``, so its elements are ``r1/chassis``,
@@ -41,6 +44,8 @@ def compose(
     poses = np.asarray(poses, dtype=float)
     if poses.ndim != 2 or poses.shape[1] != 3:
         raise ValueError(f"poses must have shape (N, 3), got {poses.shape}")
+    from dm_control import mjcf
+
     robots = [robot] * len(poses) if isinstance(robot, str) else list(robot)
     if len(robots) != len(poses):
         raise ValueError(f"{len(robots)} robot models for {len(poses)} poses")
@@ -56,7 +61,7 @@ def compose(
     return root
 
 
-def compile_scene(root: mjcf.RootElement) -> mujoco.MjModel:
+def compile_scene(root: "mjcf.RootElement") -> mujoco.MjModel:
     """Compile a composed scene.
 
     Args:

@@ -34,7 +34,6 @@ def build(config, robots, period, rng):
 
 KIND = PaperKind(
     name="consensus",
-    team="mobile",
     config=ConsensusConfig,
     build=build,
     signals=metrics.signals,

@@ -64,3 +64,6 @@ class CircleConfig(LawConfig):
             raise ConfigError(
                 "law.a", f"condition (35) needs a < min(xi_i) / 2 = {xi.min() / 2:.4g}"
             )
+
+
+CONFIG = CircleConfig

@@ -36,9 +36,8 @@ def arrange(law: CircleConfig, robots: Robots, poses: np.ndarray, rng: np.random
     return poses[label_anonymous(points, np.array(law.target), rng)]
 
 
-CIRCLE = PaperKind(
+KIND = PaperKind(
     name="circle",
-    team="mobile",
     config=CircleConfig,
     build=build,
     arrange=arrange,

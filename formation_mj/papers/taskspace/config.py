@@ -75,6 +75,7 @@ class TaskspaceConfig(LawConfig):
     """
 
     kind: Literal["taskspace"]
+    team = "arms"
     variant: Literal["adaptive", "baseline"] = "adaptive"
     controller: Literal["continuous", "digital"] = "continuous"
     masters: Count
@@ -192,3 +193,6 @@ def _no_containment(adjacency: np.ndarray, m: int) -> str:
     cut = [i + 1 for i in FormationGraph(aug, leader=n).unreachable() if i >= m]
     names = ", ".join(f"R{i}" for i in cut)
     return f"slaves {names} hear no master, directly or through slaves (Assumption 2; L3 singular)"
+
+
+CONFIG = TaskspaceConfig

@@ -2,9 +2,8 @@
 
 import numpy as np
 
-from formation_mj.dynamics import arm_model
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.taskspace import loop, metrics
+from formation_mj.papers.taskspace import metrics
 from formation_mj.papers.taskspace.config import TaskspaceConfig
 from formation_mj.papers.taskspace.law import TaskspaceLaw, TaskspaceParams, nearest_target
 from formation_mj.schema import Robots
@@ -12,6 +11,8 @@ from formation_mj.schema import Robots
 
 def params(law: TaskspaceConfig, robots: Robots) -> TaskspaceParams:
     """Seed 004's law from the validated tables (1-based there, 0-based here)."""
+    from formation_mj.dynamics import arm_model  # Pinocchio: imported when an arm is built
+
     n, m = robots.n, law.masters
     arms = tuple(arm_model(name) for name in robots.models)
     baseline = law.variant == "baseline"
@@ -65,12 +66,13 @@ def build(law: TaskspaceConfig, robots: Robots, period: float, rng: np.random.Ge
 
 def choose_loop(law: TaskspaceConfig):
     """The paper's continuous-time law runs in its own loop; the digital one in the sampled loop."""
+    from formation_mj.papers.taskspace import loop  # SciPy and Pinocchio: imported when it runs
+
     return loop.continuous if law.controller == "continuous" else None
 
 
-TASKSPACE = PaperKind(
+KIND = PaperKind(
     name="taskspace",
-    team="arms",
     config=TaskspaceConfig,
     build=build,
     loop=choose_loop,

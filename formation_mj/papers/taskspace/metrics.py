@@ -2,10 +2,16 @@
 
 import numpy as np
 
-from formation_mj.dynamics import arm_model
 from formation_mj.kinds import produces
 from formation_mj.metrics import claim_on, settling, value_at
 from formation_mj.recording import RunResult
+
+
+def _arms(spec):
+    """The oracle's arm models (Pinocchio, from the MJCF), imported when a run is judged."""
+    from formation_mj.dynamics import arm_model
+
+    return [arm_model(name) for name in spec.robots.models]
 
 
 def surface_times(result: RunResult) -> np.ndarray:
@@ -34,7 +40,7 @@ def lyapunov_v1(result: RunResult) -> np.ndarray:
     """
     spec, cols = result.spec, result.recording.columns
     law = spec.law
-    arms = [arm_model(name) for name in spec.robots.models]
+    arms = _arms(spec)
     observer = law.variant != "baseline"
     v = np.zeros(cols["q"].shape[:2])
     for i, arm in enumerate(arms):
@@ -99,7 +105,7 @@ def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, f
     claims' settling times (the paper's 15 s and 23 s, as the scenario files state them), the
     estimates' sizes, and the integrator's work. NaN where the scenario has no such claim."""
     t, cols = result.recording.t, result.recording.columns
-    arms = [arm_model(name) for name in result.spec.robots.models]
+    arms = _arms(result.spec)
     lengths = max(
         float(np.abs(cols["theta_k"][-1, i, : arm.n] - arm.link_lengths).max())
         for i, arm in enumerate(arms)

@@ -107,3 +107,6 @@ class TvfConfig(LawConfig):
                     "robots.initial_poses",
                     f"two front points start {gap:.3f} m apart, closer than d (Assumption 2)",
                 )
+
+
+CONFIG = TvfConfig

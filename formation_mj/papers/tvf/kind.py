@@ -47,9 +47,8 @@ def arrange(law: TvfConfig, robots: Robots, poses: np.ndarray, rng: np.random.Ge
     return poses
 
 
-TVF = PaperKind(
+KIND = PaperKind(
     name="tvf",
-    team="mobile",
     config=TvfConfig,
     build=build,
     arrange=arrange,
