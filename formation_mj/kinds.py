@@ -28,12 +28,15 @@ class Law(Protocol):
             torques [N m]). The plant is built to take it.
         constants: numbers the law derives from its parameters (name -> value), reported beside
             the metrics; their names are the PaperKind's ``constants``.
+        network: the law's communication layer (a ``network.Network``), where it has one: the
+            runner reports the time spent in it apart from the law's own.
 
-    Laws subclass this protocol to inherit ``summary``.
+    Laws subclass this protocol to inherit ``summary`` and ``network``.
     """
 
     command: str
     constants: dict[str, float]
+    network: Any = None
 
     def step(self, t: float, obs: Observation) -> tuple[Any, Signals]:
         """One sample at time t [s]: the command to hold until the next, and the signals to record

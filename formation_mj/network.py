@@ -7,6 +7,7 @@ control computation (event) of every robot and gives the inter-event times and t
 when it sends. Time is counted in samples k of the sampling period h.
 """
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -20,6 +21,8 @@ class Network:
         rng: generator for packet loss (the seed tree's ``network`` stream).
         loss: probability that one message on one link is lost.
         delay: samples between a send and its delivery.
+
+    ``wall_s`` sums the wall time spent in it (the runner reports it apart from the law's).
     """
 
     def __init__(
@@ -32,35 +35,41 @@ class Network:
         self.transmissions = np.zeros(n, dtype=int)  # broadcasts sent, per sender
         self.delivered = np.zeros(n, dtype=int)  # messages received, per receiver
         self.lost = np.zeros(n, dtype=int)  # messages lost, per receiver
-        self._pending: list[tuple[int, np.ndarray, np.ndarray]] = []
+        self.wall_s = 0.0
+        self._pending: list[tuple[int, np.ndarray, np.ndarray]] = []  # (due sample, links, values)
 
     def broadcast(self, k: int, senders: np.ndarray, values: np.ndarray) -> None:
         """Robots where ``senders`` is true send their entry of ``values`` (N,) at sample k."""
+        start = time.perf_counter()
         senders = np.asarray(senders, dtype=bool)
-        if not senders.any():
-            return
-        self.transmissions += senders
-        links = self.listens & senders[None, :]
-        if self.loss > 0:
-            dropped = links & (self.rng.random(links.shape) < self.loss)
-            self.lost += dropped.sum(axis=1)
-            links &= ~dropped
-        self._pending.append((k + self.delay, links, np.array(values, dtype=float)))
-        self._deliver(k)
+        if senders.any():
+            self.transmissions += senders
+            links = self.listens & senders  # listens[i, j] and j sends
+            if self.loss > 0:
+                dropped = links & (self.rng.random(links.shape) < self.loss)
+                self.lost += dropped.sum(axis=1)
+                links &= ~dropped
+            if self.delay:
+                self._pending.append((k + self.delay, links, np.array(values, dtype=float)))
+            else:
+                self._put(links, values)
+        self.wall_s += time.perf_counter() - start
 
     def receive(self, k: int) -> np.ndarray:
         """(N, N) latest values delivered by sample k (NaN: nothing received yet)."""
-        self._deliver(k)
+        if self._pending:
+            start = time.perf_counter()
+            due = [m for m in self._pending if m[0] <= k]
+            self._pending = [m for m in self._pending if m[0] > k]
+            for _, links, values in due:
+                self._put(links, values)
+            self.wall_s += time.perf_counter() - start
         return self.inbox
 
-    def _deliver(self, k: int) -> None:
-        due = [m for m in self._pending if m[0] <= k]
-        if not due:
-            return
-        self._pending = [m for m in self._pending if m[0] > k]
-        for _, links, values in due:
-            self.inbox = np.where(links, values[None, :], self.inbox)
-            self.delivered += links.sum(axis=1)
+    def _put(self, links: np.ndarray, values: np.ndarray) -> None:
+        """Deliver values[j] to every i with links[i, j], in place."""
+        np.copyto(self.inbox, values, where=links)
+        self.delivered += np.count_nonzero(links, axis=1)
 
 
 @dataclass

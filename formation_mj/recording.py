@@ -21,11 +21,16 @@ class Recording:
         columns: name -> (K, ...) array: the observation's arrays (``poses`` (K, N, 3),
             ``positions`` or ``x`` (K, N, 2), ``velocities`` ...), ``commands``, ``demand_ratio``
             (K, N), and the law's signals.
+        budget: bytes the columns may take (None: no check).
+        phases: wall seconds the loop spent in each of its phases (``observe``, ``law``,
+            ``network``, ``actuate``, ``recording``, ``physics``), where the loop times them.
     """
 
     t: np.ndarray
     columns: dict[str, np.ndarray] = field(default_factory=dict)
     budget: int | None = None
+    phases: dict[str, float] = field(default_factory=dict)
+    _targets: list[tuple[str, np.ndarray]] = field(default_factory=list, repr=False)
 
     def reserve(self, size: float, key: str = "") -> None:
         """Check that ``size`` bytes fit in the budget before they are allocated.
@@ -38,19 +43,22 @@ class Recording:
             raise RecordingSizeError(size, self.budget, key)
 
     def write(self, k: int, row: dict[str, np.ndarray]) -> None:
-        """Store row k, allocating each column on first sight.
+        """Store row k; the first row allocates the columns, and every row has its names.
 
         Raises:
             RecordingSizeError: the first row, times the rows, is more than ``budget`` bytes.
         """
-        if not self.columns:
-            self.reserve(sum(np.asarray(v).nbytes for v in row.values()) * len(self.t))
+        if not self._targets:
+            self._allocate(row)
+        for name, col in self._targets:
+            col[k] = row[name]
+
+    def _allocate(self, row: dict[str, np.ndarray]) -> None:
+        self.reserve(sum(np.asarray(v).nbytes for v in row.values()) * len(self.t))
         for name, value in row.items():
-            col = self.columns.get(name)
-            if col is None:
-                value = np.asarray(value)
-                col = self.columns[name] = np.zeros((len(self.t), *value.shape), value.dtype)
-            col[k] = value
+            value = np.asarray(value)
+            col = self.columns.setdefault(name, np.zeros((len(self.t), *value.shape), value.dtype))
+            self._targets.append((name, col))
 
 
 class RecordingSizeError(MemoryError):
@@ -82,6 +90,8 @@ class RunResult:
         limited: whether the plant's actuators have limits (demand ratios mean something).
         disturbances: the plant's true constant disturbances per robot, where it has any.
         seed_draws: the inputs the seed drew (``catalog.SEED_STREAMS`` names); empty: none.
+        phase_s: the loop's wall time per phase (``Recording.phases``); wall times, like
+            ``wall_time_s``, are not results: they differ between runs of the same seed.
     """
 
     spec: "ScenarioSpec"
@@ -99,6 +109,7 @@ class RunResult:
     limited: bool = False
     disturbances: list[np.ndarray] | None = None
     seed_draws: tuple[str, ...] = ()
+    phase_s: dict[str, float] = field(default_factory=dict)
 
 
 def decimation(result: RunResult) -> np.ndarray:

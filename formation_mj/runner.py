@@ -72,24 +72,44 @@ def control_steps(spec: ScenarioSpec, plant: str, duration: float | None = None)
 
 
 def sampled(law: Law, plant: Plant, rec: Recording, progress: Progress | None) -> None:
-    """The digital loop: observe, command, hold over one period, record; every control period."""
+    """The digital loop: observe, command, hold over one period, record; every control period.
+
+    The wall time of each phase is summed into ``rec.phases`` (five clock reads a period)."""
     steps = len(rec.t)
     tick = max(1, steps // 100)
+    times = rec.t.tolist()  # Python floats: the law's t
+    clock = time.perf_counter
+    observe = decide = actuate = record = physics = 0.0
+    t0 = clock()
     for k in range(steps):
         obs = plant.observe()
+        t1 = clock()
         try:
-            command, signals = law.step(float(rec.t[k]), obs)
+            command, signals = law.step(times[k], obs)
         except ArithmeticError as exc:  # Python float arithmetic (math, **) raises, numpy does not
             raise DivergenceError(
-                f"the law's arithmetic failed at step {k}, t = {rec.t[k]:.4f} s: {exc}"
+                f"the law's arithmetic failed at step {k}, t = {times[k]:.4f} s: {exc}"
             ) from None
+        t2 = clock()
         ratio = plant.actuate(command)
+        t3 = clock()
         if isinstance(command, np.ndarray):
             signals = {"commands": command, **signals}
         rec.write(k, {**columns(obs), "demand_ratio": ratio, **signals})
+        t4 = clock()
         plant.advance()
+        t5 = clock()
+        observe += t1 - t0
+        decide += t2 - t1
+        actuate += t3 - t2
+        record += t4 - t3
+        physics += t5 - t4
+        t0 = t5
         if progress is not None and k % tick == 0:
             progress(k / steps)
+    rec.phases.update(
+        observe=observe, law=decide, actuate=actuate, recording=record, physics=physics
+    )
 
 
 def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
@@ -151,6 +171,10 @@ def run(
         where = (spec.source, exc.key) if exc.key else _length_key(spec, asked)
         raise ScenarioError(*where, f"{duration:g} s is too long to record: {exc}") from None
     wall = time.perf_counter() - start
+    network = law.network
+    if network is not None and "law" in rec.phases:  # the law's messages, timed by the network
+        rec.phases["network"] = network.wall_s
+        rec.phases["law"] -= network.wall_s
     if progress is not None:
         progress(1.0)
     return RunResult(
@@ -160,6 +184,7 @@ def run(
         period=period,
         recording=rec,
         wall_time_s=wall,
+        phase_s=dict(rec.phases),
         physics_steps=sim.physics_steps,
         sim_time_s=steps * period,
         timestep=sim.timestep,

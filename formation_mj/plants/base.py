@@ -49,6 +49,26 @@ def period_ratio(period: float, timestep: float, key: str) -> int:
     return n
 
 
+def rows(buffer: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """``buffer[index]`` for an (N, k) index, as a view into ``buffer`` (``qpos``, ``qvel``,
+    ``ctrl`` of MjData): reading or writing it every period then gathers nothing.
+
+    Robots of one model attached alike have their addresses laid out alike, one run of k per robot
+    at a fixed stride; anything else is refused.
+
+    Raises:
+        ValueError: the addresses are not laid out so.
+    """
+    n, k = index.shape
+    start = int(index[0, 0])
+    stride = int(index[1, 0]) - start if n > 1 else k
+    expected = start + stride * np.arange(n)[:, None] + np.arange(k)
+    if stride < k or not np.array_equal(index, expected):
+        raise ValueError("the robots' addresses are not laid out alike")
+    windows = np.lib.stride_tricks.sliding_window_view(buffer[start:], k, writeable=True)
+    return windows[::stride][:n]
+
+
 def check_finite(state: np.ndarray, step: int, time: float, plant: str) -> None:
     """Stop on a non-finite (N, ...) state, naming the step, the time and the first bad robot."""
     if not np.isfinite(state).all():
@@ -99,25 +119,32 @@ class MujocoTeam:
 
     def advance(self) -> None:
         """Step the physics through one control period; stop on a warning or a non-finite state,
-        naming the physics step that failed (the period is replayed step by step to find it)."""
+        naming the physics step that failed (the period is replayed step by step to find it).
+
+        MuJoCo says the first warning of each kind through its handler, and a non-finite or huge
+        qpos, qvel or qacc is one (BADQPOS, BADQVEL, BADQACC): a period with nothing said is sound,
+        and checking that costs nothing beside the physics.
+        """
         if self._start is None:  # the buffer of a period's start state, made once
             self._start = np.empty(mujoco.mj_stateSize(self.model, _STATE))
             listen_to_mujoco()
-        before = self.data.warning.number.copy()
+            if self.data.warning.number.any():  # it would not say these kinds again
+                raise DivergenceError("mujoco plant warned before its first step")
         mujoco.mj_getState(self.model, self.data, self._start, _STATE)
-        MUJOCO_SAYS.clear()
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
         self.physics_steps += self.substeps
-        if (self.data.warning.number == before).all() and _finite(self.data):
-            return
-        self._diverged(before)
+        if MUJOCO_SAYS:
+            self._diverged()
 
-    def _diverged(self, before: np.ndarray) -> None:
-        """Replay the period from its start, one step at a time, up to the step that fails; raise."""
+    def _diverged(self) -> None:
+        """Replay the period from its start, one step at a time, up to the step that fails; raise.
+
+        A warning of another MjData in this process (MUJOCO_SAYS is MuJoCo's one handler) replays
+        to a sound period: then the run goes on."""
         model, data = self.model, self.data
         first = self.physics_steps - self.substeps
         mujoco.mj_setState(model, data, self._start, _STATE)
-        data.warning.number[:] = before
+        data.warning.number[:] = 0
         MUJOCO_SAYS.clear()
         failed = 0  # steps replayed up to the one that fails
         while failed < self.substeps:
@@ -127,6 +154,9 @@ class MujocoTeam:
             fresh = np.flatnonzero(data.warning.number > seen)
             if fresh.size or not _finite(data):
                 break
+        else:  # nothing failed: the period stands as replayed (MuJoCo is deterministic)
+            MUJOCO_SAYS.clear()
+            return
         self.physics_steps = first + failed
         if fresh.size:
             kind = int(fresh[0])

@@ -13,7 +13,7 @@ import numpy as np
 
 from formation_mj.errors import ConfigError
 from formation_mj.observations import PointObservation, PoseObservation
-from formation_mj.plants.base import MujocoTeam, check_finite, period_ratio
+from formation_mj.plants.base import MujocoTeam, check_finite, period_ratio, rows
 from formation_mj.plants.scene import compile_scene, compose
 
 
@@ -90,7 +90,8 @@ class FrontPointDrive:
 
     def __init__(self, unicycles: "IdealUnicycle | MujocoDiffDrive", front_point: float) -> None:
         self.inner, self.ell = unicycles, front_point
-        self._theta = unicycles.observe().poses[:, 2]
+        theta = unicycles.observe().poses[:, 2]
+        self._heading = np.cos(theta), np.sin(theta)
         self.name = unicycles.name
         self.max_acceleration = unicycles.max_acceleration
 
@@ -100,17 +101,20 @@ class FrontPointDrive:
     def observe(self) -> PointObservation:
         """Front points, their velocities, and the underlying poses."""
         obs = self.inner.observe()
-        self._theta = obs.poses[:, 2]  # actuate() follows observe() in every control period
-        c, s = np.cos(self._theta), np.sin(self._theta)
-        v, w = obs.velocities[:, 0], obs.velocities[:, 1]
-        positions = obs.poses[:, :2] + self.ell * np.stack([c, s], 1)
-        velocities = np.stack([v * c - self.ell * w * s, v * s + self.ell * w * c], 1)
+        theta = obs.poses[:, 2]
+        self._heading = c, s = np.cos(theta), np.sin(theta)  # actuate() follows observe()
+        v, lw = obs.velocities[:, 0], self.ell * obs.velocities[:, 1]
+        positions, velocities = np.empty((len(theta), 2)), np.empty((len(theta), 2))
+        positions[:, 0] = obs.poses[:, 0] + self.ell * c
+        positions[:, 1] = obs.poses[:, 1] + self.ell * s
+        velocities[:, 0], velocities[:, 1] = v * c - lw * s, v * s + lw * c
         return PointObservation(positions, velocities, obs.poses)
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
         """(N, 2) front-point velocities [m/s] -> wheel or unicycle commands; returns ratios."""
-        c, s = np.cos(self._theta), np.sin(self._theta)
-        vw = np.stack([c * u[:, 0] + s * u[:, 1], (c * u[:, 1] - s * u[:, 0]) / self.ell], 1)
+        c, s = self._heading
+        vw = np.empty_like(u)
+        vw[:, 0], vw[:, 1] = c * u[:, 0] + s * u[:, 1], (c * u[:, 1] - s * u[:, 0]) / self.ell
         return self.inner.actuate(vw)
 
 
@@ -174,11 +178,9 @@ class MujocoDiffDrive(MujocoTeam):
                 self.wheel_radius = float(model.geom_size[geom][0])
                 self.track = float(np.linalg.norm(model.body_pos[left] - model.body_pos[right]))
                 self.wheel_limit = float(model.actuator_ctrlrange[self._ctrl[i, 0], 1])
-        # index arrays laid out for one fancy-indexing read per quantity
-        self._xy = self._qpos[:, :2]
-        self._quat = self._qpos[:, 3:7].T
-        self._twist = self._qvel[:, [0, 1, 3, 4, 5]].T
-        self._qpos_view, self._qvel_view = self.data.qpos, self.data.qvel  # views into MjData
+        # views into MjData, made once: x y z qw qx qy qz and world vx vy vz, body wx wy wz
+        self._pose, self._twist = rows(self.data.qpos, self._qpos), rows(self.data.qvel, self._qvel)
+        self._wheels = rows(self.data.ctrl, self._ctrl)
         mujoco.mj_forward(model, self.data)
         self.max_acceleration = self._max_acceleration(model)
 
@@ -206,33 +208,33 @@ class MujocoDiffDrive(MujocoTeam):
 
     def observe(self) -> PoseObservation:
         """Poses and body velocities read from the free joints."""
-        qw, qx, qy, qz = self._qpos_view[self._quat]  # (4, N)
-        vx, vy, wx, wy, wz = self._qvel_view[self._twist]  # world linear, body angular
+        q, v = self._pose, self._twist
+        qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
         poses = np.empty((self.n, 3))
-        poses[:, :2] = self._qpos_view[self._xy]
+        poses[:, :2] = q[:, :2]
         poses[:, 2] = theta = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
         velocities = np.empty((self.n, 2))
-        velocities[:, 0] = vx * np.cos(theta) + vy * np.sin(theta)
+        velocities[:, 0] = v[:, 0] * np.cos(theta) + v[:, 1] * np.sin(theta)
         # world yaw rate: third row of the body rotation applied to the body angular velocity
         velocities[:, 1] = (
-            2 * (qx * qz - qw * qy) * wx
-            + 2 * (qy * qz + qw * qx) * wy
-            + (1 - 2 * (qx * qx + qy * qy)) * wz
+            2 * (qx * qz - qw * qy) * v[:, 3]
+            + 2 * (qy * qz + qw * qx) * v[:, 4]
+            + (1 - 2 * (qx * qx + qy * qy)) * v[:, 5]
         )
         return PoseObservation(poses, velocities)
 
     def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, 2) [left, right] wheel speeds [rad/s] after scaling, and (N,) demand/limit ratio."""
-        v, w = vw[:, 0], vw[:, 1]
-        half = 0.5 * self.track * w
-        wheels = np.stack([v - half, v + half], 1) / self.wheel_radius
-        ratio = np.abs(wheels).max(axis=1) / self.wheel_limit
+        half = 0.5 * self.track * vw[:, 1]
+        wheels = np.empty_like(vw)  # [left, right] = (v -+ w b / 2) / r
+        wheels[:, 0], wheels[:, 1] = vw[:, 0] - half, vw[:, 0] + half
+        wheels /= self.wheel_radius
+        ratio = np.maximum(np.abs(wheels[:, 0]), np.abs(wheels[:, 1])) / self.wheel_limit
         return wheels / np.maximum(ratio, 1.0)[:, None], ratio
 
     def actuate(self, vw: np.ndarray) -> np.ndarray:
         """Send (N, 2) commands [m/s, rad/s] to the wheel motors; returns (N,) demand/limit ratios."""
-        wheels, ratio = self.wheel_speeds(vw)
-        self.data.ctrl[self._ctrl] = wheels
+        self._wheels[:], ratio = self.wheel_speeds(vw)
         return ratio
 
 
@@ -265,6 +267,10 @@ class MujocoPoint(MujocoTeam):
         self._origin = self.data.xpos[chassis, :2].copy()  # where each frame was placed
         self._dof_robot = self._robot_dofs(n)
         self.limit = float(model.actuator_ctrlrange[self._ctrl[0, 0], 1])
+        # views into MjData, made once
+        self._slides = rows(self.data.qpos, self._qpos)
+        self._rates = rows(self.data.qvel, self._qvel)
+        self._servos = rows(self.data.ctrl, self._ctrl)
 
     @property
     def n(self) -> int:
@@ -273,13 +279,12 @@ class MujocoPoint(MujocoTeam):
 
     def observe(self) -> PointObservation:
         """Positions and world velocities of the pucks."""
-        positions = self._origin + self.data.qpos[self._qpos]
-        return PointObservation(positions, self.data.qvel[self._qvel].copy())
+        return PointObservation(self._origin + self._slides, self._rates.copy())
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
         """Send (N, 2) velocity commands [m/s]; returns (N,) largest component / servo limit."""
-        self.data.ctrl[self._ctrl] = u
-        return np.abs(u).max(axis=1) / self.limit
+        self._servos[:] = u
+        return np.maximum(np.abs(u[:, 0]), np.abs(u[:, 1])) / self.limit
 
 
 def initial_state(robots, rngs: dict[str, np.random.Generator]) -> np.ndarray:

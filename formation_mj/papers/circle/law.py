@@ -121,8 +121,14 @@ class CircleFormation(Law):
             trigger
         ](n)
         self.lt = spacing_laplacian(p.alpha_star)  # L_d^T
+        self._ring = ring = np.arange(n)
+        self._prev, self._next = (ring - 1) % n, (ring + 1) % n  # i-, i+ of (2)-(3)
+        # L_d^T's three diagonals: delta_bar_i = own delta_i + minus delta_i- + plus delta_i+
+        self._lt_own, self._lt_minus = np.diag(self.lt).copy(), self.lt[ring, self._prev]
+        self._lt_plus = self.lt[ring, self._next]
         self.xi = left_null_vector(self.lt)
         self.gamma = np.sqrt(self.xi)  # Upsilon = diag(gamma_i), Lemma 2
+        self._sigma_gamma = p.sigma * self.gamma
         self.norm_lt = float(np.linalg.norm(self.lt, 2))
         self.norm_upsilon_lt = float(np.linalg.norm(self.gamma[:, None] * self.lt, 2))
         a, a_minus = p.alpha_star, np.roll(p.alpha_star, 1)
@@ -149,15 +155,18 @@ class CircleFormation(Law):
         """Commands (N, 2) [m/s] and the signals of one sample."""
         p, k = self.p, round(t / self.h)
         p_hat = obs.positions - p.target  # eq. (5)
-        alpha = ccw_angles(p_hat)  # eq. (7), alpha_i; alpha_i- = alpha of i-, eq. (9)
-        l_now = p.radius**2 - (p_hat * p_hat).sum(1)  # l_i(t)
+        x, y = p_hat[:, 0], p_hat[:, 1]
+        theta = np.arctan2(y, x)
+        alpha = np.mod(theta[self._next] - theta, TWO_PI)  # eq. (7), ccw_angles; alpha_i- of (9)
+        squared = x * x + y * y  # ||p_hat_i||^2
+        l_now = p.radius**2 - squared  # l_i(t)
         delta = alpha / p.alpha_star
         if self.schedule.sends_every_sample:  # neighbours monitor delta_j continuously
             self.network.broadcast(k, np.ones(len(alpha), dtype=bool), delta)
         due = self.schedule.due(k, self._trigger_23(k, delta, l_now))
         if due.any():
             self.events.record(k, due)
-            g_now = 1 + (self.w_own * alpha - self.w_minus * np.roll(alpha, 1)) / TWO_PI  # (13)
+            g_now = 1 + (self.w_own * alpha - self.w_minus * alpha[self._prev]) / TWO_PI  # (13)
             self.held_l = np.where(due, l_now, self.held_l)
             self.held_g = np.where(due, g_now, self.held_g)
             self.held_delta = np.where(due, delta, self.held_delta)
@@ -167,13 +176,13 @@ class CircleFormation(Law):
                 self.tau_45 = np.where(due, tau, self.tau_45)
                 self.schedule.schedule(k, due, tau, self.h)
         kl = p.k_r * self.held_l
-        x, y = p_hat[:, 0], p_hat[:, 1]
+        gain = p.phi * self.held_g
         u = np.empty_like(p_hat)  # eq. (14)
-        u[:, 0] = p.phi * self.held_g * (kl * x - y)
-        u[:, 1] = p.phi * self.held_g * (x + kl * y)
+        u[:, 0] = gain * (kl * x - y)
+        u[:, 1] = gain * (x + kl * y)
         signals = {
             "alpha": alpha,
-            "radius": np.sqrt((p_hat * p_hat).sum(1)),
+            "radius": np.sqrt(squared),
             "event": due,
             "zeno_bound": self._zeno_bound(l_now),
         }
@@ -203,20 +212,17 @@ class CircleFormation(Law):
         if not isinstance(self.schedule, EventTriggered):
             return None
         received = self.network.receive(k)
-        n = len(delta)
-        minus, plus = (
-            received[np.arange(n), (np.arange(n) - 1) % n],
-            received[np.arange(n), (np.arange(n) + 1) % n],
-        )
+        ring = self._ring
+        minus, plus = received[ring, self._prev], received[ring, self._next]
         # delta_bar = L_d^T delta, from own delta and the neighbours' received ones
-        delta_bar = np.diag(self.lt) * delta + self.lt[np.arange(n), (np.arange(n) - 1) % n] * minus
-        delta_bar += self.lt[np.arange(n), (np.arange(n) + 1) % n] * plus
+        delta_bar = self._lt_own * delta + self._lt_minus * minus
+        delta_bar += self._lt_plus * plus
         e = self.held_delta - delta
         with np.errstate(divide="ignore"):
-            log_thr = np.log(self.p.sigma * self.gamma * np.abs(delta_bar))
+            log_thr = np.log(self._sigma_gamma * np.abs(delta_bar))
         log_thr -= math.log(self.norm_upsilon_lt) + self._log_scale(l_now)
         threshold = np.exp(log_thr)  # 0 where e^{|l_i|} would overflow
-        self.underflow += int((threshold == 0).sum())
+        self.underflow += len(threshold) - np.count_nonzero(threshold)
         return np.abs(e) - threshold
 
     def _interval_45(self, l_now: np.ndarray) -> np.ndarray:
@@ -224,7 +230,7 @@ class CircleFormation(Law):
         p = self.p
         log_tau = math.log(TWO_PI / (p.phi * (p.b + 1) * self.norm_lt)) - self._log_scale(l_now)
         tau = np.exp(log_tau)
-        self.underflow += int((tau == 0).sum())
+        self.underflow += len(tau) - np.count_nonzero(tau)
         return tau
 
     def summary(self) -> dict[str, object]:

@@ -20,7 +20,7 @@ from formation_mj.observations import PoseObservation
 
 def rotation(theta: float) -> np.ndarray:
     """(2, 2) R(theta), eq. (8)."""
-    c, s = np.cos(theta), np.sin(theta)
+    c, s = math.cos(theta), math.sin(theta)
     return np.array([[c, -s], [s, c]])
 
 
@@ -110,7 +110,6 @@ class TvfLaw(Law):
     Each call maps one observation to (v_i, w_i) for every robot, and the signals the metrics use.
     """
 
-    TURN = np.array([-1.0, 1.0])
     command = "unicycle"
 
     def __init__(self, params: TvfParams) -> None:
@@ -138,15 +137,15 @@ class TvfLaw(Law):
         """
         p, n, ell = self.p, self.leader, self.p.front_point
         theta, v, w = obs.poses[:, 2], obs.velocities[:, 0], obs.velocities[:, 1]
+        c, s = np.cos(theta), np.sin(theta)
         heading = np.empty_like(obs.velocities)
-        heading[:, 0], heading[:, 1] = np.cos(theta), np.sin(theta)
-        normal = heading[:, ::-1] * self.TURN  # heading turned by +90 degrees
+        heading[:, 0], heading[:, 1] = c, s
         alpha = obs.poses[:, :2] + ell * heading  # eq. (2)
-        alpha_dot = (
-            v[:, None] * heading + (ell * w)[:, None] * normal
-        )  # A_i(theta_i) [v, w], eq. (3)
-        rot = rotation(obs.poses[n, 2])
-        drot = np.array([[-rot[1, 0], -rot[0, 0]], [rot[0, 0], -rot[1, 0]]]) * w[n]  # eq. (10)
+        lw = ell * w
+        alpha_dot = np.empty_like(alpha)  # A_i(theta_i) [v, w] = v heading + l w normal, eq. (3)
+        alpha_dot[:, 0], alpha_dot[:, 1] = v * c - lw * s, v * s + lw * c
+        rot = rotation(float(theta[n]))
+        drot = np.array([[-rot[1, 0], -rot[0, 0]], [rot[0, 0], -rot[1, 0]]]) * float(w[n])  # (10)
         mu, dmu = p.mu(t)
         # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
         alpha_star = self.averaging @ alpha + mu * p.c_bar @ rot.T
@@ -157,7 +156,6 @@ class TvfLaw(Law):
         e = alpha - alpha_star  # eqs. (14)-(15)
         beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
         u = -self.k * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
-        c, s = heading[:, 0], heading[:, 1]
         command = np.empty_like(u)  # A_i^-1 u = [heading . u, normal . u / l]
         command[:, 0] = c * u[:, 0] + s * u[:, 1]
         command[:, 1] = (c * u[:, 1] - s * u[:, 0]) / ell
