@@ -25,14 +25,21 @@
   Traction and tipping: one rear caster cannot give 5 m/s^2 in this footprint (with the caster at most
   0.055 m behind the axle and h = 0.022 m, the wheel-spin and caster-lift limits meet at about
   5.5 m/s^2 whatever the centre of mass), so there are two spring-loaded ball casters, front and rear,
-  L = 0.058 m from the axle. The casters' contacts are softer (solref 0.008 against the wheels' 0.005),
-  so at rest the wheels carry 72 % of the weight (3.83 N, measured). Starting or braking at 4.7 m/s^2
-  moves load from one caster to the other; the wheels' load stays at 3.60 N or more and neither caster
-  unloads (both keep 0.08 N or more, measured). The wheels would spin above mu N_wheels / m =
-  3.60 / 0.54 = 6.7 m/s^2 (mu = 1), and if a caster did lift, above mu g / (1 + mu h / L) = 7.1 m/s^2:
-  1.4 times what the motors can give. Tipping needs g L / h = 26 m/s^2 (over a caster) or
-  g (b / 2) / h = 23 m/s^2 sideways (over a wheel). Pitch stays about 1e-4 rad, the chassis within
-  0.01 mm of its rest height.
+  L = 0.058 m from the axle. The casters' contacts are softer (solref 0.0113 against the wheels' 0.005:
+  one contact per wheel, so a caster's contact is sqrt(2) softer than when each wheel made two), so at
+  rest the wheels carry 72 % of the weight (3.82 N, measured). Starting or braking at 4.7 m/s^2
+  moves load from one caster to the other; the wheels' load stays at 3.43 N or more and neither caster
+  unloads (both keep 0.05 N or more, measured). The wheels would spin above mu N_wheels / m =
+  3.43 / 0.54 = 6.4 m/s^2 (mu = 1), and if a caster did lift, above mu g / (1 + mu h / L) = 7.1 m/s^2:
+  1.35 times what the motors can give. Tipping needs g L / h = 26 m/s^2 (over a caster) or
+  g (b / 2) / h = 23 m/s^2 sideways (over a wheel). Pitch stays under 3e-4 rad, the chassis within
+  0.02 mm of its rest height.
+  Contacts: four per robot, one under each wheel and one under each caster (a sphere of the wheel's
+  radius on the hinge rolls as a disc with a single contact; a cylinder made two, one at each rim
+  edge), and the shells meet only other shells. Five robots make 20 contacts (50 constraint rows)
+  where cylinder wheels made 30 (90): raw mj_step 11.4 k -> 15.4 k steps/s for tvf-quadrifolium's
+  five robots, 11.0 k -> 13.4 k for six (one run of each, this machine). The unicycle checks hold
+  as before, and the turn rate is closer (0.06 % against 0.5 %: no rim edge sinks in a turn).
   Wheel contacts: solref time constant 5 ms (2.5 timesteps; MuJoCo's floor is 2). MuJoCo's contact
   reference damping b_ref ~ 2 / (dmax * timeconst) makes a steady turn slip sideways by
   v_side / v = omega / b_ref: measured 0.28 % per rad/s (b_ref about 360 1/s), so under 1 % for
@@ -49,22 +56,26 @@
       <joint damping="0" armature="1e-4" frictionloss="0"/>
       <default class="wheel">
         <joint type="hinge" axis="0 1 0"/>
-        <!-- Thin contact tread (2 mm): MuJoCo puts a cylinder's floor contacts at both rim edges, and a
-          wide tread scrubs and chatters in turns. priority: these solref/friction win over the floor. -->
-        <geom type="cylinder" size="0.021 0.001" zaxis="0 1 0" friction="1 0.005 0.0001" condim="3"
-          solref="0.005 1" priority="1" contype="1" conaffinity="1" group="3"/>
+        <!-- Contact wheel: a sphere of the wheel's radius on the axle, so one point contact under the
+          axle (the unicycle's rolling contact), where a cylinder gives two, one at each rim edge. The
+          wheel is a hinge, so the sphere rolls as a disc. priority: these solref/friction win over the
+          floor. It touches the floor only (bit 1): robots meet through their shells. -->
+        <geom type="sphere" size="0.021" friction="1 0.005 0.0001" condim="3" solref="0.005 1"
+          priority="1" contype="1" conaffinity="1" group="3"/>
         <velocity kv="0.05" ctrlrange="-47.619048 47.619048" forcerange="-0.05 0.05"/>
       </default>
       <default class="caster">
         <!-- Spring-loaded ball: a softer contact than the wheels', so the wheels keep most of the load. -->
-        <geom type="sphere" size="0.006" condim="1" priority="1" friction="0 0 0" solref="0.008 1"
+        <geom type="sphere" size="0.006" condim="1" priority="1" friction="0 0 0" solref="0.0113 1"
           contype="1" conaffinity="1" group="3"/>
       </default>
       <default class="visual">
         <geom contype="0" conaffinity="0" group="2" density="0"/>
       </default>
       <default class="collision">
-        <geom contype="1" conaffinity="1" group="3"/>
+        <!-- The shell touches other robots' shells only (bit 3): with 6 mm of floor clearance a
+          shell-floor pair never makes a contact, and is not tested every step. -->
+        <geom contype="4" conaffinity="4" group="3"/>
       </default>
     </default>
   </default>

@@ -118,8 +118,8 @@ def test_scene_names_everything_and_steps_10_s_cleanly():
 
 # Unicycle check. Tolerances: 5 % on v and omega, 1 % of v sideways (the benchmark's promise).
 # What the model gives (measured, 2 ms step): v within 0.03 % (contact penetration of about 0.01 mm
-# shortens the rolling radius); omega within 0.5 % (the outer wheel, loaded more in a turn, sinks
-# more); sideways speed / v = omega / b_ref with MuJoCo's contact reference damping b_ref, measured
+# shortens the rolling radius); omega within 0.06 % (one point contact under each wheel);
+# sideways speed / v = omega / b_ref with MuJoCo's contact reference damping b_ref, measured
 # 0.28 % per rad/s at the wheels' 5 ms contact time constant (0.58 % at 2 rad/s, 0.87 % at 3 rad/s):
 # wheel friction holds the robot, and the small residue is MuJoCo's constraint stabilisation, not
 # code. The 1 % bound holds for |omega| up to 3 rad/s and fails above about 3.4 rad/s; the turn rates
@@ -167,7 +167,7 @@ def test_reversal_is_torque_limited_and_stays_level(one_robot):
     at +0.8 m/s, and switches to -0.8 m/s 1 s later.
 
     Measured: 0.342 s from the switch to 99 % of -0.8 m/s (1.6 m/s / 4.72 m/s^2 = 0.339 s); chassis
-    height within 0.01 mm of rest, tilt 0.11 mrad at most; wheels' floor load 3.59 N or more of the
+    height within 0.02 mm of rest, tilt 0.22 mrad at most; wheels' floor load 3.43 N or more of the
     5.30 N weight, every wheel and both casters in contact at every step.
     """
     model = one_robot
