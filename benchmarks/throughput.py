@@ -1,68 +1,125 @@
-"""Closed-loop throughput of a scenario on the MuJoCo plant, as a ratio to raw mj_step.
+"""Closed-loop throughput of every scenario, beside bare mj_step on the same model, with the loop's
+own floor.
 
-Both are measured in this process on the same compiled model, interleaved, and the medians compared
-(the machine is shared and noisy: ratios are stable, absolute numbers drift). The raw baseline steps
-the same scene with the wheels held at a steady cruise command, so it pays for the same contacts.
+For each scenario and plant: the run's physics steps per wall second, and on MuJoCo bare
+``mj_step`` on the same model right after it (``runner.run(baseline=True)``), their ratio, and the
+shares of the loop's time (physics, observe + actuate, law, network, recording). The floor is the
+same loop with the law replaced by a held zero command: what observing, actuating, recording and
+stepping cost with no law at all, the best ratio this loop could reach with an instantaneous law.
+Medians over repeats (the machine is shared and noisy: ratios are stable, absolutes drift).
 
-    python benchmarks/throughput.py [SCENARIO] [--duration S] [--repeats R] [--set KEY=VALUE ...]
+    python benchmarks/throughput.py [SCENARIO ...] [--duration S] [--repeats R] [--out DIR]
+
+Writes DIR/throughput.md and DIR/throughput.json (default DIR: reports/throughput).
 """
 
 import argparse
 import json
 import statistics
 import time
+from pathlib import Path
 
-import mujoco
 import numpy as np
 
-from formation_mj import spec
-from formation_mj.runner import run, setup
+from formation_mj import spec, throughput
+from formation_mj.evaluate import judge
+from formation_mj.recording import Recording
+from formation_mj.registry import PAPERS
+from formation_mj.runner import control_steps, run, sampled, setup
+
+# Seed 004's continuous loop takes about a second per simulated 10 ms: a short window of it.
+ARM_DURATION = 0.1
 
 
-def raw_steps_per_s(model: mujoco.MjModel, poses_plant, steps: int) -> float:
-    """Physics steps per wall second of bare ``mj_step`` on ``model``, robots driving."""
-    data = mujoco.MjData(model)
-    wheels, _ = poses_plant.wheel_speeds(np.tile([0.5, 0.3], (poses_plant.n, 1)))
-    data.ctrl[poses_plant._ctrl] = wheels
+class HeldZero:
+    """A law that commands zero every period and records nothing: the loop's floor."""
+
+    network = None
+
+    def __init__(self, n: int) -> None:
+        self.zero, self.constants = np.zeros((n, 2)), {}
+
+    def step(self, t: float, obs) -> tuple[np.ndarray, dict]:
+        return self.zero, {}
+
+
+def floor_ratio(s: spec.ScenarioSpec, duration: float) -> float | None:
+    """Physics steps per wall second of the sampled loop with a held zero command, over bare
+    mj_step on the same model; None where the scenario does not run the sampled loop on MuJoCo."""
+    if PAPERS[s.law.kind].loop(s.law) is not None or "mujoco" not in s.plants:
+        return None
+    _, plant = setup(s, "mujoco", s.run.seed)
+    steps = control_steps(s, "mujoco", duration)
+    rec = Recording(t=np.arange(steps) * s.run.period("mujoco"))
     start = time.perf_counter()
-    mujoco.mj_step(model, data, nstep=steps)
-    return steps / (time.perf_counter() - start)
+    sampled(HeldZero(plant.n), plant, rec, None)
+    loop = plant.physics_steps / (time.perf_counter() - start)
+    return loop / plant.raw_rate(plant.physics_steps)
+
+
+def measure(name: str, duration: float, repeats: int) -> list[dict]:
+    """Median throughput rows of one scenario, one per plant, with the floor on MuJoCo."""
+    s = spec.load(name)
+    length = ARM_DURATION if s.law.kind == "taskspace" else min(duration, s.run.duration)
+    out = []
+    for plant in s.plants:
+        rows = [
+            throughput.row(judge(run(s, plant, duration=length, baseline=True)))
+            for _ in range(repeats)
+        ]
+        row = {
+            k: statistics.median(r[k] for r in rows)
+            if isinstance(rows[0][k], float)
+            else rows[0][k]
+            for k in rows[0]
+        }
+        row["duration_s"], row["repeats"] = length, repeats
+        floors = [floor_ratio(s, length) for _ in range(repeats)] if plant == "mujoco" else []
+        row["floor_ratio"] = statistics.median(floors) if floors and None not in floors else None
+        out.append(row)
+        print(json.dumps(row), flush=True)
+    return out
+
+
+def markdown(rows: list[dict]) -> list[str]:
+    """The table of throughput.table's columns, with the floor beside the ratio."""
+    shares = [name for name, _ in throughput.SHARES]
+    head = ["scenario", "plant", "sim s", "periods/s", "steps/s", "raw/s", "ratio", "floor",
+            "in-loop mj_step / raw", *(f"{s} share" for s in shares)]  # fmt: skip
+
+    def f(x, spec_):
+        return "n/a" if x is None else format(x, spec_)
+
+    lines = ["| " + " | ".join(head) + " |", "|---|---|" + "---:|" * (len(head) - 2)]
+    for r in rows:
+        cells = [r["scenario"], r["plant"], f(r["duration_s"], "g"), f(r["periods_per_s"], ".0f"),
+                 f(r["closed_loop_steps_per_s"], ".0f"), f(r["raw_steps_per_s"], ".0f"),
+                 f(r["ratio"], ".2f"), f(r["floor_ratio"], ".2f"),
+                 f(r["physics_in_loop_ratio"], ".2f")]  # fmt: skip
+        cells += ["n/a" if r[s] is None else f"{100 * r[s]:.0f} %" for s in shares]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
 
 
 def main() -> None:
-    """Measure and print a JSON line and a short table."""
+    """Measure every scenario named (default: all built-in ones) and write the table."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("scenario", nargs="?", default="tvf-quadrifolium")
-    ap.add_argument("--duration", type=float, default=20.0, help="simulated seconds per repeat")
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("scenarios", nargs="*", help="default: every built-in scenario")
+    ap.add_argument("--duration", type=float, default=20.0, help="simulated seconds per run")
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--out", type=Path, default=Path("reports/throughput"))
     args = ap.parse_args()
-    s = spec.load(args.scenario, args.set)
-    _, plant = setup(s, "mujoco", s.run.seed)
-    steps = round(args.duration / plant.model.opt.timestep)
-    raw, loop, rtf = [], [], []
-    for _ in range(args.repeats):
-        raw.append(raw_steps_per_s(plant.model, plant, steps))
-        r = run(s, "mujoco", duration=args.duration)
-        loop.append(r.physics_steps / r.wall_time_s)
-        rtf.append(r.sim_time_s / r.wall_time_s)
-    out = {
-        "scenario": s.name,
-        "robots": s.robots.n,
-        "timestep_s": plant.model.opt.timestep,
-        "control_period_s": s.run.period("mujoco"),
-        "raw_steps_per_s": statistics.median(raw),
-        "closed_loop_steps_per_s": statistics.median(loop),
-        "closed_loop_sim_s_per_wall_s": statistics.median(rtf),
-        "ratio": statistics.median(loop) / statistics.median(raw),
-        "repeats": args.repeats,
-    }
-    print(json.dumps(out))
-    print(
-        f"raw mj_step {out['raw_steps_per_s']:.0f} steps/s, closed loop "
-        f"{out['closed_loop_steps_per_s']:.0f} steps/s "
-        f"({out['closed_loop_sim_s_per_wall_s']:.1f} sim s per wall s): ratio {out['ratio']:.2f}"
+    rows = [r for n in args.scenarios or spec.builtin_names() for r in measure(n, args.duration,
+            args.repeats)]  # fmt: skip
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "throughput.json").write_text(json.dumps(rows, indent=1) + "\n")
+    table = "\n".join(markdown(rows))
+    (args.out / "throughput.md").write_text(
+        "# Closed-loop throughput beside bare mj_step\n\n"
+        f"Medians of {args.repeats} runs each; `floor`: the same loop with a held zero command "
+        "(no law).\n\n" + table + "\n"
     )
+    print(table)
 
 
 if __name__ == "__main__":

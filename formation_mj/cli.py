@@ -138,14 +138,16 @@ def _bench_one(job: tuple[str, str, float | None]) -> "Outcome":
     from formation_mj.runner import run
 
     name, plant, duration = job
-    return judge(run(spec.load(name), plant, duration=duration))
+    return judge(run(spec.load(name), plant, duration=duration, baseline=True))
 
 
 def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None:
     r = outcome.result
     elapsed = time.perf_counter() - start
+    # rough: the runs left take the mean time of those done (a suite's runs differ a lot)
+    left = f", about {elapsed / done * (total - done):.0f} s left" if done < total else ""
     print(
-        f"[{done}/{total}, {elapsed:.0f} s] {r.spec.name} on {r.plant}: "
+        f"[{done}/{total}, {elapsed:.0f} s{left}] {r.spec.name} on {r.plant}: "
         f"{'all claims pass' if outcome.passed else 'CLAIMS FAIL'} ({r.wall_time_s:.1f} s wall)",
         flush=True,
     )
@@ -155,9 +157,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
     from formation_mj import outputs, report, spec, sweep
 
-    names = [n for n in spec.builtin_names() if args.suite in spec.load(n).tags]
+    names = [
+        n
+        for n in spec.builtin_names()
+        if args.suite in (tags := spec.load(n).tags) and not set(args.skip) & set(tags)
+    ]
     if not names:
-        raise ScenarioError("--suite", args.suite, "no built-in scenario carries this tag")
+        skipped = f" and none of {', '.join(args.skip)}" if args.skip else ""
+        raise ScenarioError(
+            "--suite", args.suite, f"no built-in scenario carries this tag{skipped}"
+        )
     specs = [spec.load(n) for n in names]
     for s in specs:
         _check_run_args(s, args)
@@ -171,7 +180,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
             done.append(outcome)
             _bench_line(outcome, len(done), len(jobs), start)
         groups = [[o for o in done if o.result.spec.name == s.name] for s in specs]
-        passed = report.write(groups, folder, args.suite, figures=not args.no_figures)
+        wall = time.perf_counter() - start
+        passed = report.write(
+            groups, folder, args.suite, not args.no_figures, wall_s=wall, workers=workers
+        )
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
 
@@ -350,6 +362,13 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--duration", type=_duration, default=None, help="shorten every run (smoke)")
     b.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")
     b.add_argument("--no-figures", action="store_true", help="the report's numbers, no figures")
+    b.add_argument(
+        "--skip",
+        action="append",
+        default=[],
+        metavar="TAG",
+        help="leave out the suite's scenarios carrying TAG (e.g. seed-004)",
+    )
     w = sub.add_parser(
         "sweep", help="Monte Carlo over seeds (and a grid of overrides), in parallel"
     )

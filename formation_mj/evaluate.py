@@ -85,6 +85,8 @@ def summary(outcome: Outcome) -> dict:
             "seed_draws": list(r.seed_draws),
             "sim_time_s": r.sim_time_s,
             "wall_time_s": r.wall_time_s,
+            "phase_s": r.phase_s,
+            "raw_steps_per_s": r.raw_steps_per_s,
             "physics_steps": r.physics_steps,
             "control_period_s": r.period,
             "timestep_s": r.timestep,

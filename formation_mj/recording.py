@@ -92,6 +92,8 @@ class RunResult:
         seed_draws: the inputs the seed drew (``catalog.SEED_STREAMS`` names); empty: none.
         phase_s: the loop's wall time per phase (``Recording.phases``); wall times, like
             ``wall_time_s``, are not results: they differ between runs of the same seed.
+        raw_steps_per_s: bare ``mj_step`` on the same model, steps per wall second, where the run
+            was asked to measure it (``runner.run(baseline=True)``).
     """
 
     spec: "ScenarioSpec"
@@ -110,6 +112,7 @@ class RunResult:
     disturbances: list[np.ndarray] | None = None
     seed_draws: tuple[str, ...] = ()
     phase_s: dict[str, float] = field(default_factory=dict)
+    raw_steps_per_s: float | None = None
 
 
 def decimation(result: RunResult) -> np.ndarray:

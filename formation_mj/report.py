@@ -4,7 +4,7 @@ import json
 import math
 from pathlib import Path
 
-from formation_mj import __version__
+from formation_mj import __version__, throughput
 from formation_mj.evaluate import summary
 from formation_mj.formatting import cell, fmt
 from formation_mj.outputs import write_figures
@@ -97,10 +97,52 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
     return [*lines, ""]
 
 
-def write(groups: list[list[Outcome]], out: Path, suite: str, figures: bool = True) -> bool:
+def timing(outcomes: list[Outcome], wall_s: float, workers: int) -> list[str]:
+    """The suite's wall time, and its runs' wall times summed per paper."""
+    per_paper: dict[str, float] = {}
+    for o in outcomes:
+        seed = o.result.spec.paper.seed
+        per_paper[seed] = per_paper.get(seed, 0.0) + o.result.wall_time_s
+    papers = ", ".join(f"seed {k} {v:.0f} s" for k, v in sorted(per_paper.items()))
+    return [
+        f"Wall time: {wall_s:.0f} s for {len(outcomes)} runs on {workers} workers; the runs' own "
+        f"wall times summed per paper: {papers}.",
+        "",
+    ]
+
+
+def throughput_section(outcomes: list[Outcome]) -> list[str]:
+    """Every run's throughput, MuJoCo runs beside bare mj_step on their own model."""
+    return [
+        "## Throughput",
+        "",
+        "Physics steps per wall second of each closed loop, and of bare `mj_step` on the same "
+        "model from the run's last state with its last commands held (measured right after the run, "
+        "in the same process); the shares are of the sampled loop's own time (seed 004's "
+        "continuous loop does not time its phases). `mj_step in loop / raw` is the physics phase's "
+        "own rate against bare `mj_step`: what the Python between the steps costs the physics "
+        "itself, through the caches. One run on a shared machine: read the ratios, not the "
+        "absolutes.",
+        "",
+        *throughput.table(outcomes),
+        "",
+    ]
+
+
+def write(
+    groups: list[list[Outcome]],
+    out: Path,
+    suite: str,
+    figures: bool = True,
+    wall_s: float | None = None,
+    workers: int = 1,
+) -> bool:
     """report.md, report.json and (unless not ``figures``) the figures into ``out``; returns whether
-    every claim passed."""
+    every claim passed. ``wall_s``: the suite's wall time on ``workers`` processes, when known."""
     lines = [f"# formation-mj {__version__}: suite `{suite}`", ""]
+    everything = [o for g in groups for o in g]
+    if wall_s is not None:
+        lines += timing(everything, wall_s, workers)
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name
@@ -111,12 +153,22 @@ def write(groups: list[list[Outcome]], out: Path, suite: str, figures: bool = Tr
         tables = PAPERS[kind].report_tables
         if tables is not None:
             lines += tables([g for g in groups if g[0].result.spec.law.kind == kind])
-    passed = all(o.passed for g in groups for o in g)
+    lines += throughput_section(everything)
+    passed = all(o.passed for o in everything)
     lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
     (out / "report.md").write_text("\n".join(lines))
     (out / "report.json").write_text(
         json.dumps(
-            {"suite": suite, "version": __version__, "passed": passed, "scenarios": data}, indent=2
+            {
+                "suite": suite,
+                "version": __version__,
+                "passed": passed,
+                "wall_time_s": wall_s,
+                "workers": workers,
+                "scenarios": data,
+                "throughput": [throughput.row(o) for o in everything],
+            },
+            indent=2,
         )
         + "\n"
     )

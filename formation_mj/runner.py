@@ -19,6 +19,9 @@ from formation_mj.recording import Recording, RecordingSizeError, RunResult
 from formation_mj.registry import PAPERS
 from formation_mj.schema import ScenarioSpec
 
+# Most physics steps of a run's bare-mj_step baseline: a fifth of a second to a few seconds.
+BASELINE_STEPS = 50_000
+
 
 def seed_streams(seed: int) -> dict[str, np.random.Generator]:
     """Independent generators, one per named stream, from a single root seed."""
@@ -140,6 +143,7 @@ def run(
     seed: int | None = None,
     duration: float | None = None,
     progress: Progress | None = None,
+    baseline: bool = False,
 ) -> RunResult:
     """Run a scenario on one plant.
 
@@ -149,6 +153,8 @@ def run(
         seed: root seed; defaults to ``spec.run.seed``.
         duration: simulated time [s]; defaults to ``spec.run.duration``.
         progress: called with the completed fraction, about a hundred times per run.
+        baseline: also time bare ``mj_step`` on the MuJoCo plant's model after a sampled run, for
+            as many steps as the run took (at most BASELINE_STEPS): ``raw_steps_per_s``.
 
     Raises:
         ScenarioError: the plant is not offered by the scenario, or the periods do not fit.
@@ -171,6 +177,9 @@ def run(
         where = (spec.source, exc.key) if exc.key else _length_key(spec, asked)
         raise ScenarioError(*where, f"{duration:g} s is too long to record: {exc}") from None
     wall = time.perf_counter() - start
+    raw = None
+    if baseline and loop is sampled and hasattr(sim, "raw_rate"):
+        raw = sim.raw_rate(min(sim.physics_steps, BASELINE_STEPS))
     network = law.network
     if network is not None and "law" in rec.phases:  # the law's messages, timed by the network
         rec.phases["network"] = network.wall_s
@@ -185,6 +194,7 @@ def run(
         recording=rec,
         wall_time_s=wall,
         phase_s=dict(rec.phases),
+        raw_steps_per_s=raw,
         physics_steps=sim.physics_steps,
         sim_time_s=steps * period,
         timestep=sim.timestep,

@@ -70,3 +70,67 @@ def test_unknown_plant_for_scenario_is_a_scenario_error():
     s = spec.load("tvf-quadrifolium", ['plants=["ideal"]'])
     with pytest.raises(ScenarioError, match="not offered"):
         run(s, "mujoco", duration=0.1)
+
+
+def test_plant_views_read_and_write_mjdata_in_place():
+    """The plants' (N, k) views are MjData's own memory at the robots' addresses."""
+    import mujoco
+
+    from formation_mj.plants.base import rows
+
+    for name in ("tvf-quadrifolium", "circle-et-uniform"):
+        _, plant = setup(spec.load(name), "mujoco", 0)
+        inner = getattr(plant, "inner", plant)
+        data = inner.data
+        for buffer, index in ((data.qpos, inner._qpos), (data.qvel, inner._qvel)):
+            view = rows(buffer, index)
+            np.testing.assert_array_equal(view, buffer[index])
+            assert np.shares_memory(view, buffer)
+        servo = rows(data.ctrl, inner._ctrl)
+        servo[:] = np.arange(servo.size).reshape(servo.shape)
+        np.testing.assert_array_equal(data.ctrl[inner._ctrl], servo)
+        mujoco.mj_step(inner.model, data)  # MuJoCo still owns the memory: no copy was made
+    with pytest.raises(ValueError, match="laid out alike"):
+        rows(np.zeros(10), np.array([[0, 1], [3, 5]]))
+
+
+def test_another_models_warning_replays_to_a_sound_period():
+    """MuJoCo has one warning handler per process: a warning of another MjData replays the
+    period, which is sound, and the run goes on with the same bits as without it."""
+    import mujoco
+
+    from formation_mj.plants.base import MUJOCO_SAYS
+
+    s = spec.load("tvf-quadrifolium")
+    (_, quiet), (_, noisy) = setup(s, "mujoco", 0), setup(s, "mujoco", 0)
+    for plant in (quiet, noisy):
+        plant.actuate(np.tile([0.3, 0.5], (5, 1)))
+        plant.advance()
+    other = mujoco.MjData(noisy.model)
+    other.qvel[0] = np.inf
+    mujoco.mj_step(noisy.model, other)  # warns through the shared handler
+    assert MUJOCO_SAYS
+    quiet.advance()
+    noisy.advance()
+    assert not MUJOCO_SAYS
+    np.testing.assert_array_equal(quiet.data.qpos, noisy.data.qpos)
+    assert quiet.physics_steps == noisy.physics_steps == 10
+
+
+def test_the_loop_times_its_phases_and_the_baseline_its_model():
+    """The phases add up to the loop's wall time; the baseline is bare mj_step on the model."""
+    from formation_mj import throughput
+    from formation_mj.evaluate import judge
+
+    r = run(spec.load("circle-et-uniform"), "mujoco", duration=0.5, baseline=True)
+    assert set(r.phase_s) == {"observe", "law", "network", "actuate", "recording", "physics"}
+    assert all(v >= 0 for v in r.phase_s.values())
+    assert sum(r.phase_s.values()) == pytest.approx(r.wall_time_s, rel=0.05)
+    assert r.raw_steps_per_s > 0
+    row = throughput.row(judge(r))
+    assert row["ratio"] == pytest.approx(r.physics_steps / r.wall_time_s / r.raw_steps_per_s)
+    shares = [row[name] for name, _ in throughput.SHARES]
+    assert sum(shares) == pytest.approx(1.0)
+    ideal = run(spec.load("tvf-quadrifolium"), "ideal", duration=0.5, baseline=True)
+    assert ideal.raw_steps_per_s is None and "network" not in ideal.phase_s
+    assert throughput.row(judge(ideal))["network"] is None

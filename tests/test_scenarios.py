@@ -92,6 +92,7 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
         "seed",
         "sim_time_s",
         "wall_time_s",
+        "phase_s",
         "physics_steps",
         "metrics",
         "claims",
@@ -133,7 +134,9 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
     report = json.loads((out / "report.json").read_text())
     assert {spec.load(g["scenario"]).law.kind for g in report["scenarios"]} == {"circle", "tvf"}
     md = (out / "report.md").read_text()
-    assert "## Table 2 of seed 000" in md
+    assert "## Table 2 of seed 000" in md and "## Throughput" in md
+    assert len(report["throughput"]) == sum(len(g["runs"]) for g in report["scenarios"])
+    assert report["wall_time_s"] > 0 and report["workers"] == 1
     assert code == (0 if report["passed"] else 1)
     for group in report["scenarios"]:
         s = spec.load(group["scenario"])
@@ -170,3 +173,13 @@ def test_list_and_help_import_no_numerics():
     )
     out = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_bench_skips_the_scenarios_of_a_tag(tmp_path, capsys):
+    out = tmp_path / "reports"
+    argv = ["bench", "--suite", "front-point", "--out", str(out), "--duration", "0.1"]
+    assert main([*argv, "--workers", "1", "--no-figures", "--skip", "seed-000"]) in (0, 1)
+    report = json.loads((out / "report.json").read_text())
+    assert {spec.load(g["scenario"]).law.kind for g in report["scenarios"]} == {"tvf"}
+    assert main([*argv, "--skip", "seed-000", "--skip", "seed-001"]) == 2
+    assert "no built-in scenario" in capsys.readouterr().err

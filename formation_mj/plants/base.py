@@ -2,6 +2,7 @@
 and the whole number of physics steps in a control period."""
 
 import math
+import time
 from collections import deque
 
 import mujoco
@@ -135,6 +136,15 @@ class MujocoTeam:
         self.physics_steps += self.substeps
         if MUJOCO_SAYS:
             self._diverged()
+
+    def raw_rate(self, steps: int) -> float:
+        """Physics steps per wall second of bare ``mj_step`` on this plant's model, from a copy of
+        its state with its commands held: what a closed loop on this model is measured against."""
+        data = mujoco.MjData(self.model)
+        mujoco.mj_copyData(data, self.model, self.data)
+        start = time.perf_counter()
+        mujoco.mj_step(self.model, data, nstep=steps)
+        return steps / (time.perf_counter() - start)
 
     def _diverged(self) -> None:
         """Replay the period from its start, one step at a time, up to the step that fails; raise.
