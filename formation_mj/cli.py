@@ -155,7 +155,7 @@ def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
-    from formation_mj import outputs, report, spec, sweep
+    from formation_mj import outputs, report, runner, spec, sweep
 
     names = [
         n
@@ -171,18 +171,35 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for s in specs:
         _check_run_args(s, args)
     jobs = [(s.name, plant, args.duration) for s in specs for plant in s.plants]
+    # the runs of most control periods first, so that the longest does not start last
+    periods = {
+        (s.name, p): runner.control_steps(s, p, args.duration) for s in specs for p in s.plants
+    }
+    jobs.sort(key=lambda job: -periods[job[:2]])
     workers = args.workers or sweep.default_workers()
     start = time.perf_counter()
+
+    def group(s: "spec.ScenarioSpec") -> list["Outcome"]:  # one scenario's runs, in plant order
+        return sorted(
+            (o for o in done if o.result.spec.name == s.name),
+            key=lambda o: s.plants.index(o.result.plant),
+        )
+
     with outputs.staged(args.out) as folder:
         done: list[Outcome] = []
+        left = {s.name: len(s.plants) for s in specs}
+        drawn: dict[str, list[Path]] = {}
         # independent runs, seeded from the files: the same bits whatever the pool size
-        for outcome in sweep.parallel(_bench_one, jobs, workers):
+        for outcome in sweep.parallel(_bench_one, jobs, workers, ordered=False):
             done.append(outcome)
             _bench_line(outcome, len(done), len(jobs), start)
-        groups = [[o for o in done if o.result.spec.name == s.name] for s in specs]
-        wall = time.perf_counter() - start
+            s = outcome.result.spec
+            left[s.name] -= 1
+            if not left[s.name] and not args.no_figures:  # drawn while the pool runs the rest
+                drawn[s.name] = report.figures_of(group(s), folder)
+        groups = [group(s) for s in specs]
         passed = report.write(
-            groups, folder, args.suite, not args.no_figures, wall_s=wall, workers=workers
+            groups, folder, args.suite, not args.no_figures, drawn, start, workers
         )
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1

@@ -2,6 +2,7 @@
 
 import json
 import math
+import time
 from pathlib import Path
 
 from formation_mj import __version__, throughput
@@ -105,8 +106,8 @@ def timing(outcomes: list[Outcome], wall_s: float, workers: int) -> list[str]:
         per_paper[seed] = per_paper.get(seed, 0.0) + o.result.wall_time_s
     papers = ", ".join(f"seed {k} {v:.0f} s" for k, v in sorted(per_paper.items()))
     return [
-        f"Wall time: {wall_s:.0f} s for {len(outcomes)} runs on {workers} workers; the runs' own "
-        f"wall times summed per paper: {papers}.",
+        f"Wall time: {wall_s:.0f} s for {len(outcomes)} runs and their figures on {workers} "
+        f"workers; the runs' own wall times summed per paper: {papers}.",
         "",
     ]
 
@@ -129,25 +130,43 @@ def throughput_section(outcomes: list[Outcome]) -> list[str]:
     ]
 
 
+def figures_of(outcomes: list[Outcome], out: Path) -> list[Path]:
+    """One scenario's figures (one column per plant) into ``out``, named after the scenario."""
+    return write_figures(outcomes, out, prefix=f"{outcomes[0].result.spec.name}-")
+
+
 def write(
     groups: list[list[Outcome]],
     out: Path,
     suite: str,
     figures: bool = True,
-    wall_s: float | None = None,
+    drawn: dict[str, list[Path]] | None = None,
+    started: float | None = None,
     workers: int = 1,
 ) -> bool:
     """report.md, report.json and (unless not ``figures``) the figures into ``out``; returns whether
-    every claim passed. ``wall_s``: the suite's wall time on ``workers`` processes, when known."""
+    every claim passed.
+
+    Args:
+        drawn: scenario name -> its figures, already drawn with ``figures_of`` (bench draws a
+            scenario's as soon as its runs are in); the others are drawn here.
+        started: ``time.perf_counter()`` when the suite started: the report gives its wall time
+            on ``workers`` processes, to the last figure.
+    """
+    drawn = drawn or {}
+    pngs = {
+        g[0].result.spec.name: drawn.get(g[0].result.spec.name) or figures_of(g, out)
+        for g in groups
+        if figures
+    }
     lines = [f"# formation-mj {__version__}: suite `{suite}`", ""]
     everything = [o for g in groups for o in g]
-    if wall_s is not None:
-        lines += timing(everything, wall_s, workers)
+    if started is not None:
+        lines += timing(everything, time.perf_counter() - started, workers)
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name
-        pngs = write_figures(outcomes, out, prefix=f"{name}-") if figures else []
-        lines += scenario_section(outcomes, pngs, out)
+        lines += scenario_section(outcomes, pngs.get(name, []), out)
         data.append({"scenario": name, "runs": [summary(o) for o in outcomes]})
     for kind in dict.fromkeys(g[0].result.spec.law.kind for g in groups):  # in suite order
         tables = PAPERS[kind].report_tables
@@ -163,7 +182,7 @@ def write(
                 "suite": suite,
                 "version": __version__,
                 "passed": passed,
-                "wall_time_s": wall_s,
+                "wall_time_s": None if started is None else time.perf_counter() - started,
                 "workers": workers,
                 "scenarios": data,
                 "throughput": [throughput.row(o) for o in everything],

@@ -234,3 +234,19 @@ def test_a_new_papers_bad_key_is_one_line(toy, capsys):
     bad.write_text(TOY.replace('kind = "consensus"', 'kind = "consensos"'))
     assert main(["run", str(bad)]) == 2
     assert "law.kind: unknown law kind 'consensos'" in capsys.readouterr().err
+
+
+def test_figures_thin_long_lines_without_losing_a_peak():
+    import numpy as np
+
+    from formation_mj.plots import envelope
+
+    t = np.arange(100_003.0)
+    y = np.sin(t / 50) + 5 * (t == 777) - 7 * (t == 5555)
+    tt, yy = envelope(t, y)
+    assert len(tt) <= 2 * 2000 + 3 < len(t)
+    assert (yy.max(), yy.min()) == (y.max(), y.min())  # every bucket's extremes are kept
+    assert (np.diff(tt) > 0).all() and tt[0] == 0 and tt[-1] == t[-1]
+    np.testing.assert_array_equal(yy, y[tt.astype(int)])
+    short = np.arange(10.0)
+    assert envelope(short, short)[0] is short  # a short line is drawn as it is

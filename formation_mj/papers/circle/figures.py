@@ -4,7 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
-from formation_mj.plots import figure_row, plt, save
+from formation_mj.plots import envelope, figure_row, plt, save
 from formation_mj.recording import Outcome
 
 
@@ -52,11 +52,12 @@ def convergence(outcomes: list[Outcome], path: Path) -> None:
         spacing = np.abs(cols["alpha"] - np.array(law.desired_angles))
         effort = np.linalg.norm(cols["commands"], axis=-1)
         for i in range(spacing.shape[1]):
-            grid[0, col].semilogy(t, np.maximum(spacing[:, i], 1e-12), lw=0.8, label=f"R{i + 1}")
-            grid[1, col].semilogy(
-                t, np.maximum(np.abs(cols["radius"][:, i] - law.radius), 1e-12), lw=0.8
+            radius = np.abs(cols["radius"][:, i] - law.radius)
+            grid[0, col].semilogy(
+                *envelope(t, np.maximum(spacing[:, i], 1e-12)), lw=0.8, label=f"R{i + 1}"
             )
-            grid[2, col].semilogy(t, np.maximum(effort[:, i], 1e-12), lw=0.8)
+            grid[1, col].semilogy(*envelope(t, np.maximum(radius, 1e-12)), lw=0.8)
+            grid[2, col].semilogy(*envelope(t, np.maximum(effort[:, i], 1e-12)), lw=0.8)
         grid[0, col].set(title=f"{o.result.plant} plant", ylabel="|alpha_i - alpha_i*| [rad]")
         grid[1, col].set(ylabel=f"| ||p_i - p_0|| - r | [m], r = {law.radius:g}")
         grid[2, col].set(ylabel="||u_i|| [m/s]", xlabel="t [s]")

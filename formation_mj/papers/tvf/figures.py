@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 
 from formation_mj.geometry import pair_distances
-from formation_mj.plots import figure_row, plt, save
+from formation_mj.plots import envelope, figure_row, plt, save
 from formation_mj.recording import Outcome
 
 
@@ -59,7 +59,7 @@ def errors(outcomes: list[Outcome], path: Path) -> None:
     for ax, o in zip(axes, outcomes, strict=True):
         t, err = o.result.recording.t, o.result.recording.columns["error"]
         for i in range(err.shape[1]):
-            ax.semilogy(t, np.maximum(err[:, i], 1e-12), lw=0.9, label=f"e{i + 1}")
+            ax.semilogy(*envelope(t, np.maximum(err[:, i], 1e-12)), lw=0.9, label=f"e{i + 1}")
         for c in spec.claims:
             if c.check == "below_after" and c.signal in ("leader_error", "formation_error"):
                 ax.plot([c.after, t[-1]], [c.bound, c.bound], "r:", lw=1, label=f"{c.id} bound")
@@ -79,7 +79,7 @@ def distances(outcomes: list[Outcome], path: Path) -> None:
         t = o.result.recording.t
         dist = pair_distances(o.result.recording.columns["front_points"])
         for p in range(dist.shape[1]):
-            ax.plot(t, dist[:, p], lw=0.8, label=labels[p])
+            ax.plot(*envelope(t, dist[:, p]), lw=0.8, label=labels[p])
         ax.axhline(spec.law.d, color="r", ls="--", lw=1, label="d")
         ax.set(
             title=f"{o.result.plant} plant, min {dist.min():.4f} m",
