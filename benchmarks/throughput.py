@@ -25,14 +25,15 @@ from formation_mj import spec, throughput
 from formation_mj.evaluate import judge
 from formation_mj.recording import Recording
 from formation_mj.registry import PAPERS
-from formation_mj.runner import control_steps, run, sampled, setup
+from formation_mj.runner import BASELINE_STEPS, control_steps, run, sampled, setup
 
 # Seed 004's continuous loop takes about a second per simulated 10 ms: a short window of it.
 ARM_DURATION = 0.1
 
 
 class HeldZero:
-    """A law that commands zero every period and records nothing: the loop's floor."""
+    """A law that commands zero every period and has no signals of its own (the loop still
+    records the observation, the commands and the demand ratios): the loop's floor."""
 
     network = None
 
@@ -45,8 +46,9 @@ class HeldZero:
 
 def floor_ratio(s: spec.ScenarioSpec, duration: float) -> float | None:
     """Physics steps per wall second of the sampled loop with a held zero command, over bare
-    mj_step on the same model; None where the scenario does not run the sampled loop on MuJoCo."""
-    if PAPERS[s.law.kind].loop(s.law) is not None or "mujoco" not in s.plants:
+    mj_step on the same model; None but for mobile robots in the sampled loop on MuJoCo (the
+    zero command is a planar one)."""
+    if PAPERS[s.law.kind].loop(s.law) is not None or s.law.team != "mobile":
         return None
     _, plant = setup(s, "mujoco", s.run.seed)
     steps = control_steps(s, "mujoco", duration)
@@ -54,7 +56,7 @@ def floor_ratio(s: spec.ScenarioSpec, duration: float) -> float | None:
     start = time.perf_counter()
     sampled(HeldZero(plant.n), plant, rec, None)
     loop = plant.physics_steps / (time.perf_counter() - start)
-    return loop / plant.raw_rate(plant.physics_steps)
+    return loop / plant.raw_rate(min(plant.physics_steps, BASELINE_STEPS))
 
 
 def measure(name: str, duration: float, repeats: int) -> list[dict]:

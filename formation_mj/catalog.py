@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from formation_mj.registry import PAPERS
 from formation_mj.resources import data_dir
 
 PLANTS = ("ideal", "mujoco")  # a scenario's plants when its file names none
@@ -26,6 +27,11 @@ def scenario_dir() -> Path:
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios, sorted."""
     return sorted(p.stem for p in scenario_dir().glob("*.toml"))
+
+
+def in_order(drawn: set[str] | tuple[str, ...]) -> tuple[str, ...]:
+    """Seed stream names in SEED_STREAMS order."""
+    return tuple(name for name in SEED_STREAMS if name in drawn)
 
 
 def team_draws(robots: Mapping[str, Any]) -> tuple[str, ...]:
@@ -52,7 +58,8 @@ def entries() -> list[Entry]:
     out = []
     for name in builtin_names():
         raw = tomllib.loads((scenario_dir() / f"{name}.toml").read_text(encoding="utf-8"))
-        paper = raw.get("paper", {})
+        paper, law = raw.get("paper", {}), raw.get("law", {})
+        draws = {*team_draws(raw.get("robots", {})), *PAPERS.seed_draws(law.get("kind"), law)}
         out.append(
             Entry(
                 name=raw.get("name", name),
@@ -60,7 +67,7 @@ def entries() -> list[Entry]:
                 section=paper.get("section", ""),
                 plants=tuple(raw.get("plants", PLANTS)),
                 tags=tuple(raw.get("tags", ())),
-                seed_draws=team_draws(raw.get("robots", {})),
+                seed_draws=in_order(draws),
             )
         )
     return out

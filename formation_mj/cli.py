@@ -155,8 +155,13 @@ def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
-    from formation_mj import outputs, report, runner, spec, sweep
+    from formation_mj import catalog, outputs, report, runner, spec, sweep
+    from formation_mj.registry import PAPERS
 
+    known = {t for e in catalog.entries() for t in e.tags}
+    for tag in args.skip:  # a typo would silently run everything
+        if tag not in known:
+            raise ScenarioError("--skip", tag, "no built-in scenario carries this tag")
     names = [
         n
         for n in spec.builtin_names()
@@ -171,11 +176,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
     for s in specs:
         _check_run_args(s, args)
     jobs = [(s.name, plant, args.duration) for s in specs for plant in s.plants]
-    # the runs of most control periods first, so that the longest does not start last
-    periods = {
-        (s.name, p): runner.control_steps(s, p, args.duration) for s in specs for p in s.plants
+    # the longest first, so that none starts last: papers with a loop of their own (seed 004's
+    # continuous law, seconds per simulated 10 ms), then the runs of most control periods
+    cost = {
+        (s.name, p): (
+            PAPERS[s.law.kind].loop(s.law) is None,
+            -runner.control_steps(s, p, args.duration),
+        )
+        for s in specs
+        for p in s.plants
     }
-    jobs.sort(key=lambda job: -periods[job[:2]])
+    jobs.sort(key=lambda job: cost[job[:2]])
     workers = args.workers or sweep.default_workers()
     start = time.perf_counter()
 
@@ -198,9 +209,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
             if not left[s.name] and not args.no_figures:  # drawn while the pool runs the rest
                 drawn[s.name] = report.figures_of(group(s), folder)
         groups = [group(s) for s in specs]
-        passed = report.write(
-            groups, folder, args.suite, not args.no_figures, drawn, start, workers
-        )
+        pool = min(workers, len(jobs))  # the processes the runs had (sweep.parallel)
+        passed = report.write(groups, folder, args.suite, not args.no_figures, drawn, start, pool)
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
 

@@ -40,7 +40,7 @@ class Law(Protocol):
 
     def step(self, t: float, obs: Observation) -> tuple[Any, Signals]:
         """One sample at time t [s]: the command to hold until the next, and the signals to record
-        (name -> array, one row per sample)."""
+        (name -> array, one row per sample; the same names, shapes and types every sample)."""
         ...
 
     def summary(self) -> dict[str, Any]:

@@ -53,18 +53,24 @@ class Network:
                 self._pending.append((k + self.delay, links, np.array(values, dtype=float)))
             else:
                 self._put(links, values)
+        self._deliver(k)
         self.wall_s += time.perf_counter() - start
 
     def receive(self, k: int) -> np.ndarray:
-        """(N, N) latest values delivered by sample k (NaN: nothing received yet)."""
-        if self._pending:
-            start = time.perf_counter()
+        """(N, N) latest values delivered by sample k (NaN: nothing received yet): the network's
+        own inbox, to read at once (later deliveries overwrite it in place)."""
+        start = time.perf_counter()
+        self._deliver(k)
+        self.wall_s += time.perf_counter() - start
+        return self.inbox
+
+    def _deliver(self, k: int) -> None:
+        """Deliver the delayed messages due by sample k (in sending order)."""
+        if self._pending and self._pending[0][0] <= k:
             due = [m for m in self._pending if m[0] <= k]
             self._pending = [m for m in self._pending if m[0] > k]
             for _, links, values in due:
                 self._put(links, values)
-            self.wall_s += time.perf_counter() - start
-        return self.inbox
 
     def _put(self, links: np.ndarray, values: np.ndarray) -> None:
         """Deliver values[j] to every i with links[i, j], in place."""

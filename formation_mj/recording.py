@@ -43,13 +43,17 @@ class Recording:
             raise RecordingSizeError(size, self.budget, key)
 
     def write(self, k: int, row: dict[str, np.ndarray]) -> None:
-        """Store row k; the first row allocates the columns, and every row has its names.
+        """Store row k. The first row allocates the columns: every row has the same names (a
+        law's signals are the same every sample).
 
         Raises:
             RecordingSizeError: the first row, times the rows, is more than ``budget`` bytes.
+            ValueError: a row's names are not the first row's.
         """
         if not self._targets:
             self._allocate(row)
+        if len(row) != len(self._targets):
+            raise ValueError(f"row {k} has {sorted(row)}, not {sorted(self.columns)}")
         for name, col in self._targets:
             col[k] = row[name]
 
@@ -57,7 +61,7 @@ class Recording:
         self.reserve(sum(np.asarray(v).nbytes for v in row.values()) * len(self.t))
         for name, value in row.items():
             value = np.asarray(value)
-            col = self.columns.setdefault(name, np.zeros((len(self.t), *value.shape), value.dtype))
+            col = self.columns[name] = np.zeros((len(self.t), *value.shape), value.dtype)
             self._targets.append((name, col))
 
 
@@ -81,7 +85,8 @@ class RunResult:
         seed: the root seed.
         period: control period [s].
         recording: the columns.
-        wall_time_s, sim_time_s: the loop's wall time and the simulated time [s].
+        wall_time_s, sim_time_s: the loop's wall time and the simulated time [s] (wall times,
+            here and in ``phase_s``, are not results: they differ between runs of one seed).
         physics_steps: integrator steps (continuous laws: right-hand-side evaluations).
         timestep: the plant's integration step [s].
         constants: the law's derived constants (name -> number).
@@ -90,8 +95,6 @@ class RunResult:
         limited: whether the plant's actuators have limits (demand ratios mean something).
         disturbances: the plant's true constant disturbances per robot, where it has any.
         seed_draws: the inputs the seed drew (``catalog.SEED_STREAMS`` names); empty: none.
-        phase_s: the loop's wall time per phase (``Recording.phases``); wall times, like
-            ``wall_time_s``, are not results: they differ between runs of the same seed.
         raw_steps_per_s: bare ``mj_step`` on the same model, steps per wall second, where the run
             was asked to measure it (``runner.run(baseline=True)``).
     """
@@ -111,8 +114,12 @@ class RunResult:
     limited: bool = False
     disturbances: list[np.ndarray] | None = None
     seed_draws: tuple[str, ...] = ()
-    phase_s: dict[str, float] = field(default_factory=dict)
     raw_steps_per_s: float | None = None
+
+    @property
+    def phase_s(self) -> dict[str, float]:
+        """The loop's wall seconds per phase (``Recording.phases``)."""
+        return self.recording.phases
 
 
 def decimation(result: RunResult) -> np.ndarray:

@@ -2,22 +2,26 @@
 
 A new paper is a new folder ``formation_mj/papers/<paper>/`` and one line below. The folder's
 ``config.py`` names its ``[law]`` model ``CONFIG`` and its ``kind.py`` its PaperKind ``KIND``; each
-is imported on first use, so reading a scenario imports its paper's config alone (``list`` and
-``--help`` import no law, plant or dynamics), and running it imports that one paper.
+is imported on first use, so reading a scenario imports its paper's config alone, and running it
+imports that one paper. A law that draws from the seed says which streams, from its ``[law]``
+table, in the package's own ``__init__.py`` (``seed_draws(table)``): ``list`` reads it there,
+without NumPy or pydantic.
 """
 
 import importlib
 from collections.abc import Iterator, Mapping
+from typing import TYPE_CHECKING, Any
 
-from formation_mj.kinds import PaperKind
-from formation_mj.schema import LawConfig
+if TYPE_CHECKING:  # importing the registry imports no paper and nothing numeric
+    from formation_mj.kinds import PaperKind
+    from formation_mj.schema import LawConfig
 
 
-class Registry(Mapping[str, PaperKind]):
+class Registry(Mapping[str, "PaperKind"]):
     """Papers by name, each given as the package that holds it or as a PaperKind already built;
     a name given twice is an error."""
 
-    def __init__(self, *kinds: PaperKind, **packages: str) -> None:
+    def __init__(self, *kinds: "PaperKind", **packages: str) -> None:
         self._packages: dict[str, str] = {}
         self._kinds: dict[str, PaperKind] = {}
         for name, package in packages.items():
@@ -30,7 +34,7 @@ class Registry(Mapping[str, PaperKind]):
         if name in self:
             raise ValueError(f"a paper named {name!r} is registered already")
 
-    def register(self, kind: PaperKind) -> PaperKind:
+    def register(self, kind: "PaperKind") -> "PaperKind":
         """Add a paper already built.
 
         Raises:
@@ -40,13 +44,21 @@ class Registry(Mapping[str, PaperKind]):
         self._kinds[kind.name] = kind
         return kind
 
-    def config(self, name: str) -> type[LawConfig]:
+    def config(self, name: str) -> "type[LawConfig]":
         """The ``[law]`` model of paper ``name``, without importing the rest of the paper."""
         if name in self._kinds:
             return self._kinds[name].config
         return importlib.import_module(f"{self._packages[name]}.config").CONFIG
 
-    def __getitem__(self, name: str) -> PaperKind:
+    def seed_draws(self, name: str, law: Mapping[str, Any]) -> tuple[str, ...]:
+        """The seed streams paper ``name``'s law draws from, given its ``[law]`` table: its
+        package's ``seed_draws(table)``, where it has one; none otherwise (or for a paper
+        registered built, or one not registered)."""
+        package = self._packages.get(name)
+        draws = getattr(importlib.import_module(package), "seed_draws", None) if package else None
+        return tuple(draws(law)) if draws else ()
+
+    def __getitem__(self, name: str) -> "PaperKind":
         kind = self._kinds.get(name)
         if kind is None:
             kind = importlib.import_module(f"{self._packages[name]}.kind").KIND

@@ -98,7 +98,7 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
     return [*lines, ""]
 
 
-def timing(outcomes: list[Outcome], wall_s: float, workers: int) -> list[str]:
+def timing(outcomes: list[Outcome], wall_s: float, workers: int, figures: bool) -> list[str]:
     """The suite's wall time, and its runs' wall times summed per paper."""
     per_paper: dict[str, float] = {}
     for o in outcomes:
@@ -106,8 +106,9 @@ def timing(outcomes: list[Outcome], wall_s: float, workers: int) -> list[str]:
         per_paper[seed] = per_paper.get(seed, 0.0) + o.result.wall_time_s
     papers = ", ".join(f"seed {k} {v:.0f} s" for k, v in sorted(per_paper.items()))
     return [
-        f"Wall time: {wall_s:.0f} s for {len(outcomes)} runs and their figures on {workers} "
-        f"workers; the runs' own wall times summed per paper: {papers}.",
+        f"Wall time: {wall_s:.0f} s for {len(outcomes)} runs{' and their figures' * figures} on "
+        f"{workers} worker{'s' * (workers > 1)}; the runs' own wall times summed per paper: "
+        f"{papers}.",
         "",
     ]
 
@@ -151,18 +152,19 @@ def write(
         drawn: scenario name -> its figures, already drawn with ``figures_of`` (bench draws a
             scenario's as soon as its runs are in); the others are drawn here.
         started: ``time.perf_counter()`` when the suite started: the report gives its wall time
-            on ``workers`` processes, to the last figure.
+            on ``workers`` processes (those the pool ran), to the last figure.
     """
     drawn = drawn or {}
     pngs = {
-        g[0].result.spec.name: drawn.get(g[0].result.spec.name) or figures_of(g, out)
+        (name := g[0].result.spec.name): drawn[name] if name in drawn else figures_of(g, out)
         for g in groups
         if figures
     }
     lines = [f"# formation-mj {__version__}: suite `{suite}`", ""]
     everything = [o for g in groups for o in g]
-    if started is not None:
-        lines += timing(everything, time.perf_counter() - started, workers)
+    wall_s = None if started is None else time.perf_counter() - started
+    if wall_s is not None:
+        lines += timing(everything, wall_s, workers, figures)
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name
@@ -182,7 +184,7 @@ def write(
                 "suite": suite,
                 "version": __version__,
                 "passed": passed,
-                "wall_time_s": None if started is None else time.perf_counter() - started,
+                "wall_time_s": wall_s,
                 "workers": workers,
                 "scenarios": data,
                 "throughput": [throughput.row(o) for o in everything],

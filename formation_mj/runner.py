@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from formation_mj import plants
-from formation_mj.catalog import SEED_STREAMS
+from formation_mj.catalog import SEED_STREAMS, in_order
 from formation_mj.errors import ConfigError, DivergenceError, ScenarioError
 from formation_mj.kinds import Law, Plant, Progress
 from formation_mj.observations import columns
@@ -19,8 +19,8 @@ from formation_mj.recording import Recording, RecordingSizeError, RunResult
 from formation_mj.registry import PAPERS
 from formation_mj.schema import ScenarioSpec
 
-# Most physics steps of a run's bare-mj_step baseline: a fifth of a second to a few seconds.
-BASELINE_STEPS = 50_000
+# Most physics steps of a run's bare-mj_step baseline: a fifth of a second to about a second.
+BASELINE_STEPS = 20_000
 
 
 def seed_streams(seed: int) -> dict[str, np.random.Generator]:
@@ -32,8 +32,7 @@ def seed_streams(seed: int) -> dict[str, np.random.Generator]:
 def seed_draws(spec: ScenarioSpec) -> tuple[str, ...]:
     """The inputs a scenario's seed draws (names of ``SEED_STREAMS``): empty where every run of it
     is the same whatever the seed."""
-    drawn = {*spec.robots.seed_draws, *spec.law.seed_draws}
-    return tuple(name for name in SEED_STREAMS if name in drawn)
+    return in_order({*spec.robots.seed_draws, *spec.law.seed_draws})
 
 
 def memory_budget() -> int:
@@ -193,7 +192,6 @@ def run(
         period=period,
         recording=rec,
         wall_time_s=wall,
-        phase_s=dict(rec.phases),
         raw_steps_per_s=raw,
         physics_steps=sim.physics_steps,
         sim_time_s=steps * period,

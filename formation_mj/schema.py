@@ -263,8 +263,10 @@ class LawConfig(Frozen):
     @property
     def seed_draws(self) -> tuple[str, ...]:
         """The seed streams (``catalog.SEED_STREAMS``) the law draws from in this configuration
-        (lossy networks, noisy sensors): none by default."""
-        return ()
+        (lossy networks, noisy sensors), as its paper's package says (``registry``)."""
+        from formation_mj.registry import PAPERS  # the registry names the configs: import late
+
+        return PAPERS.seed_draws(self.kind, self.model_dump())
 
 
 class Claim(Frozen):
@@ -329,7 +331,7 @@ class ScenarioSpec(Frozen):
         return config.model_validate(value, context=info.context)
 
     @model_validator(mode="after")
-    def _consistent(self, info: ValidationInfo) -> "ScenarioSpec":
+    def _consistent(self) -> "ScenarioSpec":
         team = type(self.law).team
         if self.robots.team != team:
             what = (

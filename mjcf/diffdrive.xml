@@ -59,15 +59,17 @@
         <!-- Contact wheel: a sphere of the wheel's radius on the axle, so one point contact under the
           axle (the unicycle's rolling contact), where a cylinder gives two, one at each rim edge. The
           wheel is a hinge, so the sphere rolls as a disc. priority: these solref/friction win over the
-          floor. It touches the floor only (bit 1): robots meet through their shells. -->
+          floor. contype 0, conaffinity 1: it touches the floor (contype 1) and nothing else, not
+          another robot's wheels or casters; robots meet through their shells. -->
         <geom type="sphere" size="0.021" friction="1 0.005 0.0001" condim="3" solref="0.005 1"
-          priority="1" contype="1" conaffinity="1" group="3"/>
+          priority="1" contype="0" conaffinity="1" group="3"/>
         <velocity kv="0.05" ctrlrange="-47.619048 47.619048" forcerange="-0.05 0.05"/>
       </default>
       <default class="caster">
-        <!-- Spring-loaded ball: a softer contact than the wheels', so the wheels keep most of the load. -->
+        <!-- Spring-loaded ball: a softer contact than the wheels', so the wheels keep most of the load.
+          It touches the floor only, as the wheels do. -->
         <geom type="sphere" size="0.006" condim="1" priority="1" friction="0 0 0" solref="0.0113 1"
-          contype="1" conaffinity="1" group="3"/>
+          contype="0" conaffinity="1" group="3"/>
       </default>
       <default class="visual">
         <geom contype="0" conaffinity="0" group="2" density="0"/>

@@ -250,3 +250,10 @@ def test_figures_thin_long_lines_without_losing_a_peak():
     np.testing.assert_array_equal(yy, y[tt.astype(int)])
     short = np.arange(10.0)
     assert envelope(short, short)[0] is short  # a short line is drawn as it is
+
+
+def test_each_registry_line_names_its_own_paper():
+    for name in PAPERS:
+        assert PAPERS[name].name == name
+        assert PAPERS[name].config is PAPERS.config(name)
+        assert PAPERS.config(name).model_fields["kind"].annotation.__args__ == (name,)

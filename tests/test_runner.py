@@ -90,7 +90,9 @@ def test_plant_views_read_and_write_mjdata_in_place():
         servo[:] = np.arange(servo.size).reshape(servo.shape)
         np.testing.assert_array_equal(data.ctrl[inner._ctrl], servo)
         mujoco.mj_step(inner.model, data)  # MuJoCo still owns the memory: no copy was made
-    with pytest.raises(ValueError, match="laid out alike"):
+    from formation_mj.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="laid out alike"):
         rows(np.zeros(10), np.array([[0, 1], [3, 5]]))
 
 
@@ -134,3 +136,25 @@ def test_the_loop_times_its_phases_and_the_baseline_its_model():
     ideal = run(spec.load("tvf-quadrifolium"), "ideal", duration=0.5, baseline=True)
     assert ideal.raw_steps_per_s is None and "network" not in ideal.phase_s
     assert throughput.row(judge(ideal))["network"] is None
+
+
+def test_a_state_gone_bad_in_a_periods_last_step_stops_that_period(monkeypatch):
+    """MuJoCo checks qpos and qvel before it integrates: the state the last physics step of a
+    period makes is checked before the law sees it, and named by that step."""
+    import mujoco
+
+    s = spec.load("tvf-quadrifolium")
+    _, plant = setup(s, "mujoco", 0)
+    dof = plant._qvel[1, 0]
+    step = mujoco.mj_step
+
+    def step_then_blow_up(model, data, nstep=1):  # R2 goes bad in the 10th step, the last of two
+        step(model, data, nstep=nstep)
+        if data.time >= 0.02 - 1e-9:
+            data.qvel[dof] = np.nan
+
+    monkeypatch.setattr(mujoco, "mj_step", step_then_blow_up)
+    plant.actuate(np.zeros((5, 2)))
+    plant.advance()
+    with pytest.raises(DivergenceError, match=r"physics step 10, from t = 0\.0180 s, R2 .*QVEL"):
+        plant.advance()

@@ -147,7 +147,7 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
 
 def test_list_shows_each_scenario_as_validated():
     """``list`` reads the files without validating them: what it shows is what ``spec.load``
-    makes of them (a paper whose law draws from the seed must say so in catalog.entries too)."""
+    makes of them."""
     from formation_mj import catalog, runner
 
     for entry in catalog.entries():
@@ -155,6 +155,20 @@ def test_list_shows_each_scenario_as_validated():
         assert (entry.name, entry.seed, entry.section) == (s.name, s.paper.seed, s.paper.section)
         assert (entry.plants, entry.tags) == (s.plants, s.tags)
         assert entry.seed_draws == runner.seed_draws(s)
+
+
+def test_a_papers_seed_draws_reach_list_and_the_run_alike(monkeypatch):
+    """A law that draws from the seed says so once, in its package; both views read it there."""
+    import formation_mj.papers.tvf as tvf
+    from formation_mj import catalog, runner
+
+    def lossy(law):  # as a paper with a lossy network would declare it
+        return ("network",) if law.get("k_f", 0) > 0 else ()
+
+    monkeypatch.setattr(tvf, "seed_draws", lossy, raising=False)
+    (entry,) = [e for e in catalog.entries() if e.name == "tvf-quadrifolium"]
+    assert entry.seed_draws == ("network",)
+    assert runner.seed_draws(spec.load("tvf-quadrifolium")) == ("network",)
 
 
 def test_list_and_help_import_no_numerics():
@@ -170,6 +184,25 @@ def test_list_and_help_import_no_numerics():
         "heavy = {'numpy', 'pydantic', 'mujoco', 'pinocchio', 'scipy', 'matplotlib', 'rerun',\n"
         "         'dm_control'}\n"
         "print(sorted(heavy & {m.split('.')[0] for m in sys.modules}))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True)
+    assert out.stdout.strip() == "[]"
+
+
+def test_a_run_imports_matplotlib_to_draw_and_rerun_to_record(tmp_path):
+    """Figures and recordings are sinks: a run that asks for neither imports neither, and an
+    ideal run never composes a MuJoCo scene (dm_control)."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys, contextlib, io\n"
+        "from formation_mj.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        f"    main(['run', 'circle-et-uniform', '--plant', 'ideal', '--duration', '0.1',\n"
+        f"          '--out', {str(tmp_path / 'out')!r}, '--no-figures'])\n"
+        "print(sorted({'matplotlib', 'rerun', 'dm_control', 'pinocchio', 'scipy'}\n"
+        "             & {m.split('.')[0] for m in sys.modules}))\n"
     )
     out = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True)
     assert out.stdout.strip() == "[]"

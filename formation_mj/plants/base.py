@@ -58,14 +58,17 @@ def rows(buffer: np.ndarray, index: np.ndarray) -> np.ndarray:
     at a fixed stride; anything else is refused.
 
     Raises:
-        ValueError: the addresses are not laid out so.
+        ConfigError: the addresses are not laid out so (a robot model whose joints or motors
+            come in another order).
     """
     n, k = index.shape
     start = int(index[0, 0])
     stride = int(index[1, 0]) - start if n > 1 else k
     expected = start + stride * np.arange(n)[:, None] + np.arange(k)
     if stride < k or not np.array_equal(index, expected):
-        raise ValueError("the robots' addresses are not laid out alike")
+        raise ConfigError(
+            "robots.model", "its joints and motors are not laid out alike for every robot"
+        )
     windows = np.lib.stride_tricks.sliding_window_view(buffer[start:], k, writeable=True)
     return windows[::stride][:n]
 
@@ -122,17 +125,22 @@ class MujocoTeam:
         """Step the physics through one control period; stop on a warning or a non-finite state,
         naming the physics step that failed (the period is replayed step by step to find it).
 
-        MuJoCo says the first warning of each kind through its handler, and a non-finite or huge
-        qpos, qvel or qacc is one (BADQPOS, BADQVEL, BADQACC): a period with nothing said is sound,
-        and checking that costs nothing beside the physics.
+        MuJoCo says the first warning of each kind through its handler (``listen_to_mujoco``), and
+        a non-finite or huge qpos, qvel or qacc is one (BADQPOS, BADQVEL, BADQACC): a period with
+        nothing said is sound. A step checks qpos and qvel before it integrates, so the state the
+        period's last step made is checked here (two loops over nq and nv, in C).
         """
+        model, data = self.model, self.data
         if self._start is None:  # the buffer of a period's start state, made once
-            self._start = np.empty(mujoco.mj_stateSize(self.model, _STATE))
+            self._start = np.empty(mujoco.mj_stateSize(model, _STATE))
             listen_to_mujoco()
-            if self.data.warning.number.any():  # it would not say these kinds again
-                raise DivergenceError("mujoco plant warned before its first step")
-        mujoco.mj_getState(self.model, self.data, self._start, _STATE)
-        mujoco.mj_step(self.model, self.data, nstep=self.substeps)
+            if (said := np.flatnonzero(data.warning.number)).size:  # not to be said again
+                names = ", ".join(mujoco.mjtWarning(int(k)).name for k in said)
+                raise DivergenceError(f"mujoco plant warned before its first step: {names}")
+        mujoco.mj_getState(model, data, self._start, _STATE)
+        mujoco.mj_step(model, data, nstep=self.substeps)
+        mujoco.mj_checkPos(model, data)
+        mujoco.mj_checkVel(model, data)
         self.physics_steps += self.substeps
         if MUJOCO_SAYS:
             self._diverged()
@@ -162,6 +170,10 @@ class MujocoTeam:
             began, qvel, seen = data.time, data.qvel.copy(), data.warning.number.copy()
             mujoco.mj_step(model, data)
             fresh = np.flatnonzero(data.warning.number > seen)
+            if not fresh.size:  # the state this step made, as advance checks it
+                mujoco.mj_checkPos(model, data)
+                mujoco.mj_checkVel(model, data)
+                fresh = np.flatnonzero(data.warning.number > seen)
             if fresh.size or not _finite(data):
                 break
         else:  # nothing failed: the period stands as replayed (MuJoCo is deterministic)

@@ -113,7 +113,7 @@ class FrontPointDrive:
     def actuate(self, u: np.ndarray) -> np.ndarray:
         """(N, 2) front-point velocities [m/s] -> wheel or unicycle commands; returns ratios."""
         c, s = self._heading
-        vw = np.empty_like(u)
+        vw = np.empty(u.shape)
         vw[:, 0], vw[:, 1] = c * u[:, 0] + s * u[:, 1], (c * u[:, 1] - s * u[:, 0]) / self.ell
         return self.inner.actuate(vw)
 
@@ -226,7 +226,7 @@ class MujocoDiffDrive(MujocoTeam):
     def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(N, 2) [left, right] wheel speeds [rad/s] after scaling, and (N,) demand/limit ratio."""
         half = 0.5 * self.track * vw[:, 1]
-        wheels = np.empty_like(vw)  # [left, right] = (v -+ w b / 2) / r
+        wheels = np.empty(vw.shape)  # [left, right] = (v -+ w b / 2) / r
         wheels[:, 0], wheels[:, 1] = vw[:, 0] - half, vw[:, 0] + half
         wheels /= self.wheel_radius
         ratio = np.maximum(np.abs(wheels[:, 0]), np.abs(wheels[:, 1])) / self.wheel_limit

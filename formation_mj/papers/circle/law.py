@@ -27,14 +27,16 @@ from formation_mj.observations import PointObservation
 TWO_PI = 2 * math.pi
 
 
-def ccw_angles(p_hat: np.ndarray) -> np.ndarray:
+def ccw_angles(p_hat: np.ndarray, plus: np.ndarray | None = None) -> np.ndarray:
     """(N,) alpha_i = angle p_i p_0 p_{i+}, counter-clockwise from p_hat_i to p_hat_{i+}, in [0, 2 pi).
 
     Args:
         p_hat: (N, 2) positions relative to the target, in label order [m].
+        plus: (N,) the index of each robot's i+ (default: the next label, i + 1 mod N).
     """
     theta = np.arctan2(p_hat[:, 1], p_hat[:, 0])
-    return np.mod(np.roll(theta, -1) - theta, TWO_PI)
+    following = np.roll(theta, -1) if plus is None else theta[plus]
+    return np.mod(following - theta, TWO_PI)
 
 
 def spacing_laplacian(alpha_star: np.ndarray) -> np.ndarray:
@@ -156,8 +158,7 @@ class CircleFormation(Law):
         p, k = self.p, round(t / self.h)
         p_hat = obs.positions - p.target  # eq. (5)
         x, y = p_hat[:, 0], p_hat[:, 1]
-        theta = np.arctan2(y, x)
-        alpha = np.mod(theta[self._next] - theta, TWO_PI)  # eq. (7), ccw_angles; alpha_i- of (9)
+        alpha = ccw_angles(p_hat, self._next)  # eq. (7), alpha_i; alpha_i- = alpha of i-, (9)
         squared = x * x + y * y  # ||p_hat_i||^2
         l_now = p.radius**2 - squared  # l_i(t)
         delta = alpha / p.alpha_star

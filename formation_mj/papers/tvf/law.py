@@ -20,7 +20,7 @@ from formation_mj.observations import PoseObservation
 
 def rotation(theta: float) -> np.ndarray:
     """(2, 2) R(theta), eq. (8)."""
-    c, s = math.cos(theta), math.sin(theta)
+    c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, -s], [s, c]])
 
 
@@ -144,7 +144,7 @@ class TvfLaw(Law):
         lw = ell * w
         alpha_dot = np.empty_like(alpha)  # A_i(theta_i) [v, w] = v heading + l w normal, eq. (3)
         alpha_dot[:, 0], alpha_dot[:, 1] = v * c - lw * s, v * s + lw * c
-        rot = rotation(float(theta[n]))
+        rot = rotation(theta[n])
         drot = np.array([[-rot[1, 0], -rot[0, 0]], [rot[0, 0], -rot[1, 0]]]) * float(w[n])  # (10)
         mu, dmu = p.mu(t)
         # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
