@@ -83,24 +83,13 @@ def measure(name: str, duration: float, repeats: int) -> list[dict]:
     return out
 
 
-def markdown(rows: list[dict]) -> list[str]:
-    """The table of throughput.table's columns, with the floor beside the ratio."""
-    shares = [name for name, _ in throughput.SHARES]
-    head = ["scenario", "plant", "sim s", "periods/s", "steps/s", "raw/s", "ratio", "floor",
-            "in-loop mj_step / raw", *(f"{s} share" for s in shares)]  # fmt: skip
-
-    def f(x, spec_):
-        return "n/a" if x is None else format(x, spec_)
-
-    lines = ["| " + " | ".join(head) + " |", "|---|---|" + "---:|" * (len(head) - 2)]
-    for r in rows:
-        cells = [r["scenario"], r["plant"], f(r["duration_s"], "g"), f(r["periods_per_s"], ".0f"),
-                 f(r["closed_loop_steps_per_s"], ".0f"), f(r["raw_steps_per_s"], ".0f"),
-                 f(r["ratio"], ".2f"), f(r["floor_ratio"], ".2f"),
-                 f(r["physics_in_loop_ratio"], ".2f")]  # fmt: skip
-        cells += ["n/a" if r[s] is None else f"{100 * r[s]:.0f} %" for s in shares]
-        lines.append("| " + " | ".join(cells) + " |")
-    return lines
+# throughput.table's columns, with the run's length and the floor beside the ratio.
+COLUMNS = (
+    ("sim s", "duration_s", "g"),
+    *throughput.COLUMNS[:4],
+    ("floor", "floor_ratio", ".2f"),
+    *throughput.COLUMNS[4:],
+)
 
 
 def main() -> None:
@@ -115,7 +104,7 @@ def main() -> None:
             args.repeats)]  # fmt: skip
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "throughput.json").write_text(json.dumps(rows, indent=1) + "\n")
-    table = "\n".join(markdown(rows))
+    table = "\n".join(throughput.table(rows, COLUMNS))
     (args.out / "throughput.md").write_text(
         "# Closed-loop throughput beside bare mj_step\n\n"
         f"Medians of {args.repeats} runs each; `floor`: the same loop with a held zero command "

@@ -158,15 +158,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from formation_mj import catalog, outputs, report, runner, spec, sweep
     from formation_mj.registry import PAPERS
 
-    known = {t for e in catalog.entries() for t in e.tags}
+    entries = catalog.entries()  # the tags as the files state them; the chosen ones validated
+    known = {t for e in entries for t in e.tags}
     for tag in args.skip:  # a typo would silently run everything
         if tag not in known:
             raise ScenarioError("--skip", tag, "no built-in scenario carries this tag")
-    names = [
-        n
-        for n in spec.builtin_names()
-        if args.suite in (tags := spec.load(n).tags) and not set(args.skip) & set(tags)
-    ]
+    names = [e.name for e in entries if args.suite in e.tags and not set(args.skip) & set(e.tags)]
     if not names:
         skipped = f" and none of {', '.join(args.skip)}" if args.skip else ""
         raise ScenarioError(

@@ -126,7 +126,7 @@ def throughput_section(outcomes: list[Outcome]) -> list[str]:
         "itself, through the caches. One run on a shared machine: read the ratios, not the "
         "absolutes.",
         "",
-        *throughput.table(outcomes),
+        *throughput.table([throughput.row(o) for o in outcomes]),
         "",
     ]
 

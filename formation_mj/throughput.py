@@ -44,36 +44,23 @@ def row(outcome: Outcome) -> dict[str, float | str | None]:
     }
 
 
-def table(outcomes: list[Outcome]) -> list[str]:
-    """Markdown: one row per run, MuJoCo runs with their raw baseline and ratio."""
-    head = [
-        "scenario",
-        "plant",
-        "control periods / s",
-        "steps / s",
-        "raw mj_step / s",
-        "ratio",
-        "mj_step in loop / raw",
-    ]
-    lines = [
-        "| " + " | ".join(head + [f"{name} share" for name, _ in SHARES]) + " |",
-        "|---|---|" + "---:|" * (len(head) - 2 + len(SHARES)),
-    ]
-    for o in outcomes:
-        values = row(o)
-        cells = [values["scenario"], values["plant"]]
-        cells += [
-            "n/a" if values[k] is None else format(values[k], f)
-            for k, f in (
-                ("periods_per_s", ".0f"),
-                ("closed_loop_steps_per_s", ".0f"),
-                ("raw_steps_per_s", ".0f"),
-                ("ratio", ".2f"),
-                ("physics_in_loop_ratio", ".2f"),
-            )
-        ]
-        cells += [
-            "n/a" if values[name] is None else f"{100 * values[name]:.0f} %" for name, _ in SHARES
-        ]
-        lines.append("| " + " | ".join(str(c) for c in cells) + " |")
+# The table's number columns: (header, key of a row, format).
+COLUMNS = (
+    ("control periods / s", "periods_per_s", ".0f"),
+    ("steps / s", "closed_loop_steps_per_s", ".0f"),
+    ("raw mj_step / s", "raw_steps_per_s", ".0f"),
+    ("ratio", "ratio", ".2f"),
+    ("mj_step in loop / raw", "physics_in_loop_ratio", ".2f"),
+)
+
+
+def table(rows: list[dict], columns: tuple[tuple[str, str, str], ...] = COLUMNS) -> list[str]:
+    """Markdown: one line per row (``row``'s dicts), the number columns, then the shares."""
+    head = ["scenario", "plant", *(h for h, _, _ in columns), *(f"{n} share" for n, _ in SHARES)]
+    lines = ["| " + " | ".join(head) + " |", "|---|---|" + "---:|" * (len(head) - 2)]
+    for r in rows:
+        cells = [r["scenario"], r["plant"]]
+        cells += ["n/a" if r[k] is None else format(r[k], f) for _, k, f in columns]
+        cells += ["n/a" if r[name] is None else f"{100 * r[name]:.0f} %" for name, _ in SHARES]
+        lines.append("| " + " | ".join(cells) + " |")
     return lines

@@ -31,8 +31,11 @@ def mujoco_says(kind: int) -> str:
     return next((t for t in MUJOCO_SAYS if key in t), MUJOCO_SAYS[0] if MUJOCO_SAYS else "")
 
 
-def _finite(data: mujoco.MjData) -> bool:
-    return bool(np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all())
+def _check_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+    """Have MuJoCo check the state a step made (it checks qpos and qvel before it integrates, not
+    after): a non-finite or huge value is a BADQPOS or BADQVEL warning, said to MUJOCO_SAYS."""
+    mujoco.mj_checkPos(model, data)
+    mujoco.mj_checkVel(model, data)
 
 
 def period_ratio(period: float, timestep: float, key: str) -> int:
@@ -139,8 +142,7 @@ class MujocoTeam:
                 raise DivergenceError(f"mujoco plant warned before its first step: {names}")
         mujoco.mj_getState(model, data, self._start, _STATE)
         mujoco.mj_step(model, data, nstep=self.substeps)
-        mujoco.mj_checkPos(model, data)
-        mujoco.mj_checkVel(model, data)
+        _check_state(model, data)
         self.physics_steps += self.substeps
         if MUJOCO_SAYS:
             self._diverged()
@@ -167,30 +169,20 @@ class MujocoTeam:
         failed = 0  # steps replayed up to the one that fails
         while failed < self.substeps:
             failed += 1
-            began, qvel, seen = data.time, data.qvel.copy(), data.warning.number.copy()
+            began = data.time
             mujoco.mj_step(model, data)
-            fresh = np.flatnonzero(data.warning.number > seen)
-            if not fresh.size:  # the state this step made, as advance checks it
-                mujoco.mj_checkPos(model, data)
-                mujoco.mj_checkVel(model, data)
-                fresh = np.flatnonzero(data.warning.number > seen)
-            if fresh.size or not _finite(data):
+            if not (data.warning.number > 0).any():  # its own warnings first, as they came
+                _check_state(model, data)  # then the state it made, as advance checks it
+            if (fresh := np.flatnonzero(data.warning.number)).size:
                 break
         else:  # nothing failed: the period stands as replayed (MuJoCo is deterministic)
             MUJOCO_SAYS.clear()
             return
         self.physics_steps = first + failed
-        if fresh.size:
-            kind = int(fresh[0])
-            bad_dofs = self._warning_dofs(kind, int(data.warning.lastinfo[kind]))
-            said = mujoco_says(kind)
-            what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}" + (f" ({said})" * bool(said))
-        else:
-            # a NaN spreads to every body the constraint solver couples within one step, so name
-            # the robot whose state was already bad, or else the fastest one, before the step
-            bad = ~np.isfinite(qvel)
-            bad_dofs = np.flatnonzero(bad) if bad.any() else np.array([np.argmax(np.abs(qvel))])
-            what = "non-finite state"
+        kind = int(fresh[0])
+        bad_dofs = self._warning_dofs(kind, int(data.warning.lastinfo[kind]))
+        said = mujoco_says(kind)
+        what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}" + (f" ({said})" * bool(said))
         robots = sorted({int(self._dof_robot[d]) for d in bad_dofs if self._dof_robot[d] >= 0})
         who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
         joint = mujoco.mjtObj.mjOBJ_JOINT
