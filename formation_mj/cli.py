@@ -132,13 +132,13 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _bench_one(job: tuple[str, str, float | None]) -> "Outcome":
+def _bench_one(job: tuple[str, str, float | None, int]) -> "Outcome":
     from formation_mj import spec
     from formation_mj.evaluate import judge
     from formation_mj.runner import run
 
-    name, plant, duration = job
-    return judge(run(spec.load(name), plant, duration=duration, baseline=True))
+    name, plant, duration, seed = job
+    return judge(run(spec.load(name), plant, seed=seed, duration=duration, baseline=True))
 
 
 def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None:
@@ -172,7 +172,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
     specs = [spec.load(n) for n in names]
     for s in specs:
         _check_run_args(s, args)
-    jobs = [(s.name, plant, args.duration) for s in specs for plant in s.plants]
+    jobs = [
+        (s.name, plant, args.duration, s.run.seed + trial)
+        for s in specs
+        for plant in s.plants
+        for trial in range(s.run.trials)
+    ]
     # the longest first, so that none starts last: papers with a loop of their own (seed 004's
     # continuous law, seconds per simulated 10 ms), then the runs of most control periods
     cost = {
@@ -187,15 +192,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
     workers = args.workers or sweep.default_workers()
     start = time.perf_counter()
 
-    def group(s: "spec.ScenarioSpec") -> list["Outcome"]:  # one scenario's runs, in plant order
+    def group(s: "spec.ScenarioSpec") -> list["Outcome"]:  # a scenario's runs: plant, then seed
         return sorted(
             (o for o in done if o.result.spec.name == s.name),
-            key=lambda o: s.plants.index(o.result.plant),
+            key=lambda o: (s.plants.index(o.result.plant), o.result.seed),
         )
 
     with outputs.staged(args.out) as folder:
         done: list[Outcome] = []
-        left = {s.name: len(s.plants) for s in specs}
+        left = {s.name: len(s.plants) * s.run.trials for s in specs}
         drawn: dict[str, list[Path]] = {}
         # independent runs, seeded from the files: the same bits whatever the pool size
         for outcome in sweep.parallel(_bench_one, jobs, workers, ordered=False):

@@ -152,8 +152,8 @@ class PaperKind:
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
 
     @property
-    def team(self) -> Literal["mobile", "arms"]:
-        """``mobile`` or ``arms``: the module of ``formation_mj/plants/`` that builds its robots
+    def team(self) -> Literal["mobile", "arms", "track"]:
+        """``mobile``, ``arms`` or ``track``: the module of ``formation_mj/plants/`` that builds its robots
         (its ``[law]`` model says which robots the law drives)."""
         return self.config.team
 

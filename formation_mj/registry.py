@@ -79,4 +79,5 @@ PAPERS = Registry(
     circle="formation_mj.papers.circle",
     tvf="formation_mj.papers.tvf",
     taskspace="formation_mj.papers.taskspace",
+    pausego="formation_mj.papers.pausego",
 )

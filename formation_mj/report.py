@@ -131,9 +131,43 @@ def throughput_section(outcomes: list[Outcome]) -> list[str]:
     ]
 
 
+def first_trials(outcomes: list[Outcome]) -> list[Outcome]:
+    """A scenario's first trial (its file's seed) on each plant: what its section details."""
+    return [o for o in outcomes if o.result.seed == o.result.spec.run.seed]
+
+
+def trials_line(outcomes: list[Outcome]) -> list[str]:
+    """Where a scenario has several trials: on each plant, how many passed every claim, and the
+    claims that failed in how many."""
+    spec = outcomes[0].result.spec
+    if spec.run.trials == 1:
+        return []
+    parts = []
+    for plant in spec.plants:
+        runs = [o for o in outcomes if o.result.plant == plant]
+        failed = {}
+        for o in runs:
+            for c in o.claims:
+                if c.passed is False:
+                    failed[c.id] = failed.get(c.id, 0) + 1
+        which = (
+            "; failing: " + ", ".join(f"`{k}` in {v}" for k, v in failed.items()) if failed else ""
+        )
+        parts.append(
+            f"{plant}: {sum(o.passed for o in runs)} of {len(runs)} pass every claim{which}"
+        )
+    seeds = f"seeds {spec.run.seed} to {spec.run.seed + spec.run.trials - 1}"
+    return [
+        f"{spec.run.trials} trials per plant ({seeds}); the tables above are seed "
+        f"{spec.run.seed}'s. " + ". ".join(parts) + ".",
+        "",
+    ]
+
+
 def figures_of(outcomes: list[Outcome], out: Path) -> list[Path]:
-    """One scenario's figures (one column per plant) into ``out``, named after the scenario."""
-    return write_figures(outcomes, out, prefix=f"{outcomes[0].result.spec.name}-")
+    """One scenario's figures (one column per plant, its first trial) into ``out``, named after
+    the scenario."""
+    return write_figures(first_trials(outcomes), out, prefix=f"{outcomes[0].result.spec.name}-")
 
 
 def write(
@@ -168,7 +202,8 @@ def write(
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name
-        lines += scenario_section(outcomes, pngs.get(name, []), out)
+        section = scenario_section(first_trials(outcomes), pngs.get(name, []), out)
+        lines += section[:-1] + trials_line(outcomes) + section[-1:]
         data.append({"scenario": name, "runs": [summary(o) for o in outcomes]})
     for kind in dict.fromkeys(g[0].result.spec.law.kind for g in groups):  # in suite order
         tables = PAPERS[kind].report_tables

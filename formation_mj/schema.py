@@ -5,6 +5,7 @@ Validators raise :class:`~formation_mj.errors.ConfigError` to name a precise key
 every error into one line naming the file and the key.
 """
 
+import math
 import re
 from typing import Annotated, Any, ClassVar, Literal
 
@@ -36,6 +37,7 @@ NonNegative = Annotated[float, Strict(), Field(ge=0, le=MAGNITUDE, allow_inf_nan
 Finite = Annotated[float, Strict(), Field(ge=-MAGNITUDE, le=MAGNITUDE, allow_inf_nan=False)]
 Count = Annotated[int, Strict(), Field(ge=1, le=MAX_ROBOTS)]
 Fraction = Annotated[float, Strict(), Field(gt=0, lt=1, allow_inf_nan=False)]
+Probability = Annotated[float, Strict(), Field(ge=0, lt=1, allow_inf_nan=False)]
 Vec2 = tuple[Finite, Finite]
 
 
@@ -63,6 +65,9 @@ class Run(Frozen):
             timestep.
         plant_periods: per-plant override of ``control_period`` [s].
         record_period: period of the stored trajectory [s] (metrics use every control step).
+        trials: independent runs ``bench`` makes on each plant, seeds ``seed`` to
+            ``seed + trials - 1`` (a hardware paper's table is over several trials); its report
+            details the first and counts the claims of all.
     """
 
     duration: Positive
@@ -70,6 +75,7 @@ class Run(Frozen):
     control_period: Positive
     plant_periods: dict[PlantName, Positive] = {}
     record_period: Positive = 0.05
+    trials: Annotated[int, Strict(), Field(ge=1, le=1000)] = 1
 
     def period(self, plant: str) -> float:
         """Control period [s] used on ``plant``."""
@@ -122,6 +128,129 @@ class RandomPlacement(Frozen):
         return self
 
 
+class Sonar(Frozen):
+    """The ultrasonic rangefinder on a servo of seed 003's robots (§3.1), and its faults.
+
+    Attributes:
+        range: r_v [m]: readings beyond it are discarded, the n.a. of (3).
+        noise: delta_max [m]: the bound of the measurement noise |delta| <= delta_max of (3)
+            (uniform within it).
+        near: readings below it are discarded [m] (§3.1: 0.05 m).
+        positions: servo positions each way (forward and backward), ``spacing`` apart.
+        spacing: angle between servo positions [rad] (§3.1: 7 pi / 36).
+        readings: readings per servo position; the median of those kept is the proximity
+            distance (§3.1: eight).
+        beam: half-angle of the sonar's beam [rad]: the MuJoCo plant casts ``rays`` rays across
+            it and reads the nearest return.
+        rays: rays across the beam (MuJoCo plant).
+        miss: probability that one reading returns no echo (MuJoCo plant).
+        obstruction: probability that the readings of one servo position are of a foreign object
+            at a random distance, a false reading (the operator of §4.1; MuJoCo plant).
+        echoes: probability that one reading is another robot's ping, heard at half the distance
+            between the sonars (§4.1's overlapping waves; MuJoCo plant).
+    """
+
+    range: Positive = 1.0
+    noise: NonNegative = 0.02
+    near: NonNegative = 0.05
+    positions: Count = 3
+    spacing: Positive = 7 * math.pi / 36
+    readings: Count = 8
+    beam: NonNegative = 0.26
+    rays: Count = 5
+    miss: Probability = 0.0
+    obstruction: Probability = 0.0
+    echoes: Probability = 0.0
+
+
+class Departure(Frozen):
+    """A robot's fault at the start of an iteration of a pause-and-go team (seed 003).
+
+    Attributes:
+        robot: which robot (1 is the leader).
+        iteration: the iteration (k of kp, from 0) at whose go it happens.
+    """
+
+    robot: Count
+    iteration: Annotated[int, Strict(), Field(ge=0, le=10**6)]
+
+
+class Track(Frozen):
+    """Robots on a taped circle (seed 003): the circle, where the robots start, their sonar, and
+    the faults of the run.
+
+    Attributes:
+        count: number of robots N.
+        radius: R, radius of the taped circle [m].
+        spacing: [low, high) of the initial phase gaps theta_{i+1}(0) - theta_i(0), drawn
+            uniformly from the seed, robot 1 (the leader) at a uniform random phase [rad].
+        unseen: raise ``low`` to the visibility cone phi_v = 2 arcsin(r_v / 2R), so that no
+            robot sees the one ahead of it at the start (§3.2).
+        body: diameter of a robot's round shell [m] (``mjcf/sonar.xml``): no two robots may
+            start closer, centre to centre.
+        sonar: the rangefinder.
+        leaves: robots that leave the track at an iteration; the others are told the new
+            spacing 2 pi / (N - N_r) (Remark 2).
+        stalls: robots whose motors stop at an iteration, whatever they command (a faulty
+            leader, §3.2).
+    """
+
+    count: Annotated[int, Strict(), Field(ge=2, le=MAX_ROBOTS)]
+    radius: Positive = 0.7
+    spacing: tuple[Positive, Positive]
+    unseen: bool = True
+    body: Positive = 0.14
+    sonar: Sonar = Sonar()
+    leaves: tuple[Departure, ...] = ()
+    stalls: tuple[Departure, ...] = ()
+
+    @property
+    def visibility(self) -> float:
+        """phi_v = 2 arcsin(r_v / 2R) [rad], the visibility cone of (4)."""
+        return 2 * math.asin(self.sonar.range / (2 * self.radius))
+
+    def spacing_range(self) -> tuple[float, float]:
+        """[low, high) the initial gaps are drawn from [rad]."""
+        low, high = self.spacing
+        return (max(low, self.visibility) if self.unseen else low), high
+
+    @model_validator(mode="after")
+    def _geometry(self) -> "Track":
+        if self.sonar.range >= 2 * self.radius:
+            raise ConfigError(
+                "robots.track.sonar.range",
+                f"r_v = {self.sonar.range:g} m reaches across the circle (2R = "
+                f"{2 * self.radius:g} m): the visibility cone 2 arcsin(r_v / 2R) does not exist",
+            )
+        if self.sonar.near >= self.sonar.range:
+            raise ConfigError("robots.track.sonar.near", "must be below sonar.range")
+        low, high = self.spacing_range()
+        if low >= high:
+            why = f" (raised to phi_v = {self.visibility:.3f} rad by unseen)" * self.unseen
+            raise ConfigError("robots.track.spacing", f"low {low:.3f}{why} is not below high")
+        if 2 * self.radius * math.sin(min(low, math.pi) / 2) <= self.body:
+            raise ConfigError(
+                "robots.track.spacing",
+                f"robots {low:.3f} rad apart on R = {self.radius:g} m overlap (shells "
+                f"{self.body:g} m across)",
+            )
+        if (self.count - 1) * high + low > 2 * math.pi:
+            raise ConfigError(
+                "robots.track.spacing",
+                f"{self.count - 1} gaps up to {high:g} rad and a closing gap of at least "
+                f"{low:.3f} rad do not fit on the circle (2 pi)",
+            )
+        for key, faults in (("leaves", self.leaves), ("stalls", self.stalls)):
+            for k, f in enumerate(faults):
+                if f.robot > self.count:
+                    raise ConfigError(
+                        f"robots.track.{key}.{k}.robot", f"robot {f.robot} of N = {self.count}"
+                    )
+        if len({f.robot for f in self.leaves}) >= self.count - 1:
+            raise ConfigError("robots.track.leaves", "at least two robots must stay")
+        return self
+
+
 def arm_dof(name: str) -> int:
     """Number of hinge joints of an arm MJCF (``joint1``, ``joint2``, ...)."""
     text = (data_dir("mjcf") / f"{name}.xml").read_text(encoding="utf-8")
@@ -145,6 +274,7 @@ class Robots(Frozen):
         disturbance_bound: arms (required): the elements of each arm's constant joint
             disturbance mu_i of (1b) are drawn uniformly from [-bound, bound] [N m], from the
             seed; 0 for none.
+        track: robots on a taped circle, placed from the seed (seed 003), instead of poses.
     """
 
     model: str = "diffdrive"
@@ -156,17 +286,22 @@ class Robots(Frozen):
     initial_q: tuple[tuple[Finite, ...], ...] | None = Field(None, min_length=1)
     initial_dq: tuple[tuple[Finite, ...], ...] | None = None
     disturbance_bound: NonNegative | None = None
+    track: Track | None = None
 
     @property
     def n(self) -> int:
         """Number of robots."""
+        if self.track is not None:
+            return self.track.count
         if self.initial_q is not None:
             return len(self.initial_q)
         return len(self.initial_poses) if self.initial_poses is not None else self.random.count
 
     @property
     def team(self) -> str:
-        """``arms`` (joint states) or ``mobile`` (poses)."""
+        """``arms`` (joint states), ``track`` (robots on a taped circle) or ``mobile`` (poses)."""
+        if self.track is not None:
+            return "track"
         return "arms" if self.models is not None else "mobile"
 
     @property
@@ -183,6 +318,10 @@ class Robots(Frozen):
 
     @model_validator(mode="after")
     def _one_placement(self) -> "Robots":
+        if self.track is not None:
+            if self.models or self.initial_poses or self.random or self.initial_q:
+                raise ConfigError("robots.track", "a track team is placed by it: give no poses")
+            return self
         if self.models is None:
             if self.initial_q is not None or self.initial_dq is not None:
                 raise ConfigError("robots", "initial_q and initial_dq are for arms: give models")
@@ -255,7 +394,7 @@ class LawConfig(Frozen):
     """
 
     kind: str
-    team: ClassVar[Literal["mobile", "arms"]] = "mobile"  # the robots its law drives
+    team: ClassVar[Literal["mobile", "arms", "track"]] = "mobile"  # the robots its law drives
 
     def check(self, robots: Robots, run: Run) -> None:
         """Consistency with the team and the run; raise ConfigError naming the key."""
@@ -334,12 +473,13 @@ class ScenarioSpec(Frozen):
     def _consistent(self) -> "ScenarioSpec":
         team = type(self.law).team
         if self.robots.team != team:
-            what = (
-                "arms: give robots.models and robots.initial_q"
-                if team == "arms"
-                else ("mobile robots, not arms")
-            )
-            raise ConfigError("robots.models", f"law kind {self.law.kind!r} drives {what}")
+            key, what = {
+                "arms": ("robots.models", "arms: give robots.models and robots.initial_q"),
+                "track": ("robots.track", "robots on a track: give robots.track"),
+            }.get(team, ("robots.models", "mobile robots, not arms"))
+            if self.robots.team == "track" and team != "track":
+                key = "robots.track"
+            raise ConfigError(key, f"law kind {self.law.kind!r} drives {what}")
         self.law.check(self.robots, self.run)
         for k, c in enumerate(self.claims):
             if c.after >= self.run.duration and c.check in ("below_after", "above_after"):

@@ -198,8 +198,35 @@ ARM_OVERRIDES = [
     'law.controller="analog"',
     "law.edges=[]",
 ]
+PAUSEGO_OVERRIDES = [
+    "robots.track.sonar.range=1.4",  # r_v >= 2R: no visibility cone
+    "robots.track.sonar.range=2.5",
+    "robots.track.sonar.near=1.0",
+    "robots.track.sonar.miss=1.0",
+    "robots.track.sonar.noise=-0.01",
+    "robots.track.spacing=[0.05, 0.1]",  # below phi_v, which unseen raises it to
+    "robots.track.spacing=[1.6, 3.0]",  # two gaps of 3 rad and a third do not fit
+    "robots.track.spacing=[2.0, 1.0]",
+    "robots.track.count=2",
+    "robots.track.count=0",
+    "robots.track.radius=0",
+    "robots.track.leaves=[{ robot = 9, iteration = 1 }]",
+    "robots.track.stalls=[{ robot = 1, iteration = -1 }]",
+    "robots.track.leaves=[{ robot = 2, iteration = 1 }, { robot = 3, iteration = 1 }]",
+    "robots.initial_poses=[[0.0, 0.0, 0.0]]",
+    "law.p=0",  # p < 1
+    "law.p=2.5",
+    "law.c=0",  # c <= 0
+    "law.c=-0.2",
+    "law.omega_ref=3.0",  # a move of pi or more
+    "law.step=2.0",  # the period is not p steps
+    "law.epsilon=0",
+    "run.trials=0",
+]
 CASES = (
     [("circle-et-uniform", o) for o in OVERRIDES]
+    + [("pause-and-go-3", o) for o in PAUSEGO_OVERRIDES]
+    + [("pause-and-go-5", "robots.track.spacing=[0.1, 1.0]")]  # robots start overlapping
     + [("tvf-quadrifolium", o) for o in TVF_OVERRIDES]
     + [("taskspace-case-a", o) for o in ARM_OVERRIDES]
 )

@@ -22,8 +22,8 @@ from formation_mj.runner import run
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "formation_mj"
 # the shortest run that leaves every series and metric defined (seed 004's stiff start is slow:
-# two control periods of 1 ms)
-SHORT = {"taskspace": 0.002}
+# two control periods of 1 ms; seed 003's iterations are 55 s: two of them)
+SHORT = {"taskspace": 0.002, "pausego": 110.0}
 SHORT_SET = {"taskspace": ("run.control_period=0.001", "run.record_period=0.001")}
 
 
@@ -67,7 +67,7 @@ def test_report_shows_the_papers_rows_tables_and_figures(outcome, tmp_path):
         shown = any(np.isfinite(outcome.metrics[k]) for k in keys)
         assert (label.replace("|", "\\|") in md) == shown, label
     if paper.report_tables is not None:
-        for line in paper.report_tables([[outcome]]):
+        for line in paper.report_tables([[outcome, outcome]]):  # the groups written
             assert line in md
     runs = json.loads((tmp_path / "report.json").read_text())["scenarios"][0]["runs"]
     assert runs[0]["metrics"].keys() == outcome.metrics.keys()

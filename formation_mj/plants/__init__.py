@@ -1,4 +1,5 @@
-"""Plants by robot kind: ``mobile`` (wheeled robots and pucks) and ``arms``, each the only code that
+"""Plants by robot kind: ``mobile`` (wheeled robots and pucks), ``arms`` and ``track`` (sonar robots
+on a taped circle), each the only code that
 touches its MuJoCo data, each with the paper's ideal model beside it as the oracle.
 
 A team module offers ``initial_state(robots, rngs)`` and ``build(robots, plant, period, period_key,
@@ -8,7 +9,7 @@ state, command, rngs)``; a paper names its team, and the runner imports that mod
 import importlib
 from types import ModuleType
 
-TEAMS = ("mobile", "arms")
+TEAMS = ("mobile", "arms", "track")
 
 
 def team(name: str) -> ModuleType:

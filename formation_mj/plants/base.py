@@ -125,8 +125,12 @@ class MujocoTeam:
         return owner
 
     def advance(self) -> None:
-        """Step the physics through one control period; stop on a warning or a non-finite state,
-        naming the physics step that failed (the period is replayed step by step to find it).
+        """Step the physics through one control period (``steps``)."""
+        self.steps(self.substeps)
+
+    def steps(self, n: int) -> None:
+        """Step the physics n steps with the controls held; stop on a warning or a non-finite
+        state, naming the physics step that failed (the n steps are replayed one by one to find it).
 
         MuJoCo says the first warning of each kind through its handler (``listen_to_mujoco``), and
         a non-finite or huge qpos, qvel or qacc is one (BADQPOS, BADQVEL, BADQACC): a period with
@@ -141,11 +145,11 @@ class MujocoTeam:
                 names = ", ".join(mujoco.mjtWarning(int(k)).name for k in said)
                 raise DivergenceError(f"mujoco plant warned before its first step: {names}")
         mujoco.mj_getState(model, data, self._start, _STATE)
-        mujoco.mj_step(model, data, nstep=self.substeps)
+        mujoco.mj_step(model, data, nstep=n)
         _check_state(model, data)
-        self.physics_steps += self.substeps
+        self.physics_steps += n
         if MUJOCO_SAYS:
-            self._diverged()
+            self._diverged(n)
 
     def raw_rate(self, steps: int) -> float:
         """Physics steps per wall second of bare ``mj_step`` on this plant's model, from a copy of
@@ -156,18 +160,19 @@ class MujocoTeam:
         mujoco.mj_step(self.model, data, nstep=steps)
         return steps / (time.perf_counter() - start)
 
-    def _diverged(self) -> None:
-        """Replay the period from its start, one step at a time, up to the step that fails; raise.
+    def _diverged(self, n: int) -> None:
+        """Replay the last n steps from their start, one at a time, up to the step that fails;
+        raise.
 
         A warning of another MjData in this process (MUJOCO_SAYS is MuJoCo's one handler) replays
         to a sound period: then the run goes on."""
         model, data = self.model, self.data
-        first = self.physics_steps - self.substeps
+        first = self.physics_steps - n
         mujoco.mj_setState(model, data, self._start, _STATE)
         data.warning.number[:] = 0
         MUJOCO_SAYS.clear()
         failed = 0  # steps replayed up to the one that fails
-        while failed < self.substeps:
+        while failed < n:
             failed += 1
             began = data.time
             mujoco.mj_step(model, data)

@@ -1,0 +1,186 @@
+"""Seed 003's claim series and metrics: the formation error of (2), the soundness of the interval
+estimates, the order and the clearances, k_i against Proposition 1's bound (11), and Table 1.
+
+Every series is per iteration (one control period of p steps). The truth comes from the plant's
+recorded phases; the law's estimates from its signals.
+"""
+
+import math
+
+import numpy as np
+
+from formation_mj.kinds import produces
+from formation_mj.metrics import claim_on
+from formation_mj.plants.track import faulty
+from formation_mj.recording import RunResult
+
+# Table 1's rows: the followers robot 2 and robot 3.
+TABLE_ROBOTS = (2, 3)
+
+
+def rem(x):
+    """rem(x) of §2.1 over arrays: x wrapped into [-pi, pi)."""
+    return np.mod(np.asarray(x) + np.pi, 2 * np.pi) - np.pi
+
+
+def present(result: RunResult) -> np.ndarray:
+    """(K, N) True where a robot is on the track at an iteration (Remark 2's leavers are not)."""
+    track, k = result.spec.robots.track, len(result.recording.t)
+    return np.array([~faulty(track.leaves, track.count, i) for i in range(k)])
+
+
+def pursuit_gaps(result: RunResult) -> np.ndarray:
+    """(K, N) true Theta_{i, pursuant}(k) = theta_i - theta_pursuant in [0, 2 pi) [rad]; NaN for
+    the leader and for robots off the track."""
+    cols = result.recording.columns
+    theta, pursuant = cols["phases"], cols["pursuant"]
+    rows = np.arange(len(theta))[:, None]
+    gap = np.mod(theta - theta[rows, np.maximum(pursuant, 0)], 2 * np.pi)
+    return np.where((pursuant >= 0) & present(result), gap, np.nan)
+
+
+def sound(result: RunResult) -> np.ndarray:
+    """(K, N) True where a follower's recorded estimate of its pursuant, Gamma(kp | kp), holds the
+    true relative phase xi = rem(theta_i - theta_pursuant) (within 1e-9 rad: rounding)."""
+    cols = result.recording.columns
+    xi = rem(pursuit_gaps(result))
+    lo, hi = cols["pursuit"][..., 0], cols["pursuit"][..., 1]
+    inside = ((lo - 1e-9 <= xi[..., None]) & (xi[..., None] <= hi + 1e-9)).any(axis=-1)
+    # xi = -pi and pi are one point: a piece ending at pi holds a truth at -pi
+    seam = np.isclose(np.abs(xi), np.pi)[..., None] & (np.abs(hi) >= np.pi - 1e-9)
+    return inside | seam.any(axis=-1) | np.isnan(xi)
+
+
+def order_violations(result: RunResult) -> np.ndarray:
+    """(K,) number of robots on the track whose gap to the next one (in the team's order) has left
+    (0, 2 pi): someone passed someone (phases are unwrapped, so a pass shows)."""
+    theta, on = result.recording.columns["phases"], present(result)
+    bad = np.zeros(len(theta), dtype=int)
+    for k in range(len(theta)):
+        idx = np.flatnonzero(on[k])
+        gaps = theta[k, np.roll(idx, -1)] - theta[k, idx]
+        gaps[-1] += 2 * np.pi  # the last robot's next is the first, one lap on
+        bad[k] = int(np.count_nonzero((gaps <= 0) | (gaps >= 2 * np.pi)))
+    return bad
+
+
+@produces("formation_error", "unsound", "order_violations", "min_clearance")
+def signals(result: RunResult) -> dict[str, np.ndarray]:
+    """``formation_error`` max over followers of |Theta_{i,i-1} - 2 pi / N| (2) [rad]; ``unsound``
+    followers whose estimate lost the truth; ``order_violations``; ``min_clearance`` the least
+    centre-to-centre distance between robots over the iteration [m]."""
+    cols = result.recording.columns
+    error = np.abs(pursuit_gaps(result) - cols["spacing"])
+    return {
+        "formation_error": np.nanmax(np.where(np.isnan(error), -np.inf, error), axis=1),
+        "unsound": np.count_nonzero(~sound(result), axis=1),
+        "order_violations": order_violations(result),
+        "min_clearance": np.where(np.isnan(cols["clearance"]), np.inf, cols["clearance"]).min(1),
+    }
+
+
+def bound_11(result: RunResult) -> tuple[np.ndarray, bool]:
+    """(N,) Proposition 1's k~_i in iterations (11) for each follower (NaN for the leader), from the
+    initial phases and the measured k_{i-1}; and whether the Proposition's hypotheses hold."""
+    law, track = result.spec.law, result.spec.robots.track
+    theta0 = result.recording.columns["phases"][0]
+    n, w, c = track.count, law.omega_ref, law.c
+    phi_v = result.constants["phi_v"]
+    phi_max = result.constants["phi_max"]
+    k_i = identified_at(result)
+    bound = np.full(n, np.nan)
+    for i in range(1, n):
+        theta = float(rem(theta0[i] - theta0[i - 1]))  # Theta_{i,i-1}(0)
+        if i == 1:
+            bound[i] = math.ceil((theta0[1] - theta0[0] - 2 * (w + c)) / w)
+        elif theta > phi_v:
+            bound[i] = k_i[i - 1] + math.ceil((theta - phi_v) / w)
+        elif theta < 0:
+            bound[i] = k_i[i - 1] + math.ceil((theta0[i] - theta0[i - 1] - phi_v) / w)
+        else:
+            at = int(k_i[i - 1]) if np.isfinite(k_i[i - 1]) else -1
+            later = result.recording.columns["phases"][at] if at >= 0 else theta0 * np.nan
+            bound[i] = k_i[i - 1] + math.ceil((rem(later[i] - later[i - 1]) - 4 * phi_max) / w)
+    lower = min(4 * phi_max + 2 * w + 2 * c, phi_v)
+    pairs = [abs(rem(theta0[i] - theta0[j])) for i in range(n) for j in range(n) if i != j]
+    holds = (
+        all(lower <= x <= math.pi for x in pairs)  # hypothesis 1
+        and 2 * (w + c) < phi_v  # hypothesis 2
+        and 0 < c < law.epsilon / (n - 1)  # hypothesis 3
+    )
+    return bound, holds
+
+
+def identified_at(result: RunResult) -> np.ndarray:
+    """(N,) k_i: the first iteration at which each follower knew its pursuant, (6); NaN if never
+    (and for the leader)."""
+    ident = result.recording.columns["identified"]
+    first = np.where(ident.any(axis=0), np.argmax(ident, axis=0), np.nan).astype(float)
+    first[0] = np.nan
+    return first
+
+
+def converged_at(result: RunResult, gaps: np.ndarray, epsilon: float) -> np.ndarray:
+    """(N,) k_i^c of Table 1: the first iteration from which |Theta_{i,i-1} - 2 pi / N| <= epsilon
+    holds to the end of the run; NaN if it never settles so (and for the leader)."""
+    spacing = result.recording.columns["spacing"]
+    within = np.abs(gaps - spacing) <= epsilon
+    stays = np.flip(np.logical_and.accumulate(np.flip(within, axis=0), axis=0), axis=0)
+    out = np.where(stays.any(axis=0), np.argmax(stays, axis=0), np.nan).astype(float)
+    out[0] = np.nan
+    return out
+
+
+@produces(
+    "identification_margin", "hypotheses_hold", "k2_identified", "k3_identified", "k2_bound",
+    "k3_bound", "k2_converged", "k3_converged", "phase_r2_rad", "phase_r3_rad", "error_r2_rad",
+    "error_r3_rad", "formation_error_final_rad", "unsound_fraction", "resets", "held_moves",
+    "na_fraction", "false_readings", "lateral_rms_mm", "wobble_rms_deg", "go_error_rms_rad",
+)  # fmt: skip
+def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
+    """k_i against (11); Table 1's k_i^c / p, steady phase and error of robots 2 and 3; how often
+    the estimates lost the truth, and the sonar and the line following as the run saw them."""
+    cols, law = result.recording.columns, result.spec.law
+    gaps = pursuit_gaps(result)
+    bound, holds = bound_11(result)
+    k_i = identified_at(result)
+    margin = bound[1:] - k_i[1:]
+    claim = claim_on(result, "formation_error")
+    settle = claim.after if claim is not None else 0.0
+    k_c = converged_at(result, gaps, law.epsilon)
+    out = {
+        # NaN when a follower never identified its pursuant: the claim fails
+        "identification_margin": float(np.min(margin)) if np.isfinite(margin).all() else math.nan,
+        "hypotheses_hold": float(holds),
+    }
+    steady = result.recording.t >= settle  # Table 1's steady state: from the claim's time on
+    for r in TABLE_ROBOTS:
+        i = r - 1
+        have = i < len(k_i)
+        out[f"k{r}_identified"] = float(k_i[i]) if have else math.nan
+        out[f"k{r}_bound"] = float(bound[i]) if have else math.nan
+        out[f"k{r}_converged"] = float(k_c[i]) if have else math.nan
+        window = gaps[steady, i] if have else np.array([])
+        spacing = cols["spacing"][steady, i][np.isfinite(window)] if have else np.array([])
+        window = window[np.isfinite(window)]
+        phase = float(window.mean()) if window.size else math.nan
+        out[f"phase_r{r}_rad"] = phase  # theta-bar of Table 1, this trial's
+        out[f"error_r{r}_rad"] = abs(phase - spacing[0]) if window.size else math.nan
+    moved, commands = cols["moved"], cols["commands"]
+    on = present(result)
+    readings = cols["readings"][on]
+    out.update(
+        formation_error_final_rad=float(series["formation_error"][-1]),
+        unsound_fraction=float(np.mean(series["unsound"] > 0)),
+        resets=float(cols["resets"][-1].sum()),
+        held_moves=float(cols["held"].sum()),
+        na_fraction=float(np.isnan(readings).mean()),
+        false_readings=float(cols["false"].sum()),
+        lateral_rms_mm=1e3 * float(np.sqrt(np.mean(cols["lateral"][on] ** 2))),
+        wobble_rms_deg=math.degrees(float(np.sqrt(np.mean(cols["wobble"][on] ** 2)))),
+        # the go of iteration k shows in the observation of k + 1
+        go_error_rms_rad=float(np.sqrt(np.mean((moved[1:] - commands[:-1])[on[1:]] ** 2)))
+        if len(moved) > 1
+        else 0.0,
+    )
+    return out

@@ -1,0 +1,65 @@
+"""Seed 003's rerun entities (see ``rerun_sink`` for the generic ones): the track, the sonar
+readings as rays along the circle, and each follower's estimate of its pursuant as arcs."""
+
+import numpy as np
+import rerun as rr
+
+from formation_mj.papers.pausego.metrics import pursuit_gaps
+from formation_mj.recording import RunResult
+from formation_mj.rerun_sink import Sink, xyz
+
+
+def arc(radius: float, start: float, lo: float, hi: float, lift: float) -> np.ndarray:
+    """(M, 3) points of the circle's arc at phases start - hi .. start - lo (the pursuant's
+    possible places behind robot i), slightly inside the track so that arcs stay apart."""
+    phase = start - np.linspace(lo, hi, max(2, int(abs(hi - lo) / 0.02)))
+    return xyz((radius - lift) * np.stack([np.cos(phase), np.sin(phase)], 1))
+
+
+def log(sink: Sink, result: RunResult) -> None:
+    """The taped circle, the sonar's proximity readings (segments from each robot, behind and
+    ahead, along the chord they imply), and Gamma_{i,i-1}(kp | kp) drawn as arcs on the circle."""
+    track, cols, k = result.spec.robots.track, result.recording.columns, sink.k
+    ring = np.linspace(0, 2 * np.pi, 361)
+    circle = track.radius * np.stack([np.cos(ring), np.sin(ring)], 1)
+    sink.static("world/track", rr.LineStrips3D([xyz(circle)], colors=[[20, 20, 20]], radii=0.0095))
+    theta, readings = cols["phases"][k], cols["readings"][k]
+    # a reading d~ behind or ahead puts the other robot at the chord's end: phase 2 asin(d / 2R)
+    for side, sign, name in ((0, -1, "behind"), (1, 1, "ahead")):
+        d = readings[:, :, side]
+        gap = 2 * np.arcsin(np.clip(np.nan_to_num(d, nan=0.0) / (2 * track.radius), 0, 1))
+        ends = track.radius * np.stack([np.cos(theta + sign * gap), np.sin(theta + sign * gap)], -1)
+        start = track.radius * np.stack([np.cos(theta), np.sin(theta)], -1)
+        strips = [
+            xyz(np.stack([start[f, i], ends[f, i]]))
+            for f in range(len(k))
+            for i in range(sink.n)
+            if np.isfinite(d[f, i])
+        ]
+        counts = np.isfinite(d).sum(axis=1)
+        sink.static(f"world/sonar/{name}", rr.LineStrips3D.from_fields(colors=[[30, 90, 220]]))
+        if strips:
+            sink.send(
+                f"world/sonar/{name}",
+                rr.LineStrips3D.columns(strips=strips).partition(counts),
+            )
+    pieces = cols["pursuit"][k]
+    for i in range(1, sink.n):
+        strips, counts = [], []
+        for f in range(len(k)):
+            keep = [(lo, hi) for lo, hi in pieces[f, i] if np.isfinite(lo)]
+            strips += [arc(track.radius, theta[f, i], lo, hi, 0.03 * i) for lo, hi in keep]
+            counts.append(len(keep))
+        sink.static(
+            f"world/estimates/R{i + 1}",
+            rr.LineStrips3D.from_fields(colors=[sink.colors[i % len(sink.colors)]], radii=0.008),
+        )
+        if strips:
+            sink.send(
+                f"world/estimates/R{i + 1}",
+                rr.LineStrips3D.columns(strips=strips).partition(counts),
+            )
+    gaps = pursuit_gaps(result)[k]
+    sink.series(
+        "plots/relative_phase", gaps[:, 1:], [f"Theta {i + 1},{i}" for i in range(1, sink.n)]
+    )

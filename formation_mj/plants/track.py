@@ -1,0 +1,155 @@
+"""Robots on a taped circle (seed 003): the paper's own model, (1) with the measurement model (3),
+and the sonar robots in MuJoCo (``plants/sonar.py``); the builder of either.
+
+A command is (N,) phase moves u_i [rad], one per iteration of p steps: robot i moves u_i in the
+iteration's first step and pauses for the other p - 1 (1). An observation is a
+``TrackObservation``: the proximity distances each robot's sonar measured at the pause, behind and
+ahead, and the truth the claims need.
+"""
+
+import numpy as np
+
+from formation_mj.errors import ConfigError, DivergenceError
+from formation_mj.observations import TrackObservation
+
+
+def initial_state(robots, rngs: dict[str, np.random.Generator]) -> np.ndarray:
+    """(N,) initial phases [rad]: robot 1, the leader, at a uniform phase; each next robot a gap
+    drawn uniformly from ``track.spacing_range()`` ahead of the one before (§3.2-3.3), counter-
+    clockwise. From the ``initial_poses`` stream."""
+    track, rng = robots.track, rngs["initial_poses"]
+    low, high = track.spacing_range()
+    leader = rng.uniform(0.0, 2 * np.pi)
+    gaps = rng.uniform(low, high, track.count - 1)
+    return leader + np.concatenate([[0.0], np.cumsum(gaps)])
+
+
+def chord(gap: np.ndarray, radius: float) -> np.ndarray:
+    """Distance between two points of the circle ``gap`` [rad] apart."""
+    return 2 * radius * np.abs(np.sin(np.asarray(gap) / 2))
+
+
+def faulty(faults, n: int, iteration: int) -> np.ndarray:
+    """(N,) True for the robots a list of ``Departure`` has hit by ``iteration``."""
+    hit = np.zeros(n, dtype=bool)
+    for f in faults:
+        if iteration >= f.iteration:
+            hit[f.robot - 1] = True
+    return hit
+
+
+def neighbours(phases: np.ndarray, present: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 2) indices of the nearest present robot behind and ahead of each robot, and (N, 2)
+    their gaps [rad] in (0, 2 pi); -1 and inf where there is none."""
+    n = len(phases)
+    ahead = np.mod(phases[None, :] - phases[:, None], 2 * np.pi)  # [i, j]: j ahead of i by
+    behind = np.mod(phases[:, None] - phases[None, :], 2 * np.pi)
+    index, gaps = np.full((n, 2), -1), np.full((n, 2), np.inf)
+    for k, table in enumerate((behind, ahead)):
+        table = np.where(present[None, :] & ~np.eye(n, dtype=bool), table, np.inf)
+        index[:, k] = np.argmin(table, axis=1)
+        gaps[:, k] = table[np.arange(n), index[:, k]]
+    index[~np.isfinite(gaps)] = -1
+    return index, gaps
+
+
+class IdealTrack:
+    """The paper's model: theta_i(kp + 1) = theta_i(kp) + u_i(kp), then p - 1 steps at rest (1);
+    at each pause robot i measures the nearest robot behind and ahead, d~ = d + delta with
+    |delta| <= delta_max uniform, n.a. beyond r_v (3). A sonar sees the nearest body each way, so
+    a robot farther along is hidden behind it (for N = 3 this is (3) itself)."""
+
+    name = "ideal"
+    max_acceleration = float("inf")
+    limited = False
+    disturbances = None
+
+    def __init__(self, track, phases: np.ndarray, period: float, rng: np.random.Generator) -> None:
+        self.track, self.rng, self.period = track, rng, period
+        self.theta = np.array(phases, dtype=float)
+        self.u = np.zeros(len(self.theta))
+        self.moved = np.zeros(len(self.theta))
+        self.iteration, self.time, self.physics_steps = 0, 0.0, 0
+        self._measure()
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return len(self.theta)
+
+    @property
+    def timestep(self) -> float:
+        """One iteration is one update of (1) [s]."""
+        return self.period
+
+    def _present(self) -> np.ndarray:
+        return ~faulty(self.track.leaves, self.n, self.iteration)
+
+    def _measure(self) -> None:
+        """The pause's readings (3) and the clearances, at the current phases."""
+        present = self._present()
+        index, gaps = neighbours(self.theta, present)
+        distance = chord(np.where(np.isfinite(gaps), gaps, 0.0), self.track.radius)
+        sonar = self.track.sonar
+        delta = self.rng.uniform(-sonar.noise, sonar.noise, (self.n, 2))  # drawn every pause
+        seen = (index >= 0) & (distance <= sonar.range) & present[:, None]
+        self.readings = np.where(seen, distance + delta, np.nan)
+        near = np.where(index >= 0, distance, np.inf).min(axis=1)
+        self.clearance = np.where(present & np.isfinite(near), near, np.nan)
+
+    def observe(self) -> TrackObservation:
+        """The last pause's readings and the phases now."""
+        zero = np.zeros(self.n)
+        return TrackObservation(
+            readings=self.readings.copy(),
+            phases=self.theta.copy(),
+            positions=self.track.radius * np.stack([np.cos(self.theta), np.sin(self.theta)], 1),
+            false=np.zeros((self.n, 2), dtype=bool),
+            moved=self.moved.copy(),
+            lateral=zero,
+            wobble=zero.copy(),
+            clearance=self.clearance.copy(),
+        )
+
+    def actuate(self, u: np.ndarray) -> np.ndarray:
+        """Hold (N,) phase moves for the next go; stalled and departed robots do not move."""
+        still = faulty(self.track.stalls, self.n, self.iteration) | ~self._present()
+        self.u = np.where(still, 0.0, np.asarray(u, dtype=float))
+        return np.ones(self.n)
+
+    def advance(self) -> None:
+        """One iteration of (1): the go, then the pause's measurement (3)."""
+        start = self.theta.copy()
+        self.theta += self.u
+        if not np.isfinite(self.theta).all():
+            bad = int(np.flatnonzero(~np.isfinite(self.theta))[0])
+            raise DivergenceError(
+                f"ideal plant diverged at iteration {self.iteration}, t = {self.time:.1f} s, "
+                f"robot R{bad + 1}: non-finite phase"
+            )
+        self.moved = self.theta - start
+        self.iteration += 1
+        self.time += self.period
+        self.physics_steps += 1
+        self._measure()
+
+
+def build(robots, plant: str, period: float, period_key: str, phases: np.ndarray, command: str,
+          rngs: dict[str, np.random.Generator]):  # fmt: skip
+    """The named plant with the team at ``phases``: ``ideal`` (the paper's model) or ``mujoco``
+    (the sonar robots on the taped circle). ``command`` must be ``phase``.
+
+    Raises:
+        ConfigError: the law does not command phase moves, or the scene cannot be built.
+    """
+    if command != "phase":
+        raise ConfigError("robots.track", f"robots on a track take phase moves, not {command}")
+    if plant == "ideal":
+        return IdealTrack(robots.track, phases, period, rngs["sensors"])
+    from formation_mj.plants.sonar import MujocoSonarTeam  # MuJoCo and dm_control: imported here
+
+    try:
+        return MujocoSonarTeam(robots.track, phases, period, rngs["sensors"])
+    except ValueError as exc:  # the compiler or the period
+        first = str(exc).strip().splitlines()[0]
+        raise ConfigError(period_key, f"cannot build the track scene: {first}") from None
