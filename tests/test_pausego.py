@@ -69,7 +69,7 @@ def test_a_pursuant_that_appears_is_identified_at_once():
     assert u[1] == pytest.approx(0.3)  # (7b): closer than 2 pi / 3, run ahead
 
 
-@pytest.mark.parametrize("name", ["pause-and-go-3", "pause-and-go-5", "pause-and-go-robot-leaves"])
+@pytest.mark.parametrize("name", ["pause-and-go-3", "pause-and-go-5"])
 def test_estimates_hold_the_truth_over_seeds(name):
     """On the paper's model, with |delta| <= delta_max, no estimate ever loses the true phase, the
     order holds, every follower identifies its pursuant and the team balances to epsilon."""
@@ -78,8 +78,22 @@ def test_estimates_hold_the_truth_over_seeds(name):
         outcome = judge(run(s, "ideal", seed=seed))
         failed = [c.id for c in outcome.claims if not c.passed]
         assert failed == [], (seed, failed)
-        if "leaves" not in name:  # a robot whose pursuant left starts over: the one reset
-            assert outcome.metrics["resets"] == 0, seed
+        assert outcome.metrics["resets"] == outcome.metrics["rejected"] == 0, seed
+
+
+def test_an_unseen_pursuant_still_catching_up_breaks_eq_8():
+    """(8) takes an identified pursuant out of sight to move omega_ref. Four robots, seed 10: robot
+    2 leaves robot 3's cone while it still runs at omega_ref + c, so robot 3's prediction (10)
+    loses the truth and the next reading contradicts it (a finding, in the scenario's notes)."""
+    result = run(spec.load("pause-and-go-robot-leaves"), "ideal", seed=10)
+    cols = result.recording.columns
+    k = 14  # the pause before the contradiction
+    assert cols["identified"][k, 2] and np.isnan(cols["readings"][k, 2, 0])  # R2 out of sight
+    assert cols["commands"][k, 1] == pytest.approx(0.1 + 0.12)  # ... and still catching up
+    assert cols["rejected"][k + 1, 2] == cols["rejected"][k, 2] + 1
+    outcome = judge(result)
+    assert [c.id for c in outcome.claims if not c.passed] == ["interval-sound"]
+    assert judge(run(spec.load("pause-and-go-robot-leaves"), "ideal", seed=0)).passed
 
 
 def test_same_seed_same_bits_and_seeds_differ():

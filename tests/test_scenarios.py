@@ -115,6 +115,9 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     if s.robots.team == "arms":
         assert traj["x"].shape == (len(traj["t"]), s.robots.n, 2)
         assert traj["q"].shape == (len(traj["t"]), s.robots.n, 3)
+    elif s.robots.team == "track":
+        assert traj["positions"].shape == (len(traj["t"]), s.robots.n, 2)
+        assert traj["readings"].shape == (len(traj["t"]), s.robots.n, 2)
     else:
         state = "poses" if s.robots.model != "point" else "positions"
         assert traj[state].shape == (len(traj["t"]), s.robots.n, 3 if state == "poses" else 2)

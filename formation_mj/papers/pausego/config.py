@@ -21,6 +21,9 @@ class PauseAndGoConfig(LawConfig):
         collision_stop: the robots' own collision avoidance of §3.2: a robot whose sonar reads
             a body ahead within reach of its next move (the move, a shell and delta_max) stays
             put that iteration. It is the hardware's safety layer, not part of (7).
+        rejections: readings in a row that contradict an estimate (an empty intersection in (9))
+            that robot i rejects, keeping its prediction, before it starts over (the paper is
+            silent on an empty estimate; 0: start over at once).
     """
 
     team: ClassVar[Literal["track"]] = "track"
@@ -31,6 +34,7 @@ class PauseAndGoConfig(LawConfig):
     p: Annotated[int, Strict(), Field(ge=1, le=10**6)]
     step: Positive = 1.0
     collision_stop: bool = True
+    rejections: Annotated[int, Strict(), Field(ge=0, le=1000)] = 1
 
     def check(self, robots: Robots, run: Run) -> None:
         """The team has three robots or more; the period is p steps; a move stays under pi."""

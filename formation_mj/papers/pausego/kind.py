@@ -25,6 +25,7 @@ def build(law: PauseAndGoConfig, robots: Robots, period: float, rng: np.random.G
         body=track.body,
         leaves=tuple((f.robot - 1, f.iteration) for f in track.leaves),
         collision_stop=law.collision_stop,
+        rejections=law.rejections,
     )
 
 

@@ -13,9 +13,10 @@ Choices where the paper is silent (also in the scenario files' notes):
   one ahead of robot i + 1, and every other robot is "n.a." for robot i. The estimator still uses
   Y u -Y (the sign of a distance is unknown), as (9) says: the direction only tells which estimate
   a reading updates.
-- An estimate that becomes empty (a false reading, a reading out of the noise bound, a pursuant
-  that did not move as (8) assumed): robot i forgets what it knew and starts again from (9) at k_i
-  unset (it stops, (7b)'s "otherwise"), counted in ``resets``.
+- An estimate that becomes empty (a false reading, a miss, a reading out of the noise bound, a
+  pursuant that did not move as (8) assumed): the reading is rejected and the prediction kept
+  (``rejected``), up to ``rejections`` times in a row; then robot i forgets what it knew and starts
+  again from (9) with k_i unset (it stops, (7b)'s "otherwise"), counted in ``resets``.
 - H of (6)-(7): the hull of Gamma in [-pi, pi]; Gamma_1^ij's infimum in (6) is the least phase
   distance |xi| Gamma_ij allows (``Arcs.nearest``).
 
@@ -54,16 +55,17 @@ class PauseAndGo(Law):
         leaves: (robot index from 0, iteration) of each robot that leaves (Remark 2): from that
             iteration the others aim at 2 pi / (N - N_r).
         collision_stop: the hardware's safety layer of §3.2 (``config.PauseAndGoConfig``).
+        rejections: contradicting readings in a row an estimate rejects before it starts over.
     """
 
     command = "phase"
 
     def __init__(self, n: int, omega_ref: float, c: float, radius: float, reach: float,
                  noise: float, body: float, leaves: tuple[tuple[int, int], ...] = (),
-                 collision_stop: bool = True) -> None:  # fmt: skip
+                 collision_stop: bool = True, rejections: int = 1) -> None:  # fmt: skip
         self.n, self.omega_ref, self.c = n, omega_ref, c
         self.radius, self.noise, self.body = radius, noise, body
-        self.leaves, self.collision_stop = leaves, collision_stop
+        self.leaves, self.collision_stop, self.rejections = leaves, collision_stop, rejections
         self.phi_v = phase_distance(reach, radius)  # visibility cone, (i) of §2.1
         self.phi_max = uncertainty(radius, reach, noise)  # below (5)
         beyond = Arcs.of((self.phi_v, math.pi))  # I-bar = (phi_v, pi] of (4)
@@ -72,6 +74,8 @@ class PauseAndGo(Law):
         self.prior = [[Arcs.full() for _ in range(n)] for _ in range(n)]
         self.k_i = np.full(n, -1)  # iteration at which (6) first held; -1: not yet
         self.resets = np.zeros(n, dtype=int)
+        self.rejected = np.zeros(n, dtype=int)
+        self.streak = np.zeros((n, n), dtype=int)  # contradicting readings in a row, per (i, j)
         self.iteration = 0
         self.constants = {"phi_v": self.phi_v, "phi_max": self.phi_max}
 
@@ -127,12 +131,15 @@ class PauseAndGo(Law):
             "width": width,
             "held": held,
             "resets": self.resets.copy(),
+            "rejected": self.rejected.copy(),
             "pursuant": pursuant,
             "spacing": np.full(n, spacing),
         }
 
     def _update(self, i: int, behind: int, readings: dict, present: list[int]) -> dict:
-        """Gamma_ij(kp | kp) for every j != i by (9); an empty pursuit estimate starts over."""
+        """Gamma_ij(kp | kp) for every j != i by (9). Where the sonar contradicts an estimate (the
+        intersection is empty), the reading is rejected and the prediction kept, up to
+        ``rejections`` times in a row; then robot i starts over from what it reads."""
         identified = self.k_i[i] >= 0
         gamma = {}
         for j in present:
@@ -143,13 +150,22 @@ class PauseAndGo(Law):
             prior = self.prior[i][j]
             if identified and j != behind:
                 gamma[j] = Arcs.empty()  # (9), first case
-            elif identified and not seen:
-                gamma[j] = prior & self.unseen  # (9), second case
+                continue
+            if identified and not seen:
+                g = prior & self.unseen  # (9), second case
             elif not seen:
-                gamma[j] = self.unseen  # (9), third case: no intersection before k_i
+                g = self.unseen  # (9), third case: no intersection before k_i
             else:
-                gamma[j] = prior & self.measured(d)  # (9), otherwise
-        if identified and gamma[behind].is_empty:  # the estimate lost the truth: start again
+                g = prior & self.measured(d)  # (9), otherwise
+            if g.is_empty and self.streak[i, j] < self.rejections:
+                self.streak[i, j] += 1  # a false reading, a miss, or a robot not as (8) says
+                self.rejected[i] += 1
+                g = prior
+            elif not g.is_empty:
+                self.streak[i, j] = 0
+            gamma[j] = g
+        if gamma[behind].is_empty or any(g.is_empty for j, g in gamma.items() if not identified):
+            self.streak[i] = 0  # the readings contradict what robot i knew: start over
             self.k_i[i] = -1
             self.resets[i] += 1
             for j in gamma:
@@ -177,8 +193,9 @@ class PauseAndGo(Law):
             self.prior[i][j] = g.shift(u_i - high, u_i - low)
 
     def summary(self) -> dict:
-        """k_i of every follower (iterations; -1 where (6) never held) and the resets."""
+        """k_i of every follower (iterations; -1 where (6) never held), resets and rejections."""
         return {
             "k_i": [int(k) for k in self.k_i[1:]],
             "resets": [int(r) for r in self.resets[1:]],
+            "rejected": [int(r) for r in self.rejected[1:]],
         }

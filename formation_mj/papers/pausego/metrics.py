@@ -29,6 +29,12 @@ def present(result: RunResult) -> np.ndarray:
     return np.array([~faulty(track.leaves, track.count, i) for i in range(k)])
 
 
+def first_departure(result: RunResult) -> int:
+    """The first iteration at which a robot leaves (the run's length if none does)."""
+    leaves = result.spec.robots.track.leaves
+    return min((f.iteration for f in leaves), default=len(result.recording.t))
+
+
 def pursuit_gaps(result: RunResult) -> np.ndarray:
     """(K, N) true Theta_{i, pursuant}(k) = theta_i - theta_pursuant in [0, 2 pi) [rad]; NaN for
     the leader and for robots off the track."""
@@ -39,16 +45,26 @@ def pursuit_gaps(result: RunResult) -> np.ndarray:
     return np.where((pursuant >= 0) & present(result), gap, np.nan)
 
 
+def contradicted(result: RunResult) -> np.ndarray:
+    """(K, N) True where a follower's readings contradicted one of its estimates at a pause (it
+    rejected the reading or started over): with |delta| <= delta_max, only a prediction (10) that
+    had lost the truth does that."""
+    cols = result.recording.columns
+    count = cols["resets"] + cols["rejected"]
+    return np.diff(count, axis=0, prepend=0) > 0
+
+
 def sound(result: RunResult) -> np.ndarray:
-    """(K, N) True where a follower's recorded estimate of its pursuant, Gamma(kp | kp), holds the
-    true relative phase xi = rem(theta_i - theta_pursuant) (within 1e-9 rad: rounding)."""
+    """(K, N) True where a follower's estimate of its pursuant, Gamma(kp | kp) as recorded, holds
+    the true relative phase xi = rem(theta_i - theta_pursuant) (within 1e-9 rad: rounding), and
+    no reading contradicted its estimates at that pause."""
     cols = result.recording.columns
     xi = rem(pursuit_gaps(result))
     lo, hi = cols["pursuit"][..., 0], cols["pursuit"][..., 1]
     inside = ((lo - 1e-9 <= xi[..., None]) & (xi[..., None] <= hi + 1e-9)).any(axis=-1)
     # xi = -pi and pi are one point: a piece ending at pi holds a truth at -pi
     seam = np.isclose(np.abs(xi), np.pi)[..., None] & (np.abs(hi) >= np.pi - 1e-9)
-    return inside | seam.any(axis=-1) | np.isnan(xi)
+    return (inside | seam.any(axis=-1) | np.isnan(xi)) & ~contradicted(result)
 
 
 def order_violations(result: RunResult) -> np.ndarray:
@@ -67,8 +83,9 @@ def order_violations(result: RunResult) -> np.ndarray:
 @produces("formation_error", "unsound", "order_violations", "min_clearance")
 def signals(result: RunResult) -> dict[str, np.ndarray]:
     """``formation_error`` max over followers of |Theta_{i,i-1} - 2 pi / N| (2) [rad]; ``unsound``
-    followers whose estimate lost the truth; ``order_violations``; ``min_clearance`` the least
-    centre-to-centre distance between robots over the iteration [m]."""
+    followers whose estimate lost the truth (or whose readings contradicted it);
+    ``order_violations``; ``min_clearance`` the least centre-to-centre distance between robots
+    over the iteration [m]."""
     cols = result.recording.columns
     error = np.abs(pursuit_gaps(result) - cols["spacing"])
     return {
@@ -98,9 +115,10 @@ def bound_11(result: RunResult) -> tuple[np.ndarray, bool]:
         elif theta < 0:
             bound[i] = k_i[i - 1] + math.ceil((theta0[i] - theta0[i - 1] - phi_v) / w)
         else:
-            at = int(k_i[i - 1]) if np.isfinite(k_i[i - 1]) else -1
-            later = result.recording.columns["phases"][at] if at >= 0 else theta0 * np.nan
-            bound[i] = k_i[i - 1] + math.ceil((rem(later[i] - later[i - 1]) - 4 * phi_max) / w)
+            if np.isfinite(k_i[i - 1]):  # Theta_{i,i-1}(k_{i-1}); no bound before k_{i-1}
+                later = result.recording.columns["phases"][int(k_i[i - 1])]
+                gap = float(rem(later[i] - later[i - 1]))
+                bound[i] = k_i[i - 1] + math.ceil((gap - 4 * phi_max) / w)
     lower = min(4 * phi_max + 2 * w + 2 * c, phi_v)
     pairs = [abs(rem(theta0[i] - theta0[j])) for i in range(n) for j in range(n) if i != j]
     holds = (
@@ -134,8 +152,8 @@ def converged_at(result: RunResult, gaps: np.ndarray, epsilon: float) -> np.ndar
 @produces(
     "identification_margin", "hypotheses_hold", "k2_identified", "k3_identified", "k2_bound",
     "k3_bound", "k2_converged", "k3_converged", "phase_r2_rad", "phase_r3_rad", "error_r2_rad",
-    "error_r3_rad", "formation_error_final_rad", "unsound_fraction", "resets", "held_moves",
-    "na_fraction", "false_readings", "lateral_rms_mm", "wobble_rms_deg", "go_error_rms_rad",
+    "error_r3_rad", "formation_error_final_rad", "unsound_fraction", "unsound_before_leaving",
+    "resets", "rejected", "held_moves", "na_fraction", "false_readings", "lateral_rms_mm", "wobble_rms_deg", "go_error_rms_rad",
 )  # fmt: skip
 def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """k_i against (11); Table 1's k_i^c / p, steady phase and error of robots 2 and 3; how often
@@ -172,7 +190,10 @@ def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, 
     out.update(
         formation_error_final_rad=float(series["formation_error"][-1]),
         unsound_fraction=float(np.mean(series["unsound"] > 0)),
+        # Remark 2's departure contradicts the estimates of the robot behind the leaver
+        unsound_before_leaving=float(series["unsound"][: first_departure(result)].sum()),
         resets=float(cols["resets"][-1].sum()),
+        rejected=float(cols["rejected"][-1].sum()),
         held_moves=float(cols["held"].sum()),
         na_fraction=float(np.isnan(readings).mean()),
         false_readings=float(cols["false"].sum()),

@@ -32,6 +32,36 @@ def trial_stats(outcomes: list[Outcome], robot: int) -> list[str]:
     return [*ks, mean, se, fmt(max(worst)) if worst else "n.a."]
 
 
+def table2(outcome: Outcome, iterations: int = 10) -> list[str]:
+    """The appendix's Table 2 for one run: per iteration, the phase distances 2 arcsin(d~ / 2R)
+    each robot read behind and ahead [rad], n.a. where none, false readings in [brackets]."""
+    cols, radius = outcome.result.recording.columns, outcome.result.spec.robots.track.radius
+    readings, false = cols["readings"], cols["false"]
+    n = readings.shape[1]
+    head = " | ".join(f"Back {i + 1} | Front {i + 1}" for i in range(n))
+    rows = []
+    for k in range(min(iterations, len(readings))):
+        cells = []
+        for i in range(n):
+            for side in (0, 1):
+                d = readings[k, i, side]
+                if not math.isfinite(d):
+                    cells.append("n.a.")
+                    continue
+                phi = fmt(2 * math.asin(min(d / (2 * radius), 1.0)))
+                cells.append(f"[{phi}]" if false[k, i, side] else phi)
+        rows.append(f"| {k + 1} | " + " | ".join(cells) + " |")
+    return [
+        f"Table 2 analogue, {outcome.result.plant} plant, seed {outcome.result.seed}: phase "
+        "distances read behind and ahead (rad), n.a. where the sonar gave none, [false readings].",
+        "",
+        f"| iteration | {head} |",
+        "|---|" + "---|" * (2 * n),
+        *rows,
+        "",
+    ]
+
+
 def table1(groups: list[list[Outcome]]) -> list[str]:
     """Table 1 regenerated for every pause-and-go scenario, per plant, beside the paper's rows."""
     lines = []
@@ -67,4 +97,6 @@ def table1(groups: list[list[Outcome]]) -> list[str]:
             *rows,
             "",
         ]
+        first = [o for o in outcomes if o.result.seed == spec.run.seed]
+        lines += table2(first[-1])  # the last plant: MuJoCo's sonar where there is one
     return lines

@@ -61,5 +61,5 @@ def log(sink: Sink, result: RunResult) -> None:
             )
     gaps = pursuit_gaps(result)[k]
     sink.series(
-        "plots/relative_phase", gaps[:, 1:], [f"Theta {i + 1},{i}" for i in range(1, sink.n)]
+        "plots/relative_phase", gaps[:, 1:], [f"Theta_{i + 1}_{i}" for i in range(1, sink.n)]
     )

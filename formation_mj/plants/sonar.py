@@ -1,0 +1,545 @@
+"""Seed 003's sonar robots on the taped circle in MuJoCo (§3.1-3.2): the hardware the paper blames
+for its deviations from (1) and (3).
+
+Three (or N) castor-wheeled robots (``mjcf/sonar.xml``, diffdrive.xml's chassis) on the taped
+circle of ``mjcf/track.xml`` move pause-and-go. One iteration (``advance``) is one control period
+of p steps (55 s in the paper), made of:
+
+1. the go: each robot drives its commanded phase move u_i as an arc of R u_i metres, measured by
+   wheel-encoder odometry, steered by a line-following PID on three downward light sensors, in
+   inner control periods of ``INNER`` physics steps (50 ms); it stops at the target arc;
+2. the idle pause: wheels held at zero (velocity servos at 0 rad/s);
+3. the sonar sweep at the end of the pause: the servo turns the sonar to three positions
+   ``sonar.spacing`` apart facing forward and three facing backward; at each, after settling, it
+   takes ``sonar.readings`` readings at ``PING`` Hz; the pipeline of §3.1 turns them into the
+   proximity distances behind and ahead that the next ``observe`` returns.
+
+Exactly ``period`` seconds of simulated time pass per ``advance``. The constructor runs one sweep
+from ``data.time = -T_sweep`` so that the first observation has readings and the first iteration
+starts at t = 0 (its physics steps are set-up: ``physics_steps`` counts from t = 0).
+
+Choices where the paper is silent (each is a module constant or an MJCF number):
+
+- Tape: black 19 mm on white 50 mm (``mjcf/track.xml``); the plant moves the discs to
+  ``track.radius`` on the dm_control elements after ``compose``, before compiling.
+- Light sensors: three, 12 mm apart, 45 mm ahead of the axle; each casts a ray down against the
+  floor and tape groups and reads the hit geom's reflectance (black 0.05, white 0.85, floor 0.35)
+  plus Gaussian noise (std ``LIGHT_NOISE``); a reading under ``BLACK_THRESHOLD`` is black (an
+  Arduino line follower's threshold). The line's position is the mean lateral offset of the sensors
+  that see black; when none does, the line is taken ``LOST`` beyond the side it was last seen.
+- Line following: the robot drives at ``CRUISE`` (0.1 m/s) with a yaw rate from a PID on that
+  position (``KP``, ``KI``, ``KD``; the integral, kept across goes, learns the circle's
+  curvature); the yaw rate is scaled with the speed, so the steering is per metre, not per second.
+  The three binary sensors quantise the line position to 0, +-6, +-12 mm, the sensors lead the axle
+  by 45 mm and the loop runs at 20 Hz (a Python loop on the Raspberry Pi over the Arduino's serial
+  link): the PID hunts, which is the paper's zig-zag (``lateral``, ``wobble``); KP is 2/3 of the
+  gain at which the loop at 10 Hz spins out (600).
+- Odometry: encoders of ``ENCODER_COUNTS`` per revolution; the go ends when the encoder arc
+  r (phi_L + phi_R) / 2 reaches R u_i, the speed ramped down over the last inner period to land on
+  it. Robots drive forward only (the light sensors are at the front; driving backwards with them
+  trailing is unstable): a negative u_i is driven as 0, its demand ratio still |R u_i| / arc_max.
+- Demand ratio: |R u_i| over the longest arc a go can drive, ``CRUISE`` times the go window
+  (the period less the sweep and ``REST``); a longer arc is cut at the window's end.
+- Sonar (``mjcf/sonar.xml``): a transducer 0.02 m out from the robot's centre on a servo, 0.05 m
+  up, its beam horizontal. Each reading is the nearest return of ``sonar.rays`` rays fanned across
+  +-``sonar.beam`` in the horizontal plane (mj_multiRay), against geom group 3 only (the robots'
+  collision geoms: never the tape, group 1, nor visual geoms, group 2), with bodyexclude = the
+  robot's own chassis; nothing else of the robot is in group 3 above its wheels (the mast has
+  visual geoms only), so no re-cast is needed. Rays are cast at every ping (the robots are at rest
+  but the physics runs between pings).
+- Faults per reading, drawn from ``rng``: a miss (``sonar.miss``: no echo); another robot's ping
+  (``sonar.echoes``: half the distance between the two sonars, the other robot drawn uniformly
+  among those present); per servo position, an obstruction (``sonar.obstruction``: a foreign
+  object at one raw distance uniform in [near, range] for the whole position, which hides a robot
+  behind it but not one in front of it); bounded noise uniform in [-noise, noise] on every reading.
+- Pipeline (§3.1): raw readings in [near, 2R] are kept, converted to the centre-to-centre
+  proximity distance d~ = raw + ``SHELL`` + ``OFFSET`` (a calibration the robot knows: the target's
+  shell radius 0.07 m and the transducer's 0.02 m from its own centre), those over r_v discarded
+  (so d~ <= r_v, as in (3)); a position's distance is the median of those left; each way, the
+  smallest of its positions' (the nearest robot that way), or n.a. (NaN). ``false`` is set where
+  the winning position's median involves an obstruction or an echo (one of its middle values).
+- Geometric bias of a clean reading, d~ - d: the fan's nearest ray meets the shell off its centre
+  line, so d~ reads long (never short): measured without noise on R = 0.7 m, 0 to +4 mm for
+  d <= 0.55 m, up to +15 mm to 0.87 m and +25 mm near 0.875 m (between two rays), so a robot just
+  inside r_v can be read beyond it and dropped; +53 mm at 1.2 m (on a larger circle), where the
+  rays are farther apart than the shell is wide. More ``sonar.rays`` shrink it.
+- Departures: a robot that leaves is parked at rest far outside (``PARK``), beyond every sonar's
+  cutoff, and reported with NaN readings, frozen phase and position (where it left the track),
+  NaN lateral, wobble and clearance. A
+  stalled robot's wheels are held at zero.
+- ``lateral`` and ``wobble``: RMS over the inner periods while a robot drives; a robot that did not
+  drive gives its offset and heading error where it stands.
+- ``clearance``: the least centre-to-centre distance to another present robot, sampled every inner
+  period of the go and at the end of the period (the robots are at rest otherwise).
+- Island sleeping (``SLEEP``): on for speed; see its comment.
+"""
+
+import math
+
+import mujoco
+import numpy as np
+
+from formation_mj.errors import ConfigError
+from formation_mj.observations import TrackObservation
+from formation_mj.plants.base import MujocoTeam, period_ratio, rows
+from formation_mj.plants.scene import compile_scene, compose
+from formation_mj.plants.track import faulty
+
+INNER = 25  # physics steps per inner control period (50 ms at 2 ms): the Raspberry Pi's loop
+CRUISE = 0.1  # line-following speed [m/s] (a slow, careful line follower)
+KP, KI, KD = 400.0, 50.0, 1.0  # PID of the yaw rate on the line position [rad/s per m, m s, m/s]
+I_CLAMP = 0.5  # yaw rate the integral term may give at most [rad/s] (anti-windup)
+LOST = 0.02  # line position taken when no sensor sees black [m] (beyond the outer sensors)
+REFLECTANCE = {"black": 0.05, "white": 0.85, "floor": 0.35}  # light sensor readings [0-1]
+BLACK_THRESHOLD = 0.2  # below: black (between black and floor)
+LIGHT_NOISE = 0.03  # std of a light sensor reading's Gaussian noise
+ENCODER_COUNTS = 360  # per wheel revolution
+REST = 1.0  # the least idle time between the go and the sweep [s]: the robots come to rest
+SETTLE = 0.3  # servo settling time at each position [s] (critically damped, 2 % in 0.23 s)
+SWING = 0.2  # extra settling for the swing from forward to backward (1.92 rad) [s]
+PING = 20.0  # sonar ping rate [Hz]
+SHELL = 0.07  # radius of a robot's shell [m]: the calibration adds it to a raw range
+OFFSET = 0.02  # the transducer's distance from its robot's centre [m]: added too
+PARK = 100.0  # x of the parking spot of robots that left [m], far beyond every sonar's cutoff
+LIGHTS = ("light_left", "light_center", "light_right")
+# Island sleeping (MuJoCo 4.1, mjENBL_SLEEP) for the idle pause: a robot at rest for mjMINAWAKE
+# steps sleeps and costs next to nothing. An actuated tree is never put to sleep by default
+# (mjSLEEP_AUTO_NEVER), so the plant allows it (tree_sleep_policy). A new ctrl does not wake a
+# sleeping tree (measured), an applied force does: while the robots must act (the go, the sweep)
+# each robot's first dof carries qfrc_applied = WAKE, a force nothing can feel (1e-30 N against
+# forces of 0.1 N and more, far under a double's resolution of them), and in the idle pause none.
+# Same seed, same qpos bits (tested).
+SLEEP = True
+WAKE = 1e-30  # [N]: keeps a robot awake (see SLEEP)
+
+
+class MujocoSonarTeam(MujocoTeam):
+    """N sonar robots on the taped circle, pause-and-go (see the module docstring).
+
+    Args:
+        track: the validated ``Track`` (radius, sonar, faults).
+        phases: (N,) initial phases [rad]: robot i's axle midpoint at R (cos, sin), heading along
+            the counter-clockwise tangent.
+        period: one iteration [s] (p steps of the paper), a whole number of MJCF timesteps.
+        rng: the run's sensor stream; all randomness of the plant comes from it.
+
+    Raises:
+        ConfigError: the period is not a whole number of timesteps or too short for a go, the
+            rest and a sweep.
+        ValueError: the scene does not compile.
+    """
+
+    def __init__(self, track, phases: np.ndarray, period: float, rng: np.random.Generator) -> None:
+        phases = np.asarray(phases, dtype=float)
+        self.track, self.rng, self.period = track, rng, period
+        self.radius = radius = float(track.radius)
+        n = len(phases)
+        poses = np.stack(
+            [radius * np.cos(phases), radius * np.sin(phases), phases + np.pi / 2], axis=1
+        )
+        root = compose("sonar", poses, arena="track")
+        self._place_tape(root, radius)
+        self.model = model = compile_scene(root)
+        if SLEEP:
+            model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_SLEEP
+            model.tree_sleep_policy[:] = mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED
+        self.data = data = mujoco.MjData(model)
+        self.physics_steps = 0
+        self._dof_robot = self._robot_dofs(n)
+        self.substeps = period_ratio(period, model.opt.timestep, "run.control_period")
+        self._ids(model, n)
+        dt = model.opt.timestep
+        self._inner_dt = INNER * dt
+        sonar = track.sonar
+        a = sonar.spacing * (np.arange(sonar.positions) - (sonar.positions - 1) / 2)  # 0, +-s
+        self._angles = np.concatenate([a, np.pi + a])  # forward positions, then backward
+        servo = model.actuator_ctrlrange[self._ctrl_index[0, 2]]
+        if self._angles.min() < servo[0] or self._angles.max() > servo[1]:
+            raise ConfigError(
+                "robots.track.sonar.spacing",
+                f"servo positions {self._angles.min():.3f} to {self._angles.max():.3f} rad "
+                f"exceed the servo's range {servo[0]:g} to {servo[1]:g} rad (mjcf/sonar.xml)",
+            )
+        self._settle = round(SETTLE / dt)
+        self._swing = round(SWING / dt)
+        self._ping = round(1 / (PING * dt))
+        self.sweep_steps = len(self._angles) * (self._settle + sonar.readings * self._ping)
+        self.sweep_steps += self._swing
+        self._rest = round(REST / dt)
+        window = self.substeps - self.sweep_steps - self._rest
+        self._go_max = window // INNER * INNER
+        if self._go_max < INNER:
+            raise ConfigError(
+                "run.control_period",
+                f"{period:g} s leaves no time to drive: the sweep takes "
+                f"{self.sweep_steps * dt:g} s and the robots rest {REST:g} s",
+            )
+        self.arc_max = CRUISE * self._go_max * dt
+        offsets = np.linspace(-sonar.beam, sonar.beam, sonar.rays) if sonar.rays > 1 else [0.0]
+        self._fan = np.array(offsets)
+        self.rays = 0  # sonar rays cast so far
+        self.light_rays = 0  # light-sensor rays cast so far
+        self.iteration = 0
+        self._integral = np.zeros(n)  # PID integral, kept across goes
+        self._previous = None  # the line position of the last inner period (the D term)
+        self._last_line = np.zeros(n)  # last line position seen [m] (its sign: where to search)
+        self._u = np.zeros(n)
+        self._parked = np.zeros(n, dtype=bool)
+        self._left_xy = np.full((n, 2), np.nan)
+        self._ctrl_view[:, 2] = self._angles[0]  # servo at its home, the sweep's first position
+        data.qpos[self._servo_qpos] = self._angles[0]
+        self._park(faulty(track.leaves, n, 0))
+        mujoco.mj_forward(model, data)
+        self._phase = phases.copy()
+        self._update_phase()
+        self.moved = np.zeros(n)
+        self.lateral, self.wobble = self._where_they_stand()
+        self._clear = np.full(n, np.inf)
+        data.time = -self.sweep_steps * dt
+        self._sweep()
+        data.time = 0.0  # exactly (the sum of 2 ms steps from -T_sweep is 0 to ~1e-13)
+        # the pause before k = 0 is the team's set-up, as mj_forward is: the run's physics steps
+        # are those of its simulated time (sim_time / timestep)
+        self.physics_steps = 0
+        self._clearance_sample()
+        self.clearance = self._finish_clearance()
+
+    # -- building ------------------------------------------------------------------------------
+
+    @staticmethod
+    def _place_tape(root, radius: float) -> None:
+        """Move the tape discs to ``radius``: each keeps its offset from the file's centre line
+        R0 = (black + inner white) / 2 (the file's widths stay)."""
+        discs = {
+            name: root.find("geom", name)
+            for name in ("tape_outer_white", "tape_black", "tape_inner_white", "tape_inner_floor")
+        }
+        r0 = 0.5 * (discs["tape_black"].size[0] + discs["tape_inner_white"].size[0])
+        for disc in discs.values():
+            disc.size = [radius + disc.size[0] - r0, disc.size[1]]
+        black = discs["tape_black"].size[0] - radius
+        white = discs["tape_outer_white"].size[0] - radius
+        if not 0 < black < white < radius:
+            raise ValueError(f"tape of half-widths {black} and {white} m on a {radius} m circle")
+
+    def _ids(self, model: mujoco.MjModel, n: int) -> None:
+        """Resolve every name to ids once, and make the views into MjData."""
+        obj, data = mujoco.mjtObj, self.data
+
+        def idx(kind, name: str) -> int:
+            k = mujoco.mj_name2id(model, kind, name)
+            if k < 0:
+                raise ValueError(f"the sonar scene has no {name}")
+            return k
+
+        qpos, qvel, ctrl, enc = (np.zeros((n, k), dtype=int) for k in (7, 6, 3, 2))
+        self._chassis = np.zeros(n, dtype=int)
+        self._sonar = np.zeros(n, dtype=int)
+        self._lights = np.zeros((n, len(LIGHTS)), dtype=int)
+        self._servo_qpos = np.zeros(n, dtype=int)
+        for i in range(n):
+            p = f"r{i + 1}/"
+            self._chassis[i] = chassis = idx(obj.mjOBJ_BODY, p + "chassis")
+            free = model.body_jntadr[model.body_rootid[chassis]]
+            qpos[i] = model.jnt_qposadr[free] + np.arange(7)
+            qvel[i] = model.jnt_dofadr[free] + np.arange(6)
+            for k, name in enumerate(("left_wheel_motor", "right_wheel_motor", "servo_motor")):
+                ctrl[i, k] = idx(obj.mjOBJ_ACTUATOR, p + name)
+            for k, name in enumerate(("left_wheel_encoder", "right_wheel_encoder")):
+                enc[i, k] = model.sensor_adr[idx(obj.mjOBJ_SENSOR, p + name)]
+            self._sonar[i] = idx(obj.mjOBJ_SITE, p + "sonar")
+            self._lights[i] = [idx(obj.mjOBJ_SITE, p + s) for s in LIGHTS]
+            self._servo_qpos[i] = model.jnt_qposadr[idx(obj.mjOBJ_JOINT, p + "servo")]
+        self._pose, self._twist = rows(data.qpos, qpos), rows(data.qvel, qvel)
+        self._ctrl_view, self._encoders = rows(data.ctrl, ctrl), rows(data.sensordata, enc)
+        self._qvel_index, self._ctrl_index = qvel, ctrl
+        wheel = idx(obj.mjOBJ_GEOM, "r1/left_wheel_geom")
+        self.wheel_radius = float(model.geom_size[wheel][0])
+        left = model.body_pos[idx(obj.mjOBJ_BODY, "r1/left_wheel")]
+        right = model.body_pos[idx(obj.mjOBJ_BODY, "r1/right_wheel")]
+        self.track_width = float(np.linalg.norm(left - right))
+        self.wheel_limit = float(model.actuator_ctrlrange[ctrl[0, 0], 1])
+        self._light_y = model.site_pos[self._lights[0], 1].copy()  # lateral offsets [m]
+        # reflectance of every geom a light ray can hit (the floor, the floor-coloured disc)
+        self._reflect = np.full(model.ngeom, REFLECTANCE["floor"])
+        for name, colour in (("tape_outer_white", "white"), ("tape_inner_white", "white"),
+                             ("tape_black", "black")):  # fmt: skip
+            self._reflect[idx(obj.mjOBJ_GEOM, name)] = REFLECTANCE[colour]
+        # the robot each body belongs to (-1: the world), for the hit geoms of the sonar rays
+        self._body_robot = np.full(model.nbody, -1)
+        for i, c in enumerate(self._chassis):
+            self._body_robot[model.body_rootid == model.body_rootid[c]] = i
+        self._light_mask = np.array([1, 1, 0, 0, 0, 0], dtype=np.uint8)  # floor and tape
+        self._sonar_mask = np.array([0, 0, 0, 1, 0, 0], dtype=np.uint8)  # robots' collision
+
+    # -- Plant protocol --------------------------------------------------------------------------
+
+    @property
+    def n(self) -> int:
+        """Number of robots."""
+        return len(self._chassis)
+
+    def observe(self) -> TrackObservation:
+        """The last pause's readings, the true unwrapped phases now, and the last go's numbers."""
+        gone = self._parked
+        nan = np.where(gone, np.nan, 1.0)
+        return TrackObservation(
+            readings=np.where(gone[:, None], np.nan, self.readings),
+            phases=self._phase.copy(),
+            positions=np.where(gone[:, None], self._left_xy, self._xy_heading()[0]),
+            false=self.false & ~gone[:, None],
+            moved=np.where(gone, 0.0, self.moved),
+            lateral=self.lateral * nan,
+            wobble=self.wobble * nan,
+            clearance=self.clearance * nan,
+        )
+
+    def actuate(self, u: np.ndarray) -> np.ndarray:
+        """Hold (N,) phase moves [rad] for the next go; stalled and departed robots do not move.
+
+        Returns:
+            (N,) |R u_i| over the longest arc a go can drive (``arc_max``).
+        """
+        u = np.asarray(u, dtype=float)
+        still = faulty(self.track.stalls, self.n, self.iteration)
+        still |= faulty(self.track.leaves, self.n, self.iteration)
+        self._u = np.where(still, 0.0, np.maximum(u, 0.0))
+        return np.abs(self.radius * u) / self.arc_max
+
+    def advance(self) -> None:
+        """One iteration of ``period`` seconds: the go, the idle pause, the sonar sweep."""
+        self._park(faulty(self.track.leaves, self.n, self.iteration) & ~self._parked)
+        start = self._phase.copy()
+        self._clear[:] = np.inf
+        go = self._go()
+        self._ctrl_view[:, :2] = 0.0  # the pause: wheels held
+        self._awake(False)
+        self.steps(self.substeps - self.sweep_steps - go)
+        self._sweep()
+        self._update_phase()
+        self._clearance_sample()
+        self.clearance = self._finish_clearance()
+        self.moved = self._phase - start
+        self.iteration += 1
+
+    # -- the go ----------------------------------------------------------------------------------
+
+    def _go(self) -> int:
+        """Drive every robot its arc R u_i on the line follower; returns the physics steps used."""
+        n, r = self.n, self.wheel_radius
+        target = self.radius * self._u
+        driving = target > 0
+        tick = 2 * np.pi / ENCODER_COUNTS
+        enc0 = np.floor(self._encoders / tick)
+        lat_sq, wob_sq, count = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._ctrl_view[:, 2] = self._angles[0]  # the servo goes home for the next sweep
+        self._awake(True)
+        used = 0
+        while driving.any() and used < self._go_max:
+            travelled = r * 0.5 * tick * (np.floor(self._encoders / tick) - enc0).sum(axis=1)
+            remaining = target - travelled
+            driving &= remaining > 0
+            v = np.where(driving, np.minimum(CRUISE, remaining / self._inner_dt), 0.0)
+            line = self._line_position(driving)
+            w = self._pid(line, driving) * (v / CRUISE)
+            half = 0.5 * self.track_width * w
+            wheels = np.stack([v - half, v + half], axis=1) / r
+            self._ctrl_view[:, :2] = np.clip(wheels, -self.wheel_limit, self.wheel_limit)
+            self.steps(INNER)
+            used += INNER
+            lateral, wobble = self._offsets()
+            lat_sq += np.where(driving, lateral**2, 0.0)
+            wob_sq += np.where(driving, wobble**2, 0.0)
+            count += driving
+            self._clearance_sample()
+        here_lat, here_wob = self._where_they_stand()
+        some = count > 0
+        self.lateral = np.where(some, np.sqrt(lat_sq / np.maximum(count, 1)), here_lat)
+        self.wobble = np.where(some, np.sqrt(wob_sq / np.maximum(count, 1)), here_wob)
+        return used
+
+    def _line_position(self, driving: np.ndarray) -> np.ndarray:
+        """(N,) lateral position of the black stripe seen by the light sensors [m], left +.
+
+        Each sensor casts a ray down (its site's +Z) against the floor and the tape; the hit geom's
+        reflectance plus noise under BLACK_THRESHOLD is black. Kinematics are one physics step old
+        (those of the last step's start): 0.2 mm at 0.1 m/s.
+        """
+        model, data = self.model, self.data
+        n, k = self._lights.shape
+        reading = np.full((n, k), REFLECTANCE["floor"])
+        geom = np.zeros(1, dtype=np.int32)
+        down = np.array([0.0, 0.0, -1.0])
+        for i in np.flatnonzero(driving):
+            for j, site in enumerate(self._lights[i]):
+                mujoco.mj_ray(
+                    model, data, data.site_xpos[site], down, self._light_mask, 1, -1, geom
+                )
+                if geom[0] >= 0:
+                    reading[i, j] = self._reflect[geom[0]]
+        self.light_rays += int(driving.sum()) * k
+        reading += self.rng.normal(0.0, LIGHT_NOISE, reading.shape)
+        black = reading < BLACK_THRESHOLD
+        seen = black.any(axis=1)
+        mean = (black * self._light_y).sum(axis=1) / np.maximum(black.sum(axis=1), 1)
+        line = np.where(seen, mean, np.copysign(LOST, self._last_line))
+        self._last_line = np.where(seen & driving, mean, self._last_line)
+        return line
+
+    def _pid(self, line: np.ndarray, driving: np.ndarray) -> np.ndarray:
+        """(N,) yaw rate [rad/s] of the line follower's PID on the line position [m]."""
+        dt = self._inner_dt
+        clamp = I_CLAMP / KI
+        self._integral = np.where(driving, np.clip(self._integral + line * dt, -clamp, clamp),
+                                  self._integral)  # fmt: skip
+        previous = line if self._previous is None else self._previous  # no kick at the start
+        self._previous = np.where(driving, line, previous)
+        return KP * line + KI * self._integral + KD * (line - previous) / dt
+
+    # -- the pause's sweep -----------------------------------------------------------------------
+
+    def _sweep(self) -> None:
+        """Turn the sonar through its positions, settle, ping; set readings and false."""
+        sonar, n = self.track.sonar, self.n
+        positions, m = len(self._angles), sonar.readings
+        rng = self.rng
+        self._awake(True)
+        # every draw of the sweep at once, whatever the probabilities: the same bits per seed
+        obstructed = rng.random((n, positions)) < sonar.obstruction
+        obstacle = rng.uniform(sonar.near, sonar.range, (n, positions))
+        missed = rng.random((n, positions, m)) < sonar.miss
+        echoed = rng.random((n, positions, m)) < sonar.echoes
+        partner = rng.random((n, positions, m))
+        noise = rng.uniform(-sonar.noise, sonar.noise, (n, positions, m))
+        raw = np.full((n, positions, m), np.nan)
+        fake = np.zeros((n, positions, m), dtype=bool)  # not a robot's body
+        present = ~self._parked
+        for p, angle in enumerate(self._angles):
+            self._ctrl_view[:, 2] = angle
+            self.steps(self._settle + (self._swing if p == len(self._angles) // 2 else 0))
+            for q in range(m):
+                body = self._ranges()  # (N,) nearest robot return [m], inf for none
+                sonars = self.data.site_xpos[self._sonar]
+                for i in np.flatnonzero(present):
+                    value, false = body[i], False
+                    if obstructed[i, p] and obstacle[i, p] < value:
+                        value, false = obstacle[i, p], True
+                    others = np.flatnonzero(present & (np.arange(n) != i))
+                    if echoed[i, p, q] and len(others):
+                        j = others[int(partner[i, p, q] * len(others))]
+                        value = 0.5 * float(np.linalg.norm(sonars[j] - sonars[i]))
+                        false = True
+                    if missed[i, p, q] or not np.isfinite(value):
+                        continue
+                    raw[i, p, q], fake[i, p, q] = value + noise[i, p, q], false
+                self.steps(self._ping)
+        self._awake(False)
+        self.readings, self.false = self._pipeline(raw, fake)
+
+    def _ranges(self) -> np.ndarray:
+        """(N,) nearest return [m] of each present robot's fan of rays against the other robots'
+        collision geoms (group 3), its own chassis excluded; inf for none."""
+        model, data = self.model, self.data
+        fan, nray = self._fan, len(self._fan)
+        cutoff = 2 * self.radius + 0.5
+        out = np.full(self.n, np.inf)
+        geom = np.zeros(nray, dtype=np.int32)
+        dist = np.zeros(nray)
+        for i in np.flatnonzero(~self._parked):
+            site = self._sonar[i]
+            beam = data.site_xmat[site].reshape(3, 3)[:, 2]
+            heading = math.atan2(beam[1], beam[0])
+            vec = np.zeros((nray, 3))
+            vec[:, 0], vec[:, 1] = np.cos(heading + fan), np.sin(heading + fan)
+            mujoco.mj_multiRay(model, data, data.site_xpos[site], vec.ravel(), self._sonar_mask,
+                               0, self._chassis[i], geom, dist, None, nray, cutoff)  # fmt: skip
+            hit = (geom >= 0) & (self._body_robot[model.geom_bodyid[geom]] != i)
+            if hit.any():
+                out[i] = dist[hit].min()
+            self.rays += nray
+        return out
+
+    def _pipeline(self, raw: np.ndarray, fake: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """§3.1: (N, positions, m) raw readings [m] -> (N, 2) proximity distances [behind,
+        ahead] [m] (NaN: n.a.) and (N, 2) false flags."""
+        sonar = self.track.sonar
+        kept = (raw >= sonar.near) & (raw <= 2 * self.radius)
+        distance = raw + SHELL + OFFSET  # the calibration: centre-to-centre
+        kept &= distance <= sonar.range  # (3): n.a. beyond r_v
+        distance = np.where(kept, distance, np.nan)
+        n, positions = raw.shape[:2]
+        median = np.full((n, positions), np.nan)
+        false = np.zeros((n, positions), dtype=bool)
+        for i in range(n):
+            for p in range(positions):
+                values = distance[i, p]
+                ok = np.flatnonzero(np.isfinite(values))
+                if not len(ok):
+                    continue
+                order = ok[np.argsort(values[ok], kind="stable")]
+                mid = order[(len(order) - 1) // 2 : len(order) // 2 + 1]  # one or two middles
+                median[i, p] = values[mid].mean()
+                false[i, p] = fake[i, p, mid].any()
+        readings = np.full((n, 2), np.nan)
+        flags = np.zeros((n, 2), dtype=bool)
+        half = positions // 2
+        for side, sl in ((1, slice(0, half)), (0, slice(half, positions))):  # ahead, behind
+            part = median[:, sl]
+            seen = np.isfinite(part).any(axis=1)
+            best = np.argmin(np.where(np.isfinite(part), part, np.inf), axis=1)
+            rows_ = np.arange(n)
+            readings[:, side] = np.where(seen, part[rows_, best], np.nan)
+            flags[:, side] = seen & false[:, sl][rows_, best]
+        return readings, flags
+
+    # -- truth -----------------------------------------------------------------------------------
+
+    def _xy_heading(self) -> tuple[np.ndarray, np.ndarray]:
+        q = self._pose
+        qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+        return q[:, :2].copy(), np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+
+    def _offsets(self) -> tuple[np.ndarray, np.ndarray]:
+        """(N,) distance of the axle midpoint from the circle [m] and heading error [rad]."""
+        xy, heading = self._xy_heading()
+        tangent = np.arctan2(xy[:, 1], xy[:, 0]) + np.pi / 2
+        wobble = np.angle(np.exp(1j * (heading - tangent)))
+        return np.hypot(xy[:, 0], xy[:, 1]) - self.radius, wobble
+
+    def _where_they_stand(self) -> tuple[np.ndarray, np.ndarray]:
+        lateral, wobble = self._offsets()
+        return np.abs(lateral), np.abs(wobble)
+
+    def _update_phase(self) -> None:
+        """Unwrap the phases of the robots on the track (a parked robot's stays frozen)."""
+        xy, _ = self._xy_heading()
+        now = np.arctan2(xy[:, 1], xy[:, 0])
+        step = np.angle(np.exp(1j * (now - self._phase)))
+        self._phase = np.where(self._parked, self._phase, self._phase + step)
+
+    def _clearance_sample(self) -> None:
+        xy, _ = self._xy_heading()
+        d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+        present = ~self._parked
+        d[~(present[:, None] & present[None, :])] = np.inf
+        np.fill_diagonal(d, np.inf)
+        self._clear = np.minimum(self._clear, d.min(axis=1))
+
+    def _finish_clearance(self) -> np.ndarray:
+        return np.where(np.isfinite(self._clear), self._clear, np.nan)
+
+    def _park(self, leaving: np.ndarray) -> None:
+        """Put the robots that leave at rest far outside, in a row, wheels held."""
+        for i in np.flatnonzero(leaving):
+            self._left_xy[i] = self._pose[i, :2]  # where it left the track: its frozen position
+            self._pose[i] = [PARK + 2.0 * i, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+            self._twist[i] = 0.0
+            self._ctrl_view[i, :2] = 0.0
+            self._parked[i] = True
+        if leaving.any():
+            mujoco.mj_forward(self.model, self.data)
+
+    def _awake(self, awake: bool) -> None:
+        """Keep every robot awake (the go, the sweep) or let them sleep (the idle): ``SLEEP``."""
+        if SLEEP:
+            self.data.qfrc_applied[self._qvel_index[:, 0]] = WAKE if awake else 0.0
