@@ -153,7 +153,8 @@ def converged_at(result: RunResult, gaps: np.ndarray, epsilon: float) -> np.ndar
     "identification_margin", "hypotheses_hold", "k2_identified", "k3_identified", "k2_bound",
     "k3_bound", "k2_converged", "k3_converged", "phase_r2_rad", "phase_r3_rad", "error_r2_rad",
     "error_r3_rad", "formation_error_final_rad", "unsound_fraction", "unsound_before_leaving",
-    "resets", "rejected", "held_moves", "na_fraction", "false_readings", "lateral_rms_mm", "wobble_rms_deg", "go_error_rms_rad",
+    "resets", "rejected", "held_moves", "na_fraction", "false_readings", "lateral_rms_mm",
+    "wobble_rms_deg", "go_error_rms_rad",
 )  # fmt: skip
 def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """k_i against (11); Table 1's k_i^c / p, steady phase and error of robots 2 and 3; how often
