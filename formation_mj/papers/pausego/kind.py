@@ -44,7 +44,12 @@ KIND = PaperKind(
             "k_i of robots 2, 3 (iterations) and the bound (11)",
             ("k2_identified", "k2_bound", "k3_identified", "k3_bound"),
         ),
-        ("sonar: n.a. fraction, false readings", ("na_fraction", "false_readings")),
+        (
+            "sonar: n.a. fraction, false readings, share of clean readings beyond delta_max, "
+            "largest clean error [m]",
+            ("na_fraction", "false_readings", "readings_beyond_bound", "reading_error_max_m"),
+        ),
+        ("estimates: contradicted readings rejected, restarts", ("rejected", "resets")),
         (
             "line following: lateral RMS [mm], heading wobble RMS [deg]",
             ("lateral_rms_mm", "wobble_rms_deg"),

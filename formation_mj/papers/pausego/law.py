@@ -45,6 +45,12 @@ def uncertainty(radius: float, reach: float, noise: float) -> float:
     return phase_distance(reach + noise, radius) - phase_distance(reach, radius)
 
 
+def keep(row: np.ndarray, arcs: Arcs) -> None:
+    """Write an estimate's pieces into a (PIECES, 2) NaN-padded row of the recording."""
+    if arcs.pieces:
+        row[: min(len(arcs.pieces), PIECES)] = arcs.pieces[:PIECES]
+
+
 class PauseAndGo(Law):
     """Laws (7a)-(7b) with the estimator (8)-(10), for robots 1 (the leader) to N.
 
@@ -97,6 +103,7 @@ class PauseAndGo(Law):
         u = np.zeros(n)
         estimate = np.full(n, np.nan)
         pieces = np.full((n, PIECES, 2), np.nan)
+        predicted = np.full((n, PIECES, 2), np.nan)
         count, width = np.zeros(n, dtype=int), np.full(n, np.nan)
         held = np.zeros(n, dtype=bool)
         pursuant = np.full(n, -1)
@@ -108,6 +115,8 @@ class PauseAndGo(Law):
             else:
                 pursuant[i] = behind
                 readings = {behind: obs.readings[i, 0], ahead: obs.readings[i, 1]}
+                before = self.prior[i][behind]  # Gamma_{i,i-1}(kp | (k-1)p), from (10)
+                keep(predicted[i], before)
                 gamma = self._update(i, behind, readings, present)
                 g = gamma[behind]
                 if self.k_i[i] < 0 and self._identifies(g, gamma, behind, present, i):
@@ -115,7 +124,7 @@ class PauseAndGo(Law):
                 if self.k_i[i] >= 0:
                     estimate[i] = g.hull()[1]  # Theta-hat = sup H(kp | kp)
                     u[i] = self.omega_ref + self.c * (estimate[i] < spacing)  # (7b)
-                pieces[i, : min(len(g.pieces), PIECES)] = g.pieces[:PIECES]
+                keep(pieces[i], g)
                 count[i], width[i] = g.count, g.width
             front = obs.readings[i, 1]
             if self.collision_stop and front - self.noise - self.radius * u[i] < self.body:
@@ -127,6 +136,7 @@ class PauseAndGo(Law):
             "estimate": estimate,
             "identified": self.k_i >= 0,
             "pursuit": pieces,
+            "predicted": predicted,
             "intervals": count,
             "width": width,
             "held": held,

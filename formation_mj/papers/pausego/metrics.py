@@ -11,7 +11,7 @@ import numpy as np
 
 from formation_mj.kinds import produces
 from formation_mj.metrics import claim_on
-from formation_mj.plants.track import faulty
+from formation_mj.plants.track import faulty, neighbours
 from formation_mj.recording import RunResult
 
 # Table 1's rows: the followers robot 2 and robot 3.
@@ -45,26 +45,39 @@ def pursuit_gaps(result: RunResult) -> np.ndarray:
     return np.where((pursuant >= 0) & present(result), gap, np.nan)
 
 
-def contradicted(result: RunResult) -> np.ndarray:
-    """(K, N) True where a follower's readings contradicted one of its estimates at a pause (it
-    rejected the reading or started over): with |delta| <= delta_max, only a prediction (10) that
-    had lost the truth does that."""
-    cols = result.recording.columns
-    count = cols["resets"] + cols["rejected"]
-    return np.diff(count, axis=0, prepend=0) > 0
-
-
-def sound(result: RunResult) -> np.ndarray:
-    """(K, N) True where a follower's estimate of its pursuant, Gamma(kp | kp) as recorded, holds
-    the true relative phase xi = rem(theta_i - theta_pursuant) (within 1e-9 rad: rounding), and
-    no reading contradicted its estimates at that pause."""
-    cols = result.recording.columns
-    xi = rem(pursuit_gaps(result))
-    lo, hi = cols["pursuit"][..., 0], cols["pursuit"][..., 1]
+def holds(pieces: np.ndarray, xi: np.ndarray) -> np.ndarray:
+    """(K, N) True where (K, N, PIECES, 2) recorded arcs hold xi (K, N) (within 1e-9 rad:
+    rounding); True where xi is NaN (no pursuant)."""
+    lo, hi = pieces[..., 0], pieces[..., 1]
     inside = ((lo - 1e-9 <= xi[..., None]) & (xi[..., None] <= hi + 1e-9)).any(axis=-1)
     # xi = -pi and pi are one point: a piece ending at pi holds a truth at -pi
     seam = np.isclose(np.abs(xi), np.pi)[..., None] & (np.abs(hi) >= np.pi - 1e-9)
-    return (inside | seam.any(axis=-1) | np.isnan(xi)) & ~contradicted(result)
+    return inside | seam.any(axis=-1) | np.isnan(xi)
+
+
+def sound(result: RunResult) -> np.ndarray:
+    """(K, N) True where a follower's prediction of its pursuant, Gamma(kp | (k-1)p) of (10), and
+    its estimate Gamma(kp | kp) of (9) both hold the true relative phase
+    xi = rem(theta_i - theta_pursuant). A false reading the estimate rejects leaves both sound;
+    a prediction that lost the truth does not (whatever the reading then does)."""
+    cols = result.recording.columns
+    xi = rem(pursuit_gaps(result))
+    return holds(cols["predicted"], xi) & holds(cols["pursuit"], xi)
+
+
+def reading_errors(result: RunResult) -> np.ndarray:
+    """(K, N, 2) d~ - d of every reading behind and ahead [m], against the true centre-to-centre
+    distance of the nearest robot that way; NaN where the sonar gave none."""
+    cols = result.recording.columns
+    theta, xy, on = cols["phases"], cols["positions"], present(result)
+    error = np.full(cols["readings"].shape, np.nan)
+    for k in range(len(theta)):
+        index, _ = neighbours(theta[k], on[k])
+        for side in (0, 1):
+            j = index[:, side]
+            true = np.linalg.norm(xy[k] - xy[k, np.maximum(j, 0)], axis=1)
+            error[k, :, side] = np.where(j >= 0, cols["readings"][k, :, side] - true, np.nan)
+    return error
 
 
 def order_violations(result: RunResult) -> np.ndarray:
@@ -153,7 +166,8 @@ def converged_at(result: RunResult, gaps: np.ndarray, epsilon: float) -> np.ndar
     "identification_margin", "hypotheses_hold", "k2_identified", "k3_identified", "k2_bound",
     "k3_bound", "k2_converged", "k3_converged", "phase_r2_rad", "phase_r3_rad", "error_r2_rad",
     "error_r3_rad", "formation_error_final_rad", "unsound_fraction", "unsound_before_leaving",
-    "resets", "rejected", "held_moves", "na_fraction", "false_readings", "lateral_rms_mm",
+    "resets", "rejected", "held_moves", "na_fraction", "false_readings",
+    "readings_beyond_bound", "reading_error_max_m", "lateral_rms_mm",
     "wobble_rms_deg", "go_error_rms_rad",
 )  # fmt: skip
 def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
@@ -187,6 +201,9 @@ def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, 
         out[f"error_r{r}_rad"] = abs(phase - spacing[0]) if window.size else math.nan
     moved, commands = cols["moved"], cols["commands"]
     on = present(result)
+    errors = reading_errors(result)
+    errors = errors[np.isfinite(errors) & ~cols["false"]]  # the false ones are counted apart
+    beyond = np.abs(errors) > result.spec.robots.track.sonar.noise + 1e-12
     readings = cols["readings"][on]
     out.update(
         formation_error_final_rad=float(series["formation_error"][-1]),
@@ -198,6 +215,10 @@ def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, 
         held_moves=float(cols["held"].sum()),
         na_fraction=float(np.isnan(readings).mean()),
         false_readings=float(cols["false"].sum()),
+        # (3) assumes |d~ - d| <= delta_max: the share of clean readings (the sonar's geometry and
+        # noise, no false reading) that break it, and the largest clean error
+        readings_beyond_bound=float(np.mean(beyond)) if beyond.size else 0.0,
+        reading_error_max_m=float(np.abs(errors).max()) if errors.size else 0.0,
         lateral_rms_mm=1e3 * float(np.sqrt(np.mean(cols["lateral"][on] ** 2))),
         wobble_rms_deg=math.degrees(float(np.sqrt(np.mean(cols["wobble"][on] ** 2)))),
         # the go of iteration k shows in the observation of k + 1
