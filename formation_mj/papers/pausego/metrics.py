@@ -10,7 +10,6 @@ import math
 import numpy as np
 
 from formation_mj.kinds import produces
-from formation_mj.metrics import claim_on
 from formation_mj.plants.track import faulty, neighbours
 from formation_mj.recording import RunResult
 
@@ -95,12 +94,13 @@ def order_violations(result: RunResult) -> np.ndarray:
 
 @produces("formation_error", "unsound", "order_violations", "min_clearance")
 def signals(result: RunResult) -> dict[str, np.ndarray]:
-    """``formation_error`` max over followers of |Theta_{i,i-1} - 2 pi / N| (2) [rad]; ``unsound``
+    """``formation_error`` max over every pair of consecutive robots (the closing pair, robot N to
+    the leader, included) of |Theta - 2 pi / N| (2) [rad]; ``unsound``
     followers whose estimate lost the truth (or whose readings contradicted it);
     ``order_violations``; ``min_clearance`` the least centre-to-centre distance between robots
     over the iteration [m]."""
     cols = result.recording.columns
-    error = np.abs(pursuit_gaps(result) - cols["spacing"])
+    error = np.abs(consecutive_gaps(result) - cols["spacing"])  # every consecutive pair, (2)
     return {
         "formation_error": np.nanmax(np.where(np.isnan(error), -np.inf, error), axis=1),
         "unsound": np.count_nonzero(~sound(result), axis=1),
@@ -151,15 +151,27 @@ def identified_at(result: RunResult) -> np.ndarray:
     return first
 
 
-def converged_at(result: RunResult, gaps: np.ndarray, epsilon: float) -> np.ndarray:
-    """(N,) k_i^c of Table 1: the first iteration from which |Theta_{i,i-1} - 2 pi / N| <= epsilon
-    holds to the end of the run; NaN if it never settles so (and for the leader)."""
-    spacing = result.recording.columns["spacing"]
-    within = np.abs(gaps - spacing) <= epsilon
-    stays = np.flip(np.logical_and.accumulate(np.flip(within, axis=0), axis=0), axis=0)
-    out = np.where(stays.any(axis=0), np.argmax(stays, axis=0), np.nan).astype(float)
+def converged_at(result: RunResult) -> np.ndarray:
+    """(N,) k_i^c of Table 1, "the number of iterations for robot i to achieve the desired
+    spacing": the first iteration at which follower i, knowing its pursuant, switches to omega_ref
+    (§2.2: "if the desired distance is achieved, the control input u_2 is switched to omega_ref");
+    NaN if it never does (and for the leader)."""
+    cols, law = result.recording.columns, result.spec.law
+    done = cols["identified"] & np.isclose(cols["commands"], law.omega_ref)
+    out = np.where(done.any(axis=0), np.argmax(done, axis=0), np.nan).astype(float)
     out[0] = np.nan
     return out
+
+
+def consecutive_gaps(result: RunResult) -> np.ndarray:
+    """(K, N) the gap from each robot on the track to the next one ahead in the team's order
+    [rad], the closing pair (robot N to the leader) included; NaN for robots off the track."""
+    theta, on = result.recording.columns["phases"], present(result)
+    gaps = np.full(theta.shape, np.nan)
+    for k in range(len(theta)):
+        idx = np.flatnonzero(on[k])
+        gaps[k, idx] = np.mod(theta[k, np.roll(idx, -1)] - theta[k, idx], 2 * np.pi)
+    return gaps
 
 
 @produces(
@@ -173,14 +185,16 @@ def converged_at(result: RunResult, gaps: np.ndarray, epsilon: float) -> np.ndar
 def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """k_i against (11); Table 1's k_i^c / p, steady phase and error of robots 2 and 3; how often
     the estimates lost the truth, and the sonar and the line following as the run saw them."""
-    cols, law = result.recording.columns, result.spec.law
+    cols = result.recording.columns
     gaps = pursuit_gaps(result)
     bound, holds = bound_11(result)
     k_i = identified_at(result)
     margin = bound[1:] - k_i[1:]
-    claim = claim_on(result, "formation_error")
-    settle = claim.after if claim is not None else 0.0
-    k_c = converged_at(result, gaps, law.epsilon)
+    # Table 1's steady state: from the earliest time a claim holds the formation error from
+    settle = min(
+        (c.after for c in result.spec.claims if c.signal == "formation_error"), default=0.0
+    )
+    k_c = converged_at(result)
     out = {
         # NaN when a follower never identified its pursuant: the claim fails
         "identification_margin": float(np.min(margin)) if np.isfinite(margin).all() else math.nan,

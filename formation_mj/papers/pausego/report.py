@@ -19,7 +19,7 @@ def trial_stats(outcomes: list[Outcome], robot: int) -> list[str]:
     error = [o.metrics[f"error_r{robot}_rad"] for o in outcomes]
     settled = [int(v) for v in k if math.isfinite(v)]
     if settled:
-        mode = statistics.multimode(settled)[0]  # the smallest of the most frequent
+        mode = min(statistics.multimode(settled))  # the smallest of the most frequent
         ks = [str(min(settled)), str(mode), str(max(settled))]
     else:
         ks = ["n.a."] * 3
@@ -86,10 +86,10 @@ def table1(groups: list[list[Outcome]]) -> list[str]:
         lines += [
             f"## Table 1 of seed 003, regenerated: {spec.name}",
             "",
-            "k^c / p: first iteration from which |Theta_{i,i-1} - 2 pi / N| <= epsilon holds to the "
-            "end; steady Theta_{i,i-1}: its mean from the epsilon-balanced claim's time on, per "
-            "trial, then mean and standard error over the trials; max error: the largest "
-            "|mean - 2 pi / N| over the trials.",
+            "k^c / p: the first iteration at which follower i, knowing its pursuant, switches to "
+            "omega_ref (the spacing achieved, §2.2); steady Theta_{i,i-1}: its mean from the "
+            "earliest formation-error claim's time on, per trial, then mean and standard error "
+            "over the trials; max error: the largest |mean - 2 pi / N| over the trials.",
             "",
             "| follower | source | trials | k^c/p min | mode | max | Theta mean (rad) | se (rad) "
             "| max error (rad) |",
