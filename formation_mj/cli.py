@@ -92,6 +92,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     """Run one scenario on one plant."""
     from formation_mj import outputs, runner, spec
     from formation_mj.evaluate import judge, summary
+    from formation_mj.registry import PAPERS
 
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
@@ -129,6 +130,10 @@ def cmd_run(args: argparse.Namespace) -> int:
         measured = row["measured"]
         shown = "n/a (the run ends too early)" if measured is None else f"{measured:.6g}"
         print(f"published: {row['quantity']}: paper {row['paper']}, measured {shown}")
+    for label, keys in PAPERS[s.law.kind].report_rows:  # the paper's own cost rows, as in bench
+        values = [outcome.metrics[k] for k in keys]
+        if any(math.isfinite(v) for v in values):
+            print(f"{label}: " + ", ".join(f"{v:.4g}" for v in values))
     return 0
 
 
