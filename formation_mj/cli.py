@@ -133,7 +133,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     for label, keys in PAPERS[s.law.kind].report_rows:  # the paper's own cost rows, as in bench
         values = [outcome.metrics[k] for k in keys]
         if any(math.isfinite(v) for v in values):
-            print(f"{label}: " + ", ".join(f"{v:.4g}" for v in values))
+            print(f"{label}: " + ", ".join("n/a" if math.isnan(v) else f"{v:.4g}" for v in values))
     return 0
 
 
@@ -152,7 +152,8 @@ def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None
     # rough: the runs left take the mean time of those done (a suite's runs differ a lot)
     left = f", about {elapsed / done * (total - done):.0f} s left" if done < total else ""
     print(
-        f"[{done}/{total}, {elapsed:.0f} s{left}] {r.spec.name} on {r.plant}: "
+        f"[{done}/{total}, {elapsed:.0f} s{left}] {r.spec.name} on {r.plant}"
+        f"{f' (seed {r.seed})' * (r.spec.run.trials > 1)}: "
         f"{'all claims pass' if outcome.passed else 'CLAIMS FAIL'} ({r.wall_time_s:.1f} s wall)",
         flush=True,
     )

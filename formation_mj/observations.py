@@ -55,17 +55,17 @@ class ArmObservation:
 
 @dataclass(frozen=True)
 class TrackObservation:
-    """Robots on a circular track at a pause (seed 003): what their sonars read, and the truth the
-    metrics need. A law reads ``readings`` only (the paper's information structure, (3)); the other
-    fields are the plant's ground truth, recorded for the claims.
+    """Sonar robots on a circular track at a pause: what their sonars read, and the truth the
+    metrics need. A law reads ``readings`` only; the other fields are the plant's ground truth,
+    recorded for the claims.
 
     Attributes:
         readings: (N, 2) proximity distances [m] measured behind (column 0) and ahead (column 1)
-            along the track by each robot's sonar, NaN for n.a. (3).
+            along the track by each robot's sonar, NaN where it read none.
         phases: (N,) true phase of each robot on the circle [rad], unwrapped (it only grows).
         positions: (N, 2) x [m], y [m] of each robot's axle midpoint.
         false: (N, 2) True where a reading is not of a robot's body (a false reading or an echo).
-        moved: (N,) phase each robot moved in the last go [rad] (Fig. 2's observed u_i).
+        moved: (N,) phase each robot moved in the last go [rad].
         lateral: (N,) RMS distance of the robot from the stripe's centre line over the last go [m].
         wobble: (N,) RMS heading error from the track's tangent over the last go [rad].
         clearance: (N,) least distance between robot i's centre and another robot's centre over

@@ -31,8 +31,11 @@ def _limited(o: Outcome, value: float) -> float | str:
     return value if o.result.limited else "no limits"
 
 
-def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -> list[str]:
-    """Markdown of one scenario: claims with margins per plant, published vs measured, costs."""
+def scenario_section(
+    outcomes: list[Outcome], figures: list[Path], root: Path, trials: list[str] = ()
+) -> list[str]:
+    """Markdown of one scenario: claims with margins per plant (and ``trials``, the line on its
+    other trials), published vs measured, costs."""
     spec = outcomes[0].result.spec
     lines = [
         f"## {spec.name}: {spec.title}",
@@ -61,6 +64,7 @@ def scenario_section(outcomes: list[Outcome], figures: list[Path], root: Path) -
             else " (whole run)"
         )
         lines.append(f"| `{claim.id}`{when} | {cell(claim.source)} | " + " | ".join(cells) + " |")
+    lines += ["", *trials] if trials else []
     lines += [""] + [f"- `{c.id}` bound: {cell(c.why)}" for c in spec.claims if c.why]
     lines += [
         "",
@@ -158,8 +162,8 @@ def trials_line(outcomes: list[Outcome]) -> list[str]:
         )
     seeds = f"seeds {spec.run.seed} to {spec.run.seed + spec.run.trials - 1}"
     return [
-        f"{spec.run.trials} trials per plant ({seeds}); the tables above are seed "
-        f"{spec.run.seed}'s. " + ". ".join(parts) + ".",
+        f"{spec.run.trials} trials per plant ({seeds}); the table above and those below are "
+        f"seed {spec.run.seed}'s. " + ". ".join(parts) + ".",
         "",
     ]
 
@@ -202,8 +206,8 @@ def write(
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name
-        section = scenario_section(first_trials(outcomes), pngs.get(name, []), out)
-        lines += section[:-1] + trials_line(outcomes) + section[-1:]
+        trials = trials_line(outcomes)[:1]
+        lines += scenario_section(first_trials(outcomes), pngs.get(name, []), out, trials)
         data.append({"scenario": name, "runs": [summary(o) for o in outcomes]})
     for kind in dict.fromkeys(g[0].result.spec.law.kind for g in groups):  # in suite order
         tables = PAPERS[kind].report_tables

@@ -129,25 +129,25 @@ class RandomPlacement(Frozen):
 
 
 class Sonar(Frozen):
-    """The ultrasonic rangefinder on a servo of seed 003's robots (§3.1), and its faults.
+    """The ultrasonic rangefinder on a servo of the track's sonar robots, and its faults.
 
     Attributes:
-        range: r_v [m]: readings beyond it are discarded, the n.a. of (3).
-        noise: delta_max [m]: the bound of the measurement noise |delta| <= delta_max of (3)
-            (uniform within it).
-        near: readings below it are discarded [m] (§3.1: 0.05 m).
+        range: r_v [m]: readings beyond it are discarded (no reading, n.a.).
+        noise: delta_max [m]: the bound of the measurement noise |delta| <= delta_max (uniform
+            within it).
+        near: readings below it are discarded [m].
         positions: servo positions each way (forward and backward), ``spacing`` apart.
-        spacing: angle between servo positions [rad] (§3.1: 7 pi / 36).
+        spacing: angle between servo positions [rad].
         readings: readings per servo position; the median of those kept is the proximity
-            distance (§3.1: eight).
+            distance.
         beam: half-angle of the sonar's beam [rad]: the MuJoCo plant casts ``rays`` rays across
             it and reads the nearest return.
         rays: rays across the beam (MuJoCo plant).
         miss: probability that one reading returns no echo (MuJoCo plant).
         obstruction: probability that the readings of one servo position are of a foreign object
-            at a random distance, a false reading (the operator of §4.1; MuJoCo plant).
+            at a random distance, a false reading (MuJoCo plant).
         echoes: probability that one reading is another robot's ping, heard at half the distance
-            between the sonars (§4.1's overlapping waves; MuJoCo plant).
+            between the sonars (MuJoCo plant).
     """
 
     range: Positive = 1.0
@@ -164,11 +164,11 @@ class Sonar(Frozen):
 
 
 class Departure(Frozen):
-    """A robot's fault at the start of an iteration of a pause-and-go team (seed 003).
+    """A robot's fault at an iteration of a track team.
 
     Attributes:
         robot: which robot (1 is the leader).
-        iteration: the iteration (k of kp, from 0) at whose go it happens.
+        iteration: the iteration (control period, from 0) at which it happens.
     """
 
     robot: Count
@@ -176,8 +176,8 @@ class Departure(Frozen):
 
 
 class Track(Frozen):
-    """Robots on a taped circle (seed 003): the circle, where the robots start, their sonar, and
-    the faults of the run.
+    """Sonar robots on a taped circle: the circle, where the robots start, their sonar, and the
+    faults of the run.
 
     Attributes:
         count: number of robots N.
@@ -185,14 +185,12 @@ class Track(Frozen):
         spacing: [low, high) of the initial phase gaps theta_{i+1}(0) - theta_i(0), drawn
             uniformly from the seed, robot 1 (the leader) at a uniform random phase [rad].
         unseen: raise ``low`` to the visibility cone phi_v = 2 arcsin(r_v / 2R), so that no
-            robot sees the one ahead of it at the start (§3.2).
+            robot sees the one ahead of it at the start.
         body: diameter of a robot's round shell [m] (``mjcf/sonar.xml``): no two robots may
             start closer, centre to centre.
         sonar: the rangefinder.
-        leaves: robots that leave the track at an iteration; the others are told the new
-            spacing 2 pi / (N - N_r) (Remark 2).
-        stalls: robots whose motors stop at an iteration, whatever they command (a faulty
-            leader, §3.2).
+        leaves: robots that leave the track at an iteration (gone from the pause before it).
+        stalls: robots whose motors stop at an iteration, whatever they command.
     """
 
     count: Annotated[int, Strict(), Field(ge=2, le=MAX_ROBOTS)]
@@ -206,7 +204,7 @@ class Track(Frozen):
 
     @property
     def visibility(self) -> float:
-        """phi_v = 2 arcsin(r_v / 2R) [rad], the visibility cone of (4)."""
+        """phi_v = 2 arcsin(r_v / 2R) [rad]: the phase gap within which a sonar sees a robot."""
         return 2 * math.asin(self.sonar.range / (2 * self.radius))
 
     def spacing_range(self) -> tuple[float, float]:
@@ -274,7 +272,7 @@ class Robots(Frozen):
         disturbance_bound: arms (required): the elements of each arm's constant joint
             disturbance mu_i of (1b) are drawn uniformly from [-bound, bound] [N m], from the
             seed; 0 for none.
-        track: robots on a taped circle, placed from the seed (seed 003), instead of poses.
+        track: sonar robots on a taped circle, placed from the seed, instead of poses.
     """
 
     model: str = "diffdrive"
@@ -321,6 +319,12 @@ class Robots(Frozen):
         if self.track is not None:
             if self.models or self.initial_poses or self.random or self.initial_q:
                 raise ConfigError("robots.track", "a track team is placed by it: give no poses")
+            if self.jitter or self.disturbance_bound is not None or self.front_point is not None:
+                raise ConfigError(
+                    "robots.track", "jitter, disturbance_bound and front_point are not for a track"
+                )
+            if self.model != "sonar":
+                raise ConfigError("robots.model", "a track team is of sonar robots (sonar)")
             return self
         if self.models is None:
             if self.initial_q is not None or self.initial_dq is not None:
@@ -481,6 +485,10 @@ class ScenarioSpec(Frozen):
                 key = "robots.track"
             raise ConfigError(key, f"law kind {self.law.kind!r} drives {what}")
         self.law.check(self.robots, self.run)
+        if self.run.trials > 1 and not {*self.robots.seed_draws, *self.law.seed_draws}:
+            raise ConfigError(
+                "run.trials", "this scenario draws nothing from its seed: its trials would be one"
+            )
         for k, c in enumerate(self.claims):
             if c.after >= self.run.duration and c.check in ("below_after", "above_after"):
                 raise ConfigError(

@@ -34,6 +34,7 @@ def row(outcome: Outcome) -> dict[str, float | str | None]:
     return {
         "scenario": r.spec.name,
         "plant": r.plant,
+        "seed": r.seed,
         "periods_per_s": r.sim_time_s / r.period / r.wall_time_s if r.wall_time_s > 0 else None,
         "closed_loop_steps_per_s": loop,
         "raw_steps_per_s": raw,
@@ -56,10 +57,11 @@ COLUMNS = (
 
 def table(rows: list[dict], columns: tuple[tuple[str, str, str], ...] = COLUMNS) -> list[str]:
     """Markdown: one line per row (``row``'s dicts), the number columns, then the shares."""
-    head = ["scenario", "plant", *(h for h, _, _ in columns), *(f"{n} share" for n, _ in SHARES)]
-    lines = ["| " + " | ".join(head) + " |", "|---|---|" + "---:|" * (len(head) - 2)]
+    head = ["scenario", "plant", "seed", *(h for h, _, _ in columns)]
+    head += [f"{n} share" for n, _ in SHARES]
+    lines = ["| " + " | ".join(head) + " |", "|---|---|---:|" + "---:|" * (len(head) - 3)]
     for r in rows:
-        cells = [r["scenario"], r["plant"]]
+        cells = [r["scenario"], r["plant"], str(r["seed"])]
         cells += ["n/a" if r[k] is None else format(r[k], f) for _, k, f in columns]
         cells += ["n/a" if r[name] is None else f"{100 * r[name]:.0f} %" for name, _ in SHARES]
         lines.append("| " + " | ".join(cells) + " |")

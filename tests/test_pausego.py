@@ -11,7 +11,7 @@ from formation_mj.evaluate import judge
 from formation_mj.observations import TrackObservation
 from formation_mj.papers.pausego.arcs import Arcs
 from formation_mj.papers.pausego.law import PauseAndGo, phase_distance, uncertainty
-from formation_mj.papers.pausego.metrics import bound_11, pursuit_gaps
+from formation_mj.papers.pausego.metrics import bound_11, pursuit_gaps, sound
 from formation_mj.papers.pausego.report import table1, trial_stats
 from formation_mj.runner import run
 
@@ -71,8 +71,9 @@ def test_a_pursuant_that_appears_is_identified_at_once():
 
 @pytest.mark.parametrize("name", ["pause-and-go-3", "pause-and-go-5"])
 def test_estimates_hold_the_truth_over_seeds(name):
-    """On the paper's model, with |delta| <= delta_max, no estimate ever loses the true phase, the
-    order holds, every follower identifies its pursuant and the team balances to epsilon."""
+    """On the paper's model, with |delta| <= delta_max: the order holds, every follower identifies
+    its pursuant within (11), the team balances to epsilon, and no estimate loses the true phase
+    but where the hardware's collision stop held a pursuant that (8) takes to move."""
     s = spec.load(name)
     for seed in range(25):
         outcome = judge(run(s, "ideal", seed=seed))
@@ -83,7 +84,8 @@ def test_estimates_hold_the_truth_over_seeds(name):
         if "interval-sound" in failed:  # only where §3.2's collision stop held a pursuant,
             cols = outcome.result.recording.columns  # which (8) takes to move: seed 23
             lost = np.flatnonzero(outcome.series["unsound"])[0]
-            assert cols["held"][lost - 1, cols["pursuant"][lost]].any(), seed
+            for i in np.flatnonzero(~sound(outcome.result)[lost]):
+                assert cols["held"][lost - 1, cols["pursuant"][lost, i]], seed
         else:  # and nothing ever contradicted an estimate
             assert outcome.metrics["resets"] == outcome.metrics["rejected"] == 0, seed
 
@@ -142,7 +144,8 @@ def test_a_robot_that_leaves_is_gone_and_the_spacing_changes():
     assert np.allclose(cols["spacing"][:20], 2 * np.pi / 4)
     assert np.allclose(cols["spacing"][20:], 2 * np.pi / 3)
     assert np.isnan(cols["readings"][20:, 2]).all()
-    assert not np.isnan(cols["readings"][20:]).all()  # the others still see each other
+    # robot 4, whose pursuant left, reads its new one (robot 2) behind it
+    assert np.isfinite(cols["readings"][20:, 3, 0]).any()
 
 
 def test_table1_over_trials():
@@ -150,13 +153,15 @@ def test_table1_over_trials():
     steady phases, the largest error; the paper's rows beside."""
     s = spec.load("pause-and-go-3")
     outcomes = [judge(run(s, "ideal", seed=k)) for k in range(5)]
-    k_c = sorted(o.metrics["k2_converged"] for o in outcomes)
+    k_c = [int(o.metrics["k2_converged"]) for o in outcomes]
+    counts = {k: k_c.count(k) for k in k_c}
+    mode = min(k for k in counts if counts[k] == max(counts.values()))
     cells = trial_stats(outcomes, 2)
-    assert [float(x) for x in cells[:3]] == [k_c[0], float(int(cells[1])), k_c[-1]]
-    assert k_c[0] <= float(cells[1]) <= k_c[-1]
+    assert [int(x) for x in cells[:3]] == [min(k_c), mode, max(k_c)]
     phases = [o.metrics["phase_r2_rad"] for o in outcomes]
     assert float(cells[3]) == pytest.approx(np.mean(phases), rel=1e-3)
     assert float(cells[4]) == pytest.approx(np.std(phases, ddof=1) / math.sqrt(5), rel=1e-2)
+    assert float(cells[5]) == pytest.approx(max(abs(p - 2 * np.pi / 3) for p in phases), rel=1e-3)
     lines = "\n".join(table1([outcomes]))
     assert "| robot 2 | paper (hardware) | 5 | 6 | 7 | 7 | 2.02 | 0.15 | 0.23 |" in lines
     assert "| robot 3 | ideal | 5 |" in lines
@@ -168,3 +173,15 @@ def test_gaps_are_the_true_relative_phases():
     gaps = pursuit_gaps(result)
     assert np.isnan(gaps[:, 0]).all()
     assert np.allclose(gaps[:, 1], np.mod(theta[:, 1] - theta[:, 0], 2 * np.pi))
+
+
+def test_the_reading_set_holds_every_phase_the_reading_allows():
+    """Y u -Y of (5) from PauseAndGo.measured holds +-xi for every true chord d <= r_v and noise
+    |delta| <= delta_max (the soundness (4) rests on)."""
+    pg = law()
+    rng = np.random.default_rng(0)
+    for _ in range(2000):
+        xi = rng.uniform(0.05, pg.phi_v)
+        d = 2 * R * math.sin(xi / 2) + rng.uniform(-NOISE, NOISE)
+        arcs = pg.measured(d)
+        assert arcs.contains(xi) and arcs.contains(-xi), (xi, d)

@@ -219,3 +219,32 @@ def test_bench_skips_the_scenarios_of_a_tag(tmp_path, capsys):
     assert {spec.load(g["scenario"]).law.kind for g in report["scenarios"]} == {"tvf"}
     assert main([*argv, "--skip", "seed-000", "--skip", "seed-001"]) == 2
     assert "no built-in scenario" in capsys.readouterr().err
+
+
+def test_bench_runs_a_scenarios_trials_and_regenerates_table_1(tmp_path, capsys):
+    """pause-and-go-3 has run.trials = 5: bench runs seeds 0-4 on each plant, details seed 0,
+    counts the claims of all, and Table 1 is over the five (two iterations each here)."""
+    out = tmp_path / "reports"
+    argv = ["bench", "--suite", "pause-and-go", "--out", str(out), "--duration", "110"]
+    main([*argv, "--workers", "1", "--no-figures"])
+    printed = capsys.readouterr().out
+    assert printed.count("pause-and-go-3 on mujoco (seed ") == 5
+    report = json.loads((out / "report.json").read_text())
+    runs = next(g["runs"] for g in report["scenarios"] if g["scenario"] == "pause-and-go-3")
+    assert sorted((r["plant"], r["seed"]) for r in runs) == [
+        (p, k) for p in ("ideal", "mujoco") for k in range(5)
+    ]
+    md = (out / "report.md").read_text()
+    assert "5 trials per plant (seeds 0 to 4)" in md
+    assert "| robot 2 | mujoco | 5 |" in md and "| robot 3 | ideal | 5 |" in md
+    assert "Table 2 analogue, mujoco plant, seed 0" in md
+    assert (
+        len(
+            {
+                (r["plant"], r["seed"])
+                for r in report["throughput"]
+                if r["scenario"] == "pause-and-go-3"
+            }
+        )
+        == 10
+    )

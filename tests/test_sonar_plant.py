@@ -76,11 +76,17 @@ def test_go_lands_on_its_arc_along_the_stripe(scene):
     obs = plant.observe()
     assert plant.time == pytest.approx(PERIOD, abs=1e-9)
     assert np.abs(obs.moved[:2] - 0.2).max() < GO_TOL
-    assert obs.phases == pytest.approx(start + obs.moved)
+    # the phases are where the bodies are: atan2 of the axle midpoints, unwrapped from the start
+    where = np.arctan2(obs.positions[:, 1], obs.positions[:, 0])
+    assert np.angle(np.exp(1j * (obs.phases - where))) == pytest.approx(0, abs=1e-9)
+    assert (obs.phases >= start - 1e-4).all()
     assert abs(obs.moved[2]) < 1e-4  # u = 0 does not move
     assert (obs.lateral < 0.0095).all()  # RMS within the black stripe
     assert (np.abs(np.hypot(*obs.positions.T) - 0.7) < 0.025).all()  # on the white tape
-    assert (obs.wobble > 0).all() and np.isfinite(obs.clearance).all()
+    assert (obs.wobble[:2] < 0.1).all()  # RMS heading error while it drives: it follows the line
+    assert obs.clearance == pytest.approx(
+        [np.hypot(*(obs.positions[0] - obs.positions[1]))] * 2 + [obs.clearance[2]], abs=0.01
+    )  # the nearest robot's distance, at rest at the end
     tape = {plant.model.geom(name).id for name in TAPE}
     ncon = plant.data.ncon
     touched = set(plant.data.contact.geom1[:ncon]) | set(plant.data.contact.geom2[:ncon])
@@ -140,3 +146,15 @@ def test_stalled_robot_stays_and_departed_robot_is_gone():
     assert obs.moved[2] == 0 and obs.phases[2] == PHASES[2]  # gone: frozen
     assert np.isnan(obs.readings[2]).all() and np.isnan(obs.lateral[2])
     assert obs.positions[2] == pytest.approx(0.7 * np.array([np.cos(3.5), np.sin(3.5)]))
+
+
+def test_a_robot_that_leaves_is_gone_from_the_next_observation():
+    """Robot 2 leaves at iteration 1: the sweep the observation of iteration 1 shows is without
+    it (as the ideal plant and the law take it), and robot 1 no longer reads a body ahead."""
+    plant = team(leaves=(Departure(robot=2, iteration=1),))
+    assert np.isfinite(plant.observe().readings[0, 1])  # robot 1 sees robot 2 at the start
+    plant.actuate(np.zeros(3))
+    plant.advance()
+    obs = plant.observe()
+    assert np.isnan(obs.readings[1]).all() and np.isnan(obs.readings[0, 1])
+    assert np.isnan(obs.clearance[1])

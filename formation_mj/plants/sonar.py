@@ -63,10 +63,10 @@ Choices where the paper is silent (each is a module constant or an MJCF number):
   d <= 0.55 m, up to +15 mm to 0.87 m and +25 mm near 0.875 m (between two rays), so a robot just
   inside r_v can be read beyond it and dropped; +53 mm at 1.2 m (on a larger circle), where the
   rays are farther apart than the shell is wide. More ``sonar.rays`` shrink it.
-- Departures: a robot that leaves is parked at rest far outside (``PARK``), beyond every sonar's
-  cutoff, and reported with NaN readings, frozen phase and position (where it left the track),
-  NaN lateral, wobble and clearance. A
-  stalled robot's wheels are held at zero.
+- Departures: a robot that leaves at iteration k is parked at rest far outside (``PARK``), beyond
+  every sonar's cutoff, in the pause before k (the sweep the observation of k shows is without
+  it), and reported with NaN readings, frozen phase and position (where it left the track), NaN
+  lateral, wobble and clearance. A stalled robot's wheels are held at zero.
 - ``lateral`` and ``wobble``: RMS over the inner periods while a robot drives; a robot that did not
   drive gives its offset and heading error where it stands.
 - ``clearance``: the least centre-to-centre distance to another present robot, sampled every inner
@@ -132,6 +132,9 @@ class MujocoSonarTeam(MujocoTeam):
     def __init__(self, track, phases: np.ndarray, period: float, rng: np.random.Generator) -> None:
         phases = np.asarray(phases, dtype=float)
         self.track, self.rng, self.period = track, rng, period
+        # the light sensors draw as often as the goes take inner periods (the physics decides):
+        # a stream of their own keeps the sonar's draws the same whatever the goes do
+        self._light_rng = rng.spawn(1)[0]
         self.radius = radius = float(track.radius)
         n = len(phases)
         poses = np.stack(
@@ -147,6 +150,12 @@ class MujocoSonarTeam(MujocoTeam):
         self.physics_steps = 0
         self._dof_robot = self._robot_dofs(n)
         self.substeps = period_ratio(period, model.opt.timestep, "run.control_period")
+        if not math.isclose(track.body, 2 * SHELL):
+            raise ConfigError(
+                "robots.track.body",
+                f"{track.body:g} m, but the sonar robot's shell is {2 * SHELL:g} m across "
+                "(mjcf/sonar.xml)",
+            )
         self._ids(model, n)
         dt = model.opt.timestep
         self._inner_dt = INNER * dt
@@ -308,13 +317,15 @@ class MujocoSonarTeam(MujocoTeam):
 
     def advance(self) -> None:
         """One iteration of ``period`` seconds: the go, the idle pause, the sonar sweep."""
-        self._park(faulty(self.track.leaves, self.n, self.iteration) & ~self._parked)
         start = self._phase.copy()
         self._clear[:] = np.inf
         go = self._go()
         self._ctrl_view[:, :2] = 0.0  # the pause: wheels held
         self._awake(False)
         self.steps(self.substeps - self.sweep_steps - go)
+        # a robot that leaves at iteration k is gone from the pause before k: the sweep that
+        # the observation of k shows does not see it (as the ideal plant and the law take it)
+        self._park(faulty(self.track.leaves, self.n, self.iteration + 1) & ~self._parked)
         self._sweep()
         self._update_phase()
         self._clearance_sample()
@@ -378,7 +389,7 @@ class MujocoSonarTeam(MujocoTeam):
                 if geom[0] >= 0:
                     reading[i, j] = self._reflect[geom[0]]
         self.light_rays += int(driving.sum()) * k
-        reading += self.rng.normal(0.0, LIGHT_NOISE, reading.shape)
+        reading += self._light_rng.normal(0.0, LIGHT_NOISE, reading.shape)
         black = reading < BLACK_THRESHOLD
         seen = black.any(axis=1)
         mean = (black * self._light_y).sum(axis=1) / np.maximum(black.sum(axis=1), 1)

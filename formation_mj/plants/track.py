@@ -99,15 +99,15 @@ class IdealTrack:
 
     def observe(self) -> TrackObservation:
         """The last pause's readings and the phases now."""
-        zero = np.zeros(self.n)
+        nan = np.full(self.n, np.nan)  # no line to follow: the model moves along the circle
         return TrackObservation(
             readings=self.readings.copy(),
             phases=self.theta.copy(),
             positions=self.track.radius * np.stack([np.cos(self.theta), np.sin(self.theta)], 1),
             false=np.zeros((self.n, 2), dtype=bool),
             moved=self.moved.copy(),
-            lateral=zero,
-            wobble=zero.copy(),
+            lateral=nan,
+            wobble=nan.copy(),
             clearance=self.clearance.copy(),
         )
 
@@ -150,6 +150,8 @@ def build(robots, plant: str, period: float, period_key: str, phases: np.ndarray
 
     try:
         return MujocoSonarTeam(robots.track, phases, period, rngs["sensors"])
-    except ValueError as exc:  # the compiler or the period
+    except ConfigError:  # names its own key
+        raise
+    except ValueError as exc:  # the compiler
         first = str(exc).strip().splitlines()[0]
         raise ConfigError(period_key, f"cannot build the track scene: {first}") from None

@@ -39,8 +39,15 @@ class PauseAndGoConfig(LawConfig):
     def check(self, robots: Robots, run: Run) -> None:
         """The team has three robots or more; the period is p steps; a move stays under pi."""
         track = robots.track
-        if track.count < 3:
-            raise ConfigError("robots.track.count", "a pursuant and a robot ahead need N >= 3")
+        if track.count - len({f.robot for f in track.leaves}) < 3:
+            key = "robots.track.leaves" if track.leaves else "robots.track.count"
+            raise ConfigError(key, "a pursuant and a robot ahead need N >= 3 robots on the track")
+        for k, f in enumerate(track.leaves):
+            if f.robot == 1:
+                raise ConfigError(
+                    f"robots.track.leaves.{k}.robot",
+                    "the leader cannot leave: the scheme as written elects no other",
+                )
         for key, period in run.periods().items():
             if not math.isclose(period, self.p * self.step, rel_tol=1e-9):
                 raise ConfigError(
