@@ -271,6 +271,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     _check_run_args(s, args)
     if args.resume and args.out is None:
         raise ScenarioError("--resume", "", "needs the --out of the interrupted sweep")
+    for text in (*args.grid, *args.set):  # a sweep's runs are its seeds and grid points
+        if text.partition("=")[0].strip() == "run.trials":
+            flag = "--grid" if text in args.grid else "--set"
+            raise ScenarioError(flag, text, "run.trials is bench's; a sweep runs --seeds")
     if args.seeds > 1 and not args.grid and not runner.seed_draws(s):
         raise ScenarioError(
             "--seeds",

@@ -70,6 +70,11 @@ class TrackObservation:
         wobble: (N,) RMS heading error from the track's tangent over the last go [rad].
         clearance: (N,) least distance between robot i's centre and another robot's centre over
             the last period [m].
+        lights: (N, S, 3) x [m], y [m] and reading (0 black to 1 white) of each downward light
+            sensor at the end of the last go (NaN where the plant has none, or the robot did not
+            drive yet).
+        beams: (N, 2P, 4) the rays of the sonar's P positions each way at the last sweep: x0, y0
+            (the transducer), x1, y1 (its median return) [m]; NaN for none.
     """
 
     readings: np.ndarray
@@ -80,6 +85,8 @@ class TrackObservation:
     lateral: np.ndarray
     wobble: np.ndarray
     clearance: np.ndarray
+    lights: np.ndarray
+    beams: np.ndarray
 
 
 Observation = PoseObservation | PointObservation | ArmObservation | TrackObservation

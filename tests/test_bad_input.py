@@ -251,6 +251,8 @@ FLAGS = (
     + [["run", "circle-et-uniform", "--seed", s] for s in ("-1", "1.5", "abc", str(2**64))]
     + [
         ["run", "circle-et-uniform", "--plant", "real"],
+        ["sweep", "pause-and-go-3", "--plant", "ideal", "--grid", "run.trials=1,2"],
+        ["sweep", "pause-and-go-3", "--plant", "ideal", "--set", "run.trials=3"],
         ["run", "taskspace-case-a", "--plant", "ideal", "--duration", "0.001"],
         ["run", "circle-et-uniform", "--set", "="],
         ["run", "circle-et-uniform", "--set", "law.k_r"],

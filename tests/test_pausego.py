@@ -27,8 +27,11 @@ def observe(readings) -> TrackObservation:
     readings = np.asarray(readings, dtype=float)
     n = len(readings)
     nan = np.full(n, np.nan)
-    return TrackObservation(readings, nan, np.zeros((n, 2)), np.zeros((n, 2), bool), nan, nan,
-                            nan, nan)  # fmt: skip
+    return TrackObservation(
+        readings=readings, phases=nan, positions=np.zeros((n, 2)),
+        false=np.zeros((n, 2), bool), moved=nan, lateral=nan, wobble=nan, clearance=nan,
+        lights=np.full((n, 3, 3), np.nan), beams=np.full((n, 6, 4), np.nan),
+    )  # fmt: skip
 
 
 def test_the_papers_numbers():

@@ -139,3 +139,19 @@ def test_taskspace_run_logs_arms_in_the_task_plane(tmp_path):
     _, strips = column(temporal, "/world/arms", "LineStrips3D:strips")
     last = np.asarray(strips[0][0][-1])  # robot 1's strip in the first frame, its tip
     np.testing.assert_allclose(last[:2], r.recording.columns["x"][0, 0], atol=1e-12)
+
+
+def test_pause_and_go_logs_the_track_rays_light_spots_and_estimate_arcs(tmp_path):
+    """Seed 003 on MuJoCo: the taped circle, the sonar's rays as the servo swept (one strip per
+    position with a return), the light sensors' spots, and each follower's estimate as arcs."""
+    r = runner.run(spec.load("pause-and-go-3"), "mujoco", duration=330.0)
+    path = tmp_path / "pausego.rrd"
+    rerun_sink.save(r, path)
+    temporal, static = read_rrd(path)
+    assert "/world/track" in static
+    assert {"/world/sonar/rays", "/world/light_hits", "/world/estimates/R2"} <= set(temporal)
+    _, strips = column(temporal, "/world/sonar/rays", "LineStrips3D:strips")
+    returns = np.isfinite(r.recording.columns["beams"][..., 2]).sum()
+    assert sum(len(s) for s in strips) == returns > 0
+    _, spots = column(temporal, "/world/light_hits", "Points3D:positions")
+    assert sum(len(s) for s in spots) == np.isfinite(r.recording.columns["lights"][..., 0]).sum()

@@ -83,7 +83,7 @@ from formation_mj.errors import ConfigError
 from formation_mj.observations import TrackObservation
 from formation_mj.plants.base import MujocoTeam, period_ratio, rows
 from formation_mj.plants.scene import compile_scene, compose
-from formation_mj.plants.track import faulty
+from formation_mj.plants.track import LIGHT_SENSORS, faulty
 
 INNER = 25  # physics steps per inner control period (50 ms at 2 ms): the Raspberry Pi's loop
 CRUISE = 0.1  # line-following speed [m/s] (a slow, careful line follower)
@@ -102,6 +102,7 @@ SHELL = 0.07  # radius of a robot's shell [m]: the calibration adds it to a raw 
 OFFSET = 0.02  # the transducer's distance from its robot's centre [m]: added too
 PARK = 100.0  # x of the parking spot of robots that left [m], far beyond every sonar's cutoff
 LIGHTS = ("light_left", "light_center", "light_right")
+assert len(LIGHTS) == LIGHT_SENSORS  # the observation's shape on both plants
 # Island sleeping (MuJoCo 4.1, mjENBL_SLEEP) for the idle pause: a robot at rest for mjMINAWAKE
 # steps sleeps and costs next to nothing. An actuated tree is never put to sleep by default
 # (mjSLEEP_AUTO_NEVER), so the plant allows it (tree_sleep_policy). A new ctrl does not wake a
@@ -204,6 +205,10 @@ class MujocoSonarTeam(MujocoTeam):
         self.moved = np.zeros(n)
         self.lateral, self.wobble = self._where_they_stand()
         self._clear = np.full(n, np.inf)
+        # what a recording shows of the sensors: each light sensor's spot and reading at the
+        # last inner period of a go, and each servo position's ray at the last sweep
+        self.light_hits = np.full((n, len(LIGHTS), 3), np.nan)
+        self.beams = np.full((n, len(self._angles), 4), np.nan)
         data.time = -self.sweep_steps * dt
         self._sweep()
         data.time = 0.0  # exactly (the sum of 2 ms steps from -T_sweep is 0 to ~1e-13)
@@ -301,6 +306,8 @@ class MujocoSonarTeam(MujocoTeam):
             lateral=self.lateral * nan,
             wobble=self.wobble * nan,
             clearance=self.clearance * nan,
+            lights=np.where(gone[:, None, None], np.nan, self.light_hits),
+            beams=np.where(gone[:, None, None], np.nan, self.beams),
         )
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
@@ -390,6 +397,9 @@ class MujocoSonarTeam(MujocoTeam):
                     reading[i, j] = self._reflect[geom[0]]
         self.light_rays += int(driving.sum()) * k
         reading += self._light_rng.normal(0.0, LIGHT_NOISE, reading.shape)
+        hits = self.light_hits  # where each sensor looks (its site, on the floor) and reads
+        hits[driving, :, :2] = data.site_xpos[self._lights[driving]][..., :2]
+        hits[driving, :, 2] = reading[driving]
         black = reading < BLACK_THRESHOLD
         seen = black.any(axis=1)
         mean = (black * self._light_y).sum(axis=1) / np.maximum(black.sum(axis=1), 1)
@@ -425,9 +435,15 @@ class MujocoSonarTeam(MujocoTeam):
         raw = np.full((n, positions, m), np.nan)
         fake = np.zeros((n, positions, m), dtype=bool)  # not a robot's body
         present = ~self._parked
+        origin, heading = np.zeros((n, positions, 2)), np.zeros((n, positions))
         for p, angle in enumerate(self._angles):
             self._ctrl_view[:, 2] = angle
             self.steps(self._settle + (self._swing if p == len(self._angles) // 2 else 0))
+            beam = self.data.site_xmat[self._sonar].reshape(n, 3, 3)[:, :, 2]
+            origin[:, p], heading[:, p] = (
+                self.data.site_xpos[self._sonar, :2],
+                np.arctan2(beam[:, 1], beam[:, 0]),
+            )
             for q in range(m):
                 body = self._ranges()  # (N,) nearest robot return [m], inf for none
                 sonars = self.data.site_xpos[self._sonar]
@@ -445,7 +461,13 @@ class MujocoSonarTeam(MujocoTeam):
                     raw[i, p, q], fake[i, p, q] = value + noise[i, p, q], false
                 self.steps(self._ping)
         self._awake(False)
-        self.readings, self.false = self._pipeline(raw, fake)
+        self.readings, self.false, median = self._pipeline(raw, fake)
+        # each position's return as a ray: from the transducer along its beam to the median range
+        reach = np.where(np.isfinite(median), median - SHELL - OFFSET, np.nan)
+        self.beams[..., :2] = origin
+        self.beams[..., 2:] = origin + reach[..., None] * np.stack(
+            [np.cos(heading), np.sin(heading)], -1
+        )
 
     def _ranges(self) -> np.ndarray:
         """(N,) nearest return [m] of each present robot's fan of rays against the other robots'
@@ -470,9 +492,10 @@ class MujocoSonarTeam(MujocoTeam):
             self.rays += nray
         return out
 
-    def _pipeline(self, raw: np.ndarray, fake: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _pipeline(self, raw: np.ndarray, fake: np.ndarray) -> tuple[np.ndarray, ...]:
         """§3.1: (N, positions, m) raw readings [m] -> (N, 2) proximity distances [behind,
-        ahead] [m] (NaN: n.a.) and (N, 2) false flags."""
+        ahead] [m] (NaN: n.a.), (N, 2) false flags, and (N, positions) each position's median
+        (the calibrated distance, NaN: none)."""
         sonar = self.track.sonar
         kept = (raw >= sonar.near) & (raw <= 2 * self.radius)
         distance = raw + SHELL + OFFSET  # the calibration: centre-to-centre
@@ -501,7 +524,7 @@ class MujocoSonarTeam(MujocoTeam):
             rows_ = np.arange(n)
             readings[:, side] = np.where(seen, part[rows_, best], np.nan)
             flags[:, side] = seen & false[:, sl][rows_, best]
-        return readings, flags
+        return readings, flags, median
 
     # -- truth -----------------------------------------------------------------------------------
 

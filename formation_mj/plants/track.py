@@ -12,6 +12,9 @@ import numpy as np
 from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.observations import TrackObservation
 
+# Downward light sensors of the sonar robot (mjcf/sonar.xml): both plants record as many.
+LIGHT_SENSORS = 3
+
 
 def initial_state(robots, rngs: dict[str, np.random.Generator]) -> np.ndarray:
     """(N,) initial phases [rad]: robot 1, the leader, at a uniform phase; each next robot a gap
@@ -109,6 +112,9 @@ class IdealTrack:
             lateral=nan,
             wobble=nan.copy(),
             clearance=self.clearance.copy(),
+            # the paper's model has no light sensors and no servo: none
+            lights=np.full((self.n, LIGHT_SENSORS, 3), np.nan),
+            beams=np.full((self.n, 2 * self.track.sonar.positions, 4), np.nan),
         )
 
     def actuate(self, u: np.ndarray) -> np.ndarray:

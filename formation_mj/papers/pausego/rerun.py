@@ -1,5 +1,6 @@
 """Seed 003's rerun entities (see ``rerun_sink`` for the generic ones): the track, the sonar
-readings as rays along the circle, and each follower's estimate of its pursuant as arcs."""
+readings and rays, the light sensors' spots, and each follower's estimate of its pursuant as
+arcs."""
 
 import numpy as np
 import rerun as rr
@@ -18,7 +19,8 @@ def arc(radius: float, start: float, lo: float, hi: float, lift: float) -> np.nd
 
 def log(sink: Sink, result: RunResult) -> None:
     """The taped circle, the sonar's proximity readings (segments from each robot, behind and
-    ahead, along the chord they imply), and Gamma_{i,i-1}(kp | kp) drawn as arcs on the circle."""
+    ahead, along the chord they imply), its rays at each servo position and the light sensors'
+    spots (MuJoCo), and Gamma_{i,i-1}(kp | kp) drawn as arcs on the circle."""
     track, cols, k = result.spec.robots.track, result.recording.columns, sink.k
     ring = np.linspace(0, 2 * np.pi, 361)
     circle = track.radius * np.stack([np.cos(ring), np.sin(ring)], 1)
@@ -43,6 +45,34 @@ def log(sink: Sink, result: RunResult) -> None:
                 f"world/sonar/{name}",
                 rr.LineStrips3D.columns(strips=strips).partition(counts),
             )
+    # the sonar's rays at the sweep, one per servo position that got a return (MuJoCo plant)
+    beams = cols["beams"][k]  # (M, N, 2P, 4)
+    seen = np.isfinite(beams[..., 2])
+    strips = [
+        xyz(beams[f, i, p].reshape(2, 2))
+        for f in range(len(k))
+        for i in range(sink.n)
+        for p in range(beams.shape[2])
+        if seen[f, i, p]
+    ]
+    sink.static("world/sonar/rays", rr.LineStrips3D.from_fields(colors=[[240, 160, 0]]))
+    if strips:
+        sink.send(
+            "world/sonar/rays",
+            rr.LineStrips3D.columns(strips=strips).partition(seen.sum(axis=(1, 2))),
+        )
+    # the light sensors' spots at the end of a go, grey by what they read (black tape dark)
+    lights = cols["lights"][k].reshape(len(k), -1, 3)  # (M, N * S, 3)
+    lit = np.isfinite(lights[..., 0])
+    if lit.any():
+        shade = (255 * np.clip(lights[..., 2][lit], 0, 1)).astype(np.uint8)
+        sink.static("world/light_hits", rr.Points3D.from_fields(radii=0.004))
+        sink.send(
+            "world/light_hits",
+            rr.Points3D.columns(
+                positions=xyz(lights[..., :2][lit]), colors=np.stack([shade] * 3, -1)
+            ).partition(lit.sum(axis=1)),
+        )
     pieces = cols["pursuit"][k]
     for i in range(1, sink.n):
         strips, counts = [], []
