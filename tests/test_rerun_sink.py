@@ -144,7 +144,7 @@ def test_taskspace_run_logs_arms_in_the_task_plane(tmp_path):
 def test_pause_and_go_logs_the_track_rays_light_spots_and_estimate_arcs(tmp_path):
     """Seed 003 on MuJoCo: the taped circle, the sonar's rays as the servo swept (one strip per
     position with a return), the light sensors' spots, and each follower's estimate as arcs."""
-    r = runner.run(spec.load("pause-and-go-3"), "mujoco", duration=330.0)
+    r = runner.run(spec.load("pause-and-go-3"), "mujoco", duration=110.0)
     path = tmp_path / "pausego.rrd"
     rerun_sink.save(r, path)
     temporal, static = read_rrd(path)

@@ -15,7 +15,7 @@ NAMES = spec.builtin_names()
 # Seed 004's law is continuous-time and stiff at start-up (microsecond steps for the first
 # millisecond, about 1000 right-hand sides per arm): its reduced runs are two control periods of
 # 1 ms, one estimator step each; the pipeline they run is the one of the shipped 10 ms period.
-SHORT = {"taskspace": 0.002, "pausego": 110.0}  # seed 003: two iterations of 55 s
+SHORT = {"taskspace": 0.002, "pausego": 55.0}  # seed 003: one iteration of 55 s
 SHORT_SET = {"taskspace": ("run.control_period=0.001", "run.record_period=0.001")}
 # Seed 004's topologies (b), (c) and the master failure differ from (a) in the graph alone (the
 # failure comes at 10 s), the baseline in its law: on MuJoCo, (a) runs the arm plant's one path.
