@@ -117,6 +117,11 @@ class RunResult:
     raw_steps_per_s: float | None = None
 
     @property
+    def first_trial(self) -> bool:
+        """Whether this is its scenario's first trial (the file's seed): what a report details."""
+        return self.seed == self.spec.run.seed
+
+    @property
     def phase_s(self) -> dict[str, float]:
         """The loop's wall seconds per phase (``Recording.phases``)."""
         return self.recording.phases

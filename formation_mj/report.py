@@ -3,6 +3,7 @@
 import json
 import math
 import time
+from collections import Counter
 from pathlib import Path
 
 from formation_mj import __version__, throughput
@@ -137,7 +138,7 @@ def throughput_section(outcomes: list[Outcome]) -> list[str]:
 
 def first_trials(outcomes: list[Outcome]) -> list[Outcome]:
     """A scenario's first trial (its file's seed) on each plant: what its section details."""
-    return [o for o in outcomes if o.result.seed == o.result.spec.run.seed]
+    return [o for o in outcomes if o.result.first_trial]
 
 
 def trials_line(outcomes: list[Outcome]) -> list[str]:
@@ -149,11 +150,7 @@ def trials_line(outcomes: list[Outcome]) -> list[str]:
     parts = []
     for plant in spec.plants:
         runs = [o for o in outcomes if o.result.plant == plant]
-        failed = {}
-        for o in runs:
-            for c in o.claims:
-                if c.passed is False:
-                    failed[c.id] = failed.get(c.id, 0) + 1
+        failed = Counter(c.id for o in runs for c in o.claims if c.passed is False)
         which = (
             "; failing: " + ", ".join(f"`{k}` in {v}" for k, v in failed.items()) if failed else ""
         )
@@ -163,8 +160,7 @@ def trials_line(outcomes: list[Outcome]) -> list[str]:
     seeds = f"seeds {spec.run.seed} to {spec.run.seed + spec.run.trials - 1}"
     return [
         f"{spec.run.trials} trials per plant ({seeds}); the table above and those below are "
-        f"seed {spec.run.seed}'s. " + ". ".join(parts) + ".",
-        "",
+        f"seed {spec.run.seed}'s. " + ". ".join(parts) + "."
     ]
 
 
@@ -206,8 +202,9 @@ def write(
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name
-        trials = trials_line(outcomes)[:1]
-        lines += scenario_section(first_trials(outcomes), pngs.get(name, []), out, trials)
+        lines += scenario_section(
+            first_trials(outcomes), pngs.get(name, []), out, trials_line(outcomes)
+        )
         data.append({"scenario": name, "runs": [summary(o) for o in outcomes]})
     for kind in dict.fromkeys(g[0].result.spec.law.kind for g in groups):  # in suite order
         tables = PAPERS[kind].report_tables

@@ -53,6 +53,11 @@ def test_scene_is_named_and_tape_is_visual_only(scene):
     assert model.geom_size[ids[1], 0] == pytest.approx(0.7095)
     assert model.geom_size[ids[0], 0] == pytest.approx(0.725)
     assert plant.time == pytest.approx(0.0, abs=1e-9)
+    # the rays the constructor's sweep cast: 3 robots x 6 positions x 8 pings x 5 rays, and the
+    # light sensors none (nothing drove yet)
+    sonar = Sonar()
+    assert plant.rays == 3 * 2 * sonar.positions * sonar.readings * sonar.rays
+    assert plant.light_rays == 0
 
 
 def test_sonar_reads_the_robot_ahead_and_nothing_beyond(scene):

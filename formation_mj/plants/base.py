@@ -76,6 +76,12 @@ def rows(buffer: np.ndarray, index: np.ndarray) -> np.ndarray:
     return windows[::stride][:n]
 
 
+def planar_yaw(q: np.ndarray) -> np.ndarray:
+    """(N,) yaw [rad] of (N, 7) free-joint qpos rows (x y z qw qx qy qz): a robot's heading."""
+    qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+    return np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+
+
 def check_finite(state: np.ndarray, step: int, time: float, plant: str) -> None:
     """Stop on a non-finite (N, ...) state, naming the step, the time and the first bad robot."""
     if not np.isfinite(state).all():

@@ -13,7 +13,7 @@ import numpy as np
 
 from formation_mj.errors import ConfigError
 from formation_mj.observations import PointObservation, PoseObservation
-from formation_mj.plants.base import MujocoTeam, check_finite, period_ratio, rows
+from formation_mj.plants.base import MujocoTeam, check_finite, period_ratio, planar_yaw, rows
 from formation_mj.plants.scene import compile_scene, compose
 
 
@@ -212,7 +212,7 @@ class MujocoDiffDrive(MujocoTeam):
         qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
         poses = np.empty((self.n, 3))
         poses[:, :2] = q[:, :2]
-        poses[:, 2] = theta = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        poses[:, 2] = theta = planar_yaw(q)
         velocities = np.empty((self.n, 2))
         velocities[:, 0] = v[:, 0] * np.cos(theta) + v[:, 1] * np.sin(theta)
         # world yaw rate: third row of the body rotation applied to the body angular velocity

@@ -81,7 +81,7 @@ import numpy as np
 
 from formation_mj.errors import ConfigError
 from formation_mj.observations import TrackObservation
-from formation_mj.plants.base import MujocoTeam, period_ratio, rows
+from formation_mj.plants.base import MujocoTeam, period_ratio, planar_yaw, rows
 from formation_mj.plants.scene import compile_scene, compose
 from formation_mj.plants.track import LIGHT_SENSORS, faulty
 
@@ -529,9 +529,8 @@ class MujocoSonarTeam(MujocoTeam):
     # -- truth -----------------------------------------------------------------------------------
 
     def _xy_heading(self) -> tuple[np.ndarray, np.ndarray]:
-        q = self._pose
-        qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-        return q[:, :2].copy(), np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        """(N, 2) axle midpoints [m] and (N,) headings [rad]."""
+        return self._pose[:, :2].copy(), planar_yaw(self._pose)
 
     def _offsets(self) -> tuple[np.ndarray, np.ndarray]:
         """(N,) distance of the axle midpoint from the circle [m] and heading error [rad]."""

@@ -79,17 +79,24 @@ def reading_errors(result: RunResult) -> np.ndarray:
     return error
 
 
-def order_violations(result: RunResult) -> np.ndarray:
-    """(K,) number of robots on the track whose gap to the next one (in the team's order) has left
-    (0, 2 pi): someone passed someone (phases are unwrapped, so a pass shows)."""
+def gaps_ahead(result: RunResult) -> np.ndarray:
+    """(K, N) unwrapped theta_next - theta_i from each robot on the track to the next one in the
+    team's order (the last robot's next is the first, one lap on) [rad]; NaN off the track. In
+    (0, 2 pi) while the order holds: a pass shows (the phases are unwrapped)."""
     theta, on = result.recording.columns["phases"], present(result)
-    bad = np.zeros(len(theta), dtype=int)
+    gaps = np.full(theta.shape, np.nan)
     for k in range(len(theta)):
         idx = np.flatnonzero(on[k])
-        gaps = theta[k, np.roll(idx, -1)] - theta[k, idx]
-        gaps[-1] += 2 * np.pi  # the last robot's next is the first, one lap on
-        bad[k] = int(np.count_nonzero((gaps <= 0) | (gaps >= 2 * np.pi)))
-    return bad
+        gaps[k, idx] = theta[k, np.roll(idx, -1)] - theta[k, idx]
+        gaps[k, idx[-1]] += 2 * np.pi
+    return gaps
+
+
+def order_violations(result: RunResult) -> np.ndarray:
+    """(K,) number of robots on the track whose gap to the next one has left (0, 2 pi): someone
+    passed someone."""
+    gaps = gaps_ahead(result)
+    return np.count_nonzero((gaps <= 0) | (gaps >= 2 * np.pi), axis=1)  # NaN counts as neither
 
 
 @produces("formation_error", "unsound", "order_violations", "min_clearance")
@@ -100,7 +107,8 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     ``order_violations``; ``min_clearance`` the least centre-to-centre distance between robots
     over the iteration [m]."""
     cols = result.recording.columns
-    error = np.abs(consecutive_gaps(result) - cols["spacing"])  # every consecutive pair, (2)
+    # every consecutive pair, the closing one included, (2)
+    error = np.abs(np.mod(gaps_ahead(result), 2 * np.pi) - cols["spacing"])
     return {
         "formation_error": np.nanmax(np.where(np.isnan(error), -np.inf, error), axis=1),
         "unsound": np.count_nonzero(~sound(result), axis=1),
@@ -142,36 +150,28 @@ def bound_11(result: RunResult) -> tuple[np.ndarray, bool]:
     return bound, holds
 
 
-def identified_at(result: RunResult) -> np.ndarray:
-    """(N,) k_i: the first iteration at which each follower knew its pursuant, (6); NaN if never
-    (and for the leader)."""
-    ident = result.recording.columns["identified"]
-    first = np.where(ident.any(axis=0), np.argmax(ident, axis=0), np.nan).astype(float)
+def first_iteration(mask: np.ndarray) -> np.ndarray:
+    """(N,) the first iteration at which a (K, N) mask holds for each follower; NaN if never (and
+    for the leader)."""
+    first = np.where(mask.any(axis=0), np.argmax(mask, axis=0), np.nan).astype(float)
     first[0] = np.nan
     return first
+
+
+def identified_at(result: RunResult) -> np.ndarray:
+    """(N,) k_i: the first iteration at which each follower knew its pursuant, (6)."""
+    return first_iteration(result.recording.columns["identified"])
 
 
 def converged_at(result: RunResult) -> np.ndarray:
     """(N,) k_i^c of Table 1, "the number of iterations for robot i to achieve the desired
     spacing": the first iteration at which follower i, knowing its pursuant, switches to omega_ref
-    (§2.2: "if the desired distance is achieved, the control input u_2 is switched to omega_ref");
-    NaN if it never does (and for the leader)."""
-    cols, law = result.recording.columns, result.spec.law
-    done = cols["identified"] & np.isclose(cols["commands"], law.omega_ref)
-    out = np.where(done.any(axis=0), np.argmax(done, axis=0), np.nan).astype(float)
-    out[0] = np.nan
-    return out
-
-
-def consecutive_gaps(result: RunResult) -> np.ndarray:
-    """(K, N) the gap from each robot on the track to the next one ahead in the team's order
-    [rad], the closing pair (robot N to the leader) included; NaN for robots off the track."""
-    theta, on = result.recording.columns["phases"], present(result)
-    gaps = np.full(theta.shape, np.nan)
-    for k in range(len(theta)):
-        idx = np.flatnonzero(on[k])
-        gaps[k, idx] = np.mod(theta[k, np.roll(idx, -1)] - theta[k, idx], 2 * np.pi)
-    return gaps
+    (§2.2: "if the desired distance is achieved, the control input u_2 is switched to
+    omega_ref")."""
+    cols = result.recording.columns
+    return first_iteration(
+        cols["identified"] & np.isclose(cols["commands"], result.spec.law.omega_ref)
+    )
 
 
 @produces(
@@ -190,7 +190,7 @@ def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, 
     bound, holds = bound_11(result)
     k_i = identified_at(result)
     margin = bound[1:] - k_i[1:]
-    # Table 1's steady state: from the earliest time a claim holds the formation error from
+    # Table 1's steady state: from the earliest time a claim holds the formation error from on
     settle = min(
         (c.after for c in result.spec.claims if c.signal == "formation_error"), default=0.0
     )
@@ -200,7 +200,7 @@ def pause_and_go(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, 
         "identification_margin": float(np.min(margin)) if np.isfinite(margin).all() else math.nan,
         "hypotheses_hold": float(holds),
     }
-    steady = result.recording.t >= settle  # Table 1's steady state: from the claim's time on
+    steady = result.recording.t >= settle
     for r in TABLE_ROBOTS:
         i = r - 1
         have = i < len(k_i)

@@ -97,6 +97,6 @@ def table1(groups: list[list[Outcome]]) -> list[str]:
             *rows,
             "",
         ]
-        first = [o for o in outcomes if o.result.seed == spec.run.seed]
+        first = [o for o in outcomes if o.result.first_trial]
         lines += table2(first[-1])  # the last plant: MuJoCo's sonar where there is one
     return lines

@@ -17,6 +17,19 @@ def arc(radius: float, start: float, lo: float, hi: float, lift: float) -> np.nd
     return xyz((radius - lift) * np.stack([np.cos(phase), np.sin(phase)], 1))
 
 
+def strips(sink: Sink, path: str, lines, counts: np.ndarray, **style) -> None:
+    """Line strips under ``path``, ``counts[f]`` of them in frame f (none where none)."""
+    sink.static(path, rr.LineStrips3D.from_fields(**style))
+    if len(lines):
+        sink.send(path, rr.LineStrips3D.columns(strips=lines).partition(counts))
+
+
+def segments(sink: Sink, path: str, ends: np.ndarray, shown: np.ndarray, **style) -> None:
+    """(M, ..., 2, 2) planar segments where ``shown`` (M, ...) holds, per frame."""
+    per_frame = shown.reshape(len(shown), -1).sum(axis=1)
+    strips(sink, path, xyz(ends[shown]), per_frame, **style)
+
+
 def log(sink: Sink, result: RunResult) -> None:
     """The taped circle, the sonar's proximity readings (segments from each robot, behind and
     ahead, along the chord they imply), its rays at each servo position and the light sensors'
@@ -26,41 +39,18 @@ def log(sink: Sink, result: RunResult) -> None:
     circle = track.radius * np.stack([np.cos(ring), np.sin(ring)], 1)
     sink.static("world/track", rr.LineStrips3D([xyz(circle)], colors=[[20, 20, 20]], radii=0.0095))
     theta, readings = cols["phases"][k], cols["readings"][k]
+    on_circle = track.radius * np.stack([np.cos(theta), np.sin(theta)], -1)  # (M, N, 2)
     # a reading d~ behind or ahead puts the other robot at the chord's end: phase 2 asin(d / 2R)
     for side, sign, name in ((0, -1, "behind"), (1, 1, "ahead")):
         d = readings[:, :, side]
         gap = 2 * np.arcsin(np.clip(np.nan_to_num(d, nan=0.0) / (2 * track.radius), 0, 1))
-        ends = track.radius * np.stack([np.cos(theta + sign * gap), np.sin(theta + sign * gap)], -1)
-        start = track.radius * np.stack([np.cos(theta), np.sin(theta)], -1)
-        strips = [
-            xyz(np.stack([start[f, i], ends[f, i]]))
-            for f in range(len(k))
-            for i in range(sink.n)
-            if np.isfinite(d[f, i])
-        ]
-        counts = np.isfinite(d).sum(axis=1)
-        sink.static(f"world/sonar/{name}", rr.LineStrips3D.from_fields(colors=[[30, 90, 220]]))
-        if strips:
-            sink.send(
-                f"world/sonar/{name}",
-                rr.LineStrips3D.columns(strips=strips).partition(counts),
-            )
+        far = theta + sign * gap
+        ends = np.stack([on_circle, track.radius * np.stack([np.cos(far), np.sin(far)], -1)], -2)
+        segments(sink, f"world/sonar/{name}", ends, np.isfinite(d), colors=[[30, 90, 220]])
     # the sonar's rays at the sweep, one per servo position that got a return (MuJoCo plant)
-    beams = cols["beams"][k]  # (M, N, 2P, 4)
-    seen = np.isfinite(beams[..., 2])
-    strips = [
-        xyz(beams[f, i, p].reshape(2, 2))
-        for f in range(len(k))
-        for i in range(sink.n)
-        for p in range(beams.shape[2])
-        if seen[f, i, p]
-    ]
-    sink.static("world/sonar/rays", rr.LineStrips3D.from_fields(colors=[[240, 160, 0]]))
-    if strips:
-        sink.send(
-            "world/sonar/rays",
-            rr.LineStrips3D.columns(strips=strips).partition(seen.sum(axis=(1, 2))),
-        )
+    beams = cols["beams"][k]  # (M, N, 2P, 4): x0, y0, x1, y1
+    rays = beams.reshape(*beams.shape[:-1], 2, 2)
+    segments(sink, "world/sonar/rays", rays, np.isfinite(beams[..., 2]), colors=[[240, 160, 0]])
     # the light sensors' spots at the end of a go, grey by what they read (black tape dark)
     lights = cols["lights"][k].reshape(len(k), -1, 3)  # (M, N * S, 3)
     lit = np.isfinite(lights[..., 0])
@@ -75,20 +65,12 @@ def log(sink: Sink, result: RunResult) -> None:
         )
     pieces = cols["pursuit"][k]
     for i in range(1, sink.n):
-        strips, counts = [], []
-        for f in range(len(k)):
-            keep = [(lo, hi) for lo, hi in pieces[f, i] if np.isfinite(lo)]
-            strips += [arc(track.radius, theta[f, i], lo, hi, 0.03 * i) for lo, hi in keep]
-            counts.append(len(keep))
-        sink.static(
-            f"world/estimates/R{i + 1}",
-            rr.LineStrips3D.from_fields(colors=[sink.colors[i % len(sink.colors)]], radii=0.008),
-        )
-        if strips:
-            sink.send(
-                f"world/estimates/R{i + 1}",
-                rr.LineStrips3D.columns(strips=strips).partition(counts),
-            )
+        kept = [[(lo, hi) for lo, hi in pieces[f, i] if np.isfinite(lo)] for f in range(len(k))]
+        arcs = [arc(track.radius, theta[f, i], lo, hi, 0.03 * i) for f in range(len(k))
+                for lo, hi in kept[f]]  # fmt: skip
+        color = sink.colors[i % len(sink.colors)]
+        counts = np.array([len(c) for c in kept])
+        strips(sink, f"world/estimates/R{i + 1}", arcs, counts, colors=[color], radii=0.008)
     gaps = pursuit_gaps(result)[k]
     sink.series(
         "plots/relative_phase", gaps[:, 1:], [f"Theta_{i + 1}_{i}" for i in range(1, sink.n)]
