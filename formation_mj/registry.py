@@ -80,4 +80,5 @@ PAPERS = Registry(
     tvf="formation_mj.papers.tvf",
     taskspace="formation_mj.papers.taskspace",
     pausego="formation_mj.papers.pausego",
+    observer="formation_mj.papers.observer",
 )

@@ -1,0 +1,84 @@
+"""Seed 002 as a PaperKind: the reconstructed law built from the ``[law]`` table, the linearised
+prediction as its constants, and a batched ideal plant for sweeps."""
+
+import math
+
+import numpy as np
+
+from formation_mj.kinds import PaperKind
+from formation_mj.papers.observer import metrics
+from formation_mj.papers.observer.config import ObserverConfig
+from formation_mj.papers.observer.law import Gains, ObserverLaw
+from formation_mj.papers.observer.reference import reference
+from formation_mj.papers.observer.report import objectives
+from formation_mj.papers.observer.spectrum import predict
+from formation_mj.schema import Robots
+
+
+def turn_rate(law: ObserverConfig) -> float:
+    """The leader's omega_0 the prediction uses: constant on the circle and the line, the RMS
+    over one lap on the eight [rad/s]."""
+    lead = law.leader
+    if lead.path != "eight":
+        return lead.turn_rate if lead.path == "circle" else 0.0
+    ts = np.linspace(0.0, lead.period, 2001)[:-1]
+    return math.sqrt(float(np.mean([reference(lead, t)[4] ** 2 for t in ts])))
+
+
+def gains(law: ObserverConfig, n: int) -> Gains:
+    """One run's parameters as a batch of one."""
+    a, b = law.graph(n)
+    one = np.ones((1, 1))
+    return Gains(
+        a=a[None],
+        b=b[None],
+        offsets=np.array(law.offsets, dtype=float).T[None],
+        k_omega=law.k_omega * one,
+        k_zeta=law.k_zeta * one,
+        mu=law.mu * one,
+        k1=law.k1 * one,
+        k2=law.k2 * one,
+        leaders=(law.leader,),
+        leader_of=np.zeros(1, dtype=int),
+    )
+
+
+def build(law: ObserverConfig, robots: Robots, period: float, rng: np.random.Generator):
+    """The law at the control period; its constants are the linearised prediction."""
+    controller = ObserverLaw(gains(law, robots.n), period)
+    a, b = law.graph(robots.n)
+    controller.constants = predict(
+        a, b, law.k_omega, law.k_zeta, law.mu, law.k1, law.k2, turn_rate(law)
+    )
+    return controller
+
+
+KIND = PaperKind(
+    name="observer",
+    config=ObserverConfig,
+    build=build,
+    signals=metrics.signals,
+    metrics=(metrics.characterisation,),
+    constants=(
+        "lambda_min_re",
+        "observer_lambda_min_re",
+        "rate_observer",
+        "rate_heading",
+        "rate_z23",
+        "rate_predicted",
+        "hurwitz",
+    ),
+    points="positions",
+    figures="formation_mj.papers.observer.figures",
+    rerun="formation_mj.papers.observer.rerun",
+    report_rows=(
+        ("min Re eig(L + B), of L + mu B", ("lambda_min_re", "observer_lambda_min_re")),
+        ("predicted rate, measured rate [1/s]", ("rate_predicted", "rate_measured")),
+        ("settling time, all objectives [s]", ("settling_s",)),
+        (
+            "tracking error left, lateral part [m]",
+            ("tracking_error_final_m", "lateral_error_final_m"),
+        ),
+    ),
+    report_tables=objectives,
+)
