@@ -223,8 +223,29 @@ PAUSEGO_OVERRIDES = [
     "law.epsilon=0",
     "run.trials=0",
 ]
+OBSERVER_OVERRIDES = [
+    "law.k1=0",  # every gain of the reconstruction but k2 must be positive
+    "law.k1=-1.0",
+    "law.k_omega=0",
+    "law.k_zeta=-2.0",
+    "law.mu=0",
+    "law.k2=-0.5",
+    "law.k3=1.0",  # no such gain
+    "law.rho=1.0",  # rho_i has no role in the reconstruction, so no key
+    "law.k1=abc",  # a grid value that is not a number
+    "law.topology=tree",
+    "law.offsets=[[1.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]",  # centroid not at (0, 0)
+    "law.offsets=[[0.5, 0.5], [-0.5, -0.5]]",
+    "law.edges=[{ from = 1, to = 2 }]",  # edges and pins belong to topology = custom
+    "law.pins=[1]",
+    "law.leader.path=spiral",
+    "law.leader.turn_rate=0.0",
+    "law.edge_weight=0",
+    "law.pin_weight=-1.0",
+]
 CASES = (
     [("circle-et-uniform", o) for o in OVERRIDES]
+    + [("observer-square-circle", o) for o in OBSERVER_OVERRIDES]
     + [("pause-and-go-3", o) for o in PAUSEGO_OVERRIDES]
     + [("pause-and-go-5", "robots.track.spacing=[0.1, 1.0]")]  # robots start overlapping
     + [("tvf-quadrifolium", o) for o in TVF_OVERRIDES]

@@ -10,13 +10,16 @@ zeta_j of the robots it hears (a_ij > 0), and, where pinned (b_i > 0), the leade
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from formation_mj.kinds import Law
 from formation_mj.observations import PoseObservation
-from formation_mj.papers.observer.config import Leader
 from formation_mj.papers.observer.reference import reference
+
+if TYPE_CHECKING:  # the law needs no schema: a Leader is read by attribute
+    from formation_mj.papers.observer.config import Leader
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
@@ -85,7 +88,7 @@ class Gains:
     mu: np.ndarray
     k1: np.ndarray
     k2: np.ndarray
-    leaders: tuple[Leader, ...]
+    leaders: "tuple[Leader, ...]"
     leader_of: np.ndarray
 
     @classmethod

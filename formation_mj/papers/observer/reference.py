@@ -6,11 +6,13 @@ of runs, so a run's bits do not depend on the runs beside it.
 """
 
 import math
+from typing import TYPE_CHECKING
 
-from formation_mj.papers.observer.config import Leader
+if TYPE_CHECKING:  # the law needs no schema: a Leader is read by attribute
+    from formation_mj.papers.observer.config import Leader
 
 
-def reference(leader: Leader, t: float) -> tuple[float, float, float, float, float]:
+def reference(leader: "Leader", t: float) -> tuple[float, float, float, float, float]:
     """x_0 [m], y_0 [m], theta_0 [rad], v_0 [m/s], omega_0 [rad/s] at time t [s]."""
     xs, ys, ths = leader.start
     if leader.path == "line":

@@ -1,0 +1,171 @@
+"""Seed 002, the reconstructed law: identities of the chained form, the observers' rate against the
+spectrum of L + mu B, the linearised prediction, the first-order topology test, the batched
+ideal plant against single runs, and the graphs refused."""
+
+import json
+
+import numpy as np
+import pytest
+
+from formation_mj import runner, spec
+from formation_mj.cli import main
+from formation_mj.evaluate import judge
+from formation_mj.papers.observer.batch import batch
+from formation_mj.papers.observer.law import chained, consensus, wrap
+from formation_mj.papers.observer.metrics import decay_rate
+from formation_mj.papers.observer.spectrum import eigenvalues, laplacian, predict, z23_roots
+
+EPS = np.finfo(float).eps
+CIRCLE = "observer-square-circle"
+
+
+def test_chained_form_derivative_is_u1_u2_z2u1():
+    """Along an arbitrary unicycle motion, dz/dt = (u_1, u_2, z_2 u_1), u_1 = omega,
+    u_2 = v - omega z_3, by central differences of the exact arc motion."""
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        x, y, th = rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-np.pi, np.pi)
+        v, w = rng.uniform(-1, 1), rng.uniform(-2, 2)
+        px, py = rng.uniform(-1, 1, 2)
+        h = 1e-6
+
+        def z_at(t, x=x, y=y, th=th, v=v, w=w, px=px, py=py):  # exact arc at constant (v, w)
+            return np.array(chained(x + v / w * (np.sin(th + w * t) - np.sin(th)),
+                                    y - v / w * (np.cos(th + w * t) - np.cos(th)),
+                                    th + w * t, px, py))  # fmt: skip
+
+        z = z_at(0.0)
+        dz = (z_at(h) - z_at(-h)) / (2 * h)
+        expected = np.array([w, v - w * z[2], z[1] * w])
+        # central differences: O(h^2) truncation, O(eps |z| / h) round-off
+        np.testing.assert_allclose(dz, expected, atol=10 * EPS * 10 / h)
+
+
+def test_z_equals_the_leaders_at_the_place():
+    """A robot at x_0 + p_i with the leader's heading has z_i = z_0, to the rounding of x_0 + p_i."""
+    rng = np.random.default_rng(1)
+    x0, y0, th0 = rng.uniform(-5, 5, 3)
+    p = rng.uniform(-1, 1, (2, 8))
+    zi = np.array(chained(x0 + p[0], y0 + p[1], np.full(8, th0), p[0], p[1]))
+    z0 = np.array(chained(x0, y0, th0, 0.0, 0.0))
+    np.testing.assert_allclose(zi, np.broadcast_to(z0[:, None], zi.shape), rtol=0, atol=8 * 6 * EPS)
+
+
+def test_consensus_sums_and_wraps():
+    """e_i = sum_j a_ij (s_i - s_j) + w_i (s_i - s_0) equals (L + W) s - W s_0 for the linear
+    components, and heading differences are wrapped (a robot at pi - d and one at -pi + d agree
+    to 2 d, not 2 pi - 2 d)."""
+    rng = np.random.default_rng(2)
+    a = rng.uniform(0, 1, (5, 5)) * (rng.uniform(size=(5, 5)) < 0.6)
+    np.fill_diagonal(a, 0)
+    w = rng.uniform(0, 1, (2, 5))
+    s, s0 = rng.uniform(-1, 1, (2, 5)), rng.uniform(-1, 1, (2, 1))
+    e, _ = consensus(a, w, s, s0)
+    linear = (laplacian(a) @ s[1] + w[1] * s[1]) - w[1] * s0[1]
+    np.testing.assert_allclose(e[1], linear, atol=1e-14)
+    d = 0.1
+    e, _ = consensus(np.array([[0, 1.0], [1.0, 0]]), np.zeros((1, 2)),
+                     np.array([[np.pi - d, -np.pi + d]]), np.zeros((1, 1)))  # fmt: skip
+    np.testing.assert_allclose(e[0], [-2 * d, 2 * d], atol=1e-12)
+    assert abs(wrap(np.array(np.pi))) == pytest.approx(np.pi)
+
+
+@pytest.mark.parametrize("topology", ["ring", "complete", "cycle-allpin"])
+def test_observers_converge_at_the_rate_of_l_plus_mu_b(topology):
+    """The observers' error decays at k_zeta min Re eig(L + mu B) (the Euler step over h
+    changes the rate by a factor -ln(1 - h r) / (h r), under 1 % here)."""
+    s = spec.load(CIRCLE, [f'law.topology="{topology}"', "law.mu=0.5"])
+    result = runner.run(s, "ideal", duration=30.0)
+    out = judge(result)
+    measured = decay_rate(result.recording.t, out.series["observer_error"])
+    assert measured == pytest.approx(result.constants["rate_observer"], rel=0.03)
+
+
+def test_prediction_roots_and_hurwitz():
+    """The (z_2, z_3) roots solve their polynomial; a directed cycle with a weak k1 and a strong
+    k2 is predicted unstable and an undirected ring never is."""
+    lam = np.array([0.5, 1 + 1j, 3.0])
+    roots = z23_roots(lam, 0.7, 0.4, 0.5)
+    poly = roots**2 + 0.7 * lam[:, None] * roots + 0.25 * (1 + 0.4 * lam[:, None])
+    np.testing.assert_allclose(poly, 0, atol=1e-12)
+    cycle = spec.load(CIRCLE, ['law.topology="cycle"']).law.graph(4)
+    ring = spec.load(CIRCLE).law.graph(4)
+    assert predict(*cycle, 1, 2, 1, 0.1, 3.0, 0.5)["hurwitz"] == 0.0
+    for k1 in (0.1, 1.0, 10.0):
+        assert predict(*ring, 1, 2, 1, k1, 3.0, 0.5)["hurwitz"] == 1.0
+    lap = laplacian(ring[0]) + np.diag(ring[1])
+    assert eigenvalues(lap).real.min() == pytest.approx(
+        predict(*ring, 1, 2, 1, 1, 1, 0.5)["lambda_min_re"]
+    )
+
+
+def test_predicted_instability_is_measured():
+    """A gain set the linearisation calls unstable grows on the ideal plant; its stable
+    neighbour converges."""
+    unstable = spec.load(CIRCLE, ['law.topology="cycle"', "law.k1=0.1", "law.k2=3.0"])
+    stable = spec.load(CIRCLE, ['law.topology="cycle"', "law.k1=1.0", "law.k2=0.1"])
+    bad, good = (judge(runner.run(s, "ideal", duration=40.0)).metrics for s in (unstable, stable))
+    assert (
+        bad["hurwitz"] == 0.0 and bad["stable_measured"] == 0.0 and bad["stability_agrees"] == 1.0
+    )
+    assert good["hurwitz"] == 1.0 and good["stable_measured"] == 1.0
+
+
+def test_doubling_the_eigenvalues_halves_the_settling_time_where_k1_dominates():
+    """On the chain (every eigenvalue of L + B is 1), with k1 small enough that the (z_2, z_3)
+    roots are complex (rate k1 lambda / 2) and the heading and observers fast, doubling every
+    a_ij and b_i (every eigenvalue) roughly halves the settling time."""
+    base = ['law.topology="chain"', "law.k1=0.4", "law.k2=0.5", "law.k_omega=3.0",
+            "law.k_zeta=5.0"]  # fmt: skip
+    times = []
+    for weight in (1.0, 2.0):
+        s = spec.load(CIRCLE, [*base, f"law.edge_weight={weight}", f"law.pin_weight={weight}"])
+        m = judge(runner.run(s, "ideal", duration=60.0)).metrics
+        assert m["rate_predicted"] == pytest.approx(0.2 * weight)  # k1 lambda_min / 2
+        times.append(m["formation_settling_s"])
+    assert 0.35 < times[1] / times[0] < 0.65, times
+
+
+def test_batch_is_bit_for_bit_the_single_runs():
+    """Runs of different graphs, gains, leaders and seeds integrated as one batch give every
+    recorded array, metric and claim of their own runner.run."""
+    specs = [
+        spec.load(CIRCLE, ['law.topology="chain"', "law.k1=2.0"]),
+        spec.load(CIRCLE, ['law.topology="complete"', "law.mu=3.0", "law.k_zeta=0.5"]),
+        spec.load("observer-square-line", ["run.duration=60.0"]),
+    ]
+    seeds = [3, 0, 7]
+    for one, many in zip(
+        (runner.run(s, "ideal", seed=k, duration=8.0) for s, k in zip(specs, seeds, strict=True)),
+        batch(specs, seeds, 8.0),
+        strict=True,
+    ):
+        assert list(one.recording.columns) == list(many.recording.columns)
+        for name, col in one.recording.columns.items():
+            assert np.array_equal(col, many.recording.columns[name]), name
+        a, b = judge(one), judge(many)
+        assert json.dumps(a.metrics) == json.dumps(b.metrics)  # NaN for NaN, bit for bit
+        assert json.dumps([c.as_dict() for c in a.claims]) == json.dumps(
+            [c.as_dict() for c in b.claims]
+        )
+
+
+@pytest.mark.parametrize(
+    ("sets", "key"),
+    [
+        (['law.topology="custom"', "law.edges=[{ from = 1, to = 2 }]"], "law.pins"),
+        (['law.topology="custom"', "law.pins=[1]", "law.edges=[{ from = 2, to = 2 }]"], "law.edges.0"),
+        (['law.topology="custom"', "law.pins=[1]", "law.pins=[9]"], "law.pins.0"),
+        # robot 4 hears only robot 3, robot 3 only robot 4: no path from the leader
+        (['law.topology="custom"', "law.pins=[1]",
+          "law.edges=[{ from = 1, to = 2 }, { from = 3, to = 4 }, { from = 4, to = 3 }]"], "law.pins"),
+    ],
+)  # fmt: skip
+def test_graph_without_a_rooted_spanning_tree_is_one_line(sets, key, tmp_path, capsys):
+    argv = ["run", CIRCLE, "--plant", "ideal", "--duration", "0.1", "--out", str(tmp_path / "o")]
+    for text in sets:
+        argv += ["--set", text]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and key in err, err
+    assert not (tmp_path / "o").exists()
