@@ -6,6 +6,7 @@ finished runs for ``--resume``).
 """
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -39,6 +40,32 @@ class Progress:
         eta = elapsed / max(fraction, 1e-9) - elapsed
         sys.stderr.write(f"\r{self.label} [{bar:<30}] {100 * fraction:5.1f}% eta {eta:5.0f} s")
         if fraction >= 1.0:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+class SweepProgress:
+    """A sweep's progress line on stderr (on a terminal, once the sweep passes 2 s): runs done / in
+    all, runs per second and the time left, at this session's rate (a resumed sweep's kept runs do
+    not count in it)."""
+
+    def __init__(self, label: str) -> None:
+        self.label, self.start = label, time.perf_counter()
+        self.enabled = sys.stderr.isatty()
+        self.kept: int | None = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.kept is None:  # the first call, before any run
+            self.kept = done
+        elapsed = time.perf_counter() - self.start
+        if not self.enabled or elapsed < 2.0:
+            return
+        rate = (done - self.kept) / elapsed
+        left = f"{(total - done) / rate:.0f} s" if rate > 0 else "?"
+        sys.stderr.write(
+            f"\r{self.label} {done}/{total} runs, {rate:.3g} runs/s, {left} left\x1b[K"
+        )
+        if done >= total:
             sys.stderr.write("\n")
         sys.stderr.flush()
 
@@ -287,34 +314,41 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     jobs, plan = sweep.plan(
         args.scenario, args.plant, seeds, tuple(args.set), args.grid, args.duration
     )
-    journal = None
     if args.out is not None:
-        journal = sweep.Journal(outputs.work_folder(args.out), plan, args.resume)
-    start = time.perf_counter()
-    try:
-        rows = sweep.execute(
-            jobs,
-            workers,
-            done=journal.rows if journal else None,
-            on_row=journal.add if journal else None,
-            progress=Progress(f"sweep {s.name} [{args.plant}]"),
-        )
-    except KeyboardInterrupt:
-        kept = len(journal.rows) if journal else 0
-        where = (
-            f"{kept} of {len(jobs)} runs kept in {journal.folder}; continue with --resume"
-            if journal
-            else "no --out, nothing kept"
-        )
-        print(f"formation-mj: interrupted: {where}", file=sys.stderr)
-        return 130
-    finally:
-        if journal:
-            journal.close()
+        work = outputs.work_folder(args.out)
+    ray = args.ray or args.ray_address is not None
+    # Ray starts (or is reached) before the work folder is made: a failure there writes nothing
+    with sweep.RayRunner(workers, args.ray_address) if ray else contextlib.nullcontext() as backend:
+        journal = None
+        if args.out is not None:
+            journal = sweep.Journal(work, plan, args.resume)
+        start = time.perf_counter()
+        try:
+            rows = sweep.execute(
+                jobs,
+                workers,
+                done=journal.rows if journal else None,
+                on_row=journal.add if journal else None,
+                progress=SweepProgress(f"sweep {s.name} [{args.plant}]"),
+                backend=backend,
+            )
+        except KeyboardInterrupt:
+            kept = len(journal.rows) if journal else 0
+            where = (
+                f"{kept} of {len(jobs)} runs kept in {journal.folder}; continue with --resume"
+                if journal
+                else "no --out, nothing kept"
+            )
+            print(f"formation-mj: interrupted: {where}", file=sys.stderr)
+            return 130
+        finally:
+            if journal:
+                journal.close()
     wall = time.perf_counter() - start
     summary = sweep.summarize(rows)
     table = sweep_table(summary)
-    print(f"{s.name} on {args.plant}: {len(rows)} runs on {workers} workers in {wall:.1f} s wall")
+    on = f"Ray ({backend.cpus} CPUs)" if backend else f"{workers} workers"
+    print(f"{s.name} on {args.plant}: {len(rows)} runs on {on} in {wall:.1f} s wall")
     print(table)
     if journal is not None:
         # the results alone (no wall times, no pool size): a resumed sweep writes the same file
@@ -328,7 +362,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         (folder / "sweep.json").write_text(json.dumps(json_safe(record), indent=1) + "\n")
         (folder / "sweep.md").write_text(
             f"# Sweep of {s.name} on {args.plant}\n\n{len(rows)} runs, seeds "
-            f"{seeds[0]}..{seeds[-1]}, {workers} workers, {wall:.1f} s wall in the last "
+            f"{seeds[0]}..{seeds[-1]}, {on}, {wall:.1f} s wall in the last "
             f"session.\n\n```\n{table}\n```\n"
         )
         outputs.install(folder, args.out)
@@ -422,6 +456,17 @@ def parser() -> argparse.ArgumentParser:
     w.add_argument("--out", type=_path, help="folder for sweep.json and sweep.md")
     w.add_argument(
         "--resume", action="store_true", help="finish the interrupted sweep kept for --out"
+    )
+    w.add_argument(
+        "--ray",
+        action="store_true",
+        help="run as Ray tasks, on a local Ray instance of --workers CPUs (pip install '.[ray]')",
+    )
+    w.add_argument(
+        "--ray-address",
+        type=_path,
+        metavar="ADDRESS",
+        help="run as Ray tasks on the Ray cluster at ADDRESS (host:port; implies --ray)",
     )
     return p
 

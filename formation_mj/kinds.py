@@ -8,12 +8,15 @@ scenario's ``[law]`` table. NumPy and the standard library only.
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Literal, Protocol
+from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
 
 from formation_mj.observations import Observation
 from formation_mj.recording import Outcome, Recording, RunResult
+
+if TYPE_CHECKING:  # the scenario's validated spec; this module never needs pydantic itself
+    from formation_mj.schema import ScenarioSpec
 
 Signals = dict[str, np.ndarray]
 Progress = Callable[[float], None]
@@ -135,6 +138,12 @@ class PaperKind:
         report_rows: (label, metric names) rows of the report's cost table.
         report_tables: ``(groups) -> markdown lines`` of extra report sections over this paper's
             scenarios (each group: one scenario's outcomes, one per plant).
+        batch: ``(specs, seeds, duration) -> results``: runs many scenarios (one per job: spec,
+            seed, duration [s] or None for each file's own) on the ideal plant at once, as one
+            vectorised integration; each RunResult must be bit for bit what
+            ``runner.run(spec, 'ideal', seed, duration)`` returns, apart from ``wall_time_s``.
+            A sweep gives it chunks of its jobs (``sweep.CHUNK``), and runs a chunk one by one
+            where it raises. None: runs one by one.
     """
 
     name: str
@@ -150,6 +159,7 @@ class PaperKind:
     loop: Callable[[Any], Loop | None] = _sampled
     report_rows: tuple[tuple[str, tuple[str, ...]], ...] = ()
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
+    batch: Callable[[list["ScenarioSpec"], list[int], float | None], list[RunResult]] | None = None
 
     @property
     def team(self) -> Literal["mobile", "arms", "track"]:

@@ -1,30 +1,43 @@
-"""Monte Carlo: a scenario over many seeds (and a grid of overrides), on a local process pool.
+"""Monte Carlo: a scenario over many seeds (and a grid of overrides), on a local process pool or
+as Ray tasks (:class:`RayRunner`, on this machine or a cluster).
 
 Each run is independent and seeded from its own root seed, so a sweep's rows are the same whatever
-the number of workers, and whatever the order in which they finish. Only claims and scalar metrics
-travel back from the workers. A run that diverges or raises is a row with its error; the sweep goes
-on. With a journal, every finished row is on disk as soon as it arrives, so an interrupted sweep
-resumes with nothing lost and nothing run twice.
+the number of workers, the backend, and the order in which they finish. Only claims and scalar
+metrics travel back from the workers. A run that diverges or raises is a row with its error; the
+sweep goes on. With a journal, every finished row is on disk as soon as it arrives, so an
+interrupted sweep resumes with nothing lost and nothing run twice. A paper with a ``batch`` hook
+runs the ideal plant's jobs in chunks of ``CHUNK``, each one vectorised integration.
 """
 
+import contextlib
 import itertools
 import json
+import logging
 import multiprocessing
 import os
 import signal
+import sys
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from formation_mj import outputs
 from formation_mj import spec as spec_mod
 from formation_mj.errors import FormationError, ScenarioError
 from formation_mj.evaluate import check_names, json_safe, judge
+from formation_mj.registry import PAPERS
 from formation_mj.runner import control_steps, run
+
+if TYPE_CHECKING:
+    from formation_mj.recording import RunResult
 
 PLAN = "plan.json"  # what the sweep runs: resuming needs the same plan
 JOURNAL = "runs.jsonl"  # one finished row per line, in the order they finished
+# Jobs per chunk of a paper's batch hook. A chunk is jobs k // CHUNK (those still to do): the same
+# whatever the workers or the backend, so that a batch sees the same jobs in every sweep of a plan.
+CHUNK = 64
 
 
 @dataclass(frozen=True)
@@ -50,12 +63,12 @@ def grid_points(grid: list[str]) -> list[tuple[str, ...]]:
     return [tuple(p) for p in itertools.product(*axes)] if axes else [()]
 
 
-def _one(job: Job) -> dict:
-    """One row: the run's claims and metrics, or its error (a row of a sweep is never lost)."""
+def _row(job: Job, result: "Callable[[], RunResult]") -> dict:
+    """One row: the claims and metrics of the run ``result()`` returns, or its error (a row of a
+    sweep is never lost)."""
     row = {"job": job.index, "seed": job.seed, "overrides": list(job.overrides)}
     try:
-        s = spec_mod.load(job.scenario, job.overrides)
-        outcome = judge(run(s, job.plant, seed=job.seed, duration=job.duration))
+        outcome = judge(result())
     except Exception as exc:  # a diverging or failing run is a result of the sweep, not its end
         kind = "" if isinstance(exc, FormationError) else f"{type(exc).__name__}: "
         return {**row, "error": f"{kind}{exc}", "claims": [], "metrics": {}}
@@ -66,6 +79,67 @@ def _one(job: Job) -> dict:
         "claims": [c.as_dict() for c in outcome.claims],
         "metrics": outcome.metrics,
     }
+
+
+def _one(job: Job) -> dict:
+    """One job's row, run on its own."""
+    return _row(
+        job,
+        lambda: run(
+            spec_mod.load(job.scenario, job.overrides),
+            job.plant,
+            seed=job.seed,
+            duration=job.duration,
+        ),
+    )
+
+
+def _batch_of(job: Job) -> Callable | None:
+    """The batch hook of a job's paper, where it has one for the job's plant (the ideal one)."""
+    if job.plant != "ideal":
+        return None
+    return PAPERS[spec_mod.load(job.scenario, job.overrides).law.kind].batch
+
+
+def _batched(jobs: list[Job]) -> "list[RunResult] | None":
+    """The jobs' runs as one call of their paper's batch hook; None where it has none for them, or
+    where it raised (the jobs then run one by one, each failing run a row with its own error)."""
+    try:
+        batch = _batch_of(jobs[0])
+        if batch is None:
+            return None
+        specs = {j.overrides: spec_mod.load(j.scenario, j.overrides) for j in jobs}
+        if len({s.law.kind for s in specs.values()}) > 1:  # a grid that changes the paper
+            return None
+        results = batch(
+            [specs[j.overrides] for j in jobs], [j.seed for j in jobs], jobs[0].duration
+        )
+    except Exception:
+        return None
+    return results if len(results) == len(jobs) else None
+
+
+def _chunk(jobs: list[Job]) -> list[dict]:
+    """The rows of consecutive jobs of one sweep (one scenario, plant and duration), in order: from
+    one batch where the paper has one, else one by one."""
+    results = _batched(jobs)
+    if results is None:
+        return [_one(job) for job in jobs]
+    return [_row(job, lambda r=r: r) for job, r in zip(jobs, results, strict=True)]
+
+
+def chunks(jobs: list[Job]) -> list[list[Job]]:
+    """The jobs (in job order) as the work items of a sweep: chunks of the jobs ``k // CHUNK`` where
+    their paper has a batch hook for their plant, else one job each.
+
+    One job each without a hook: a chunk's rows come back together, so chunks of slow runs (MuJoCo,
+    a second or more each) would balance the workers worse (the last chunk runs alone), reach the
+    journal in bursts and lose more work to a hard kill, for no saving (a run costs far more than
+    sending it).
+    """
+    if not jobs or _batch_of(jobs[0]) is None:
+        return [[job] for job in jobs]
+    return [list(group) for _, group in itertools.groupby(jobs, key=lambda j: j.index // CHUNK)]
 
 
 def _quiet_worker() -> None:
@@ -165,35 +239,50 @@ def execute(
     workers: int,
     done: dict[int, dict] | None = None,
     on_row: Callable[[dict], None] | None = None,
-    progress: Callable[[float], None] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    backend: "RayRunner | None" = None,
 ) -> list[dict]:
-    """Run the jobs not in ``done``; returns every row in job order.
+    """Run the jobs not in ``done`` (on ``backend``, else on a pool of ``workers``); returns every
+    row in job order.
 
-    ``on_row`` sees each new row as it finishes. On Ctrl-C the workers are stopped and the
-    KeyboardInterrupt goes on up; every row that had finished has been given to ``on_row``.
+    ``on_row`` sees each new row as it finishes; ``progress`` is called with (rows done, rows in
+    all), once before the first run and after each row. On Ctrl-C the workers are stopped (the
+    pending Ray tasks cancelled) and the KeyboardInterrupt goes on up; every row that had finished
+    has been given to ``on_row``.
     """
     rows = dict(done or {})
     todo = [j for j in jobs if j.index not in rows]
-
-    def take(row: dict) -> None:
-        row = json.loads(json.dumps(json_safe(row)))  # as the journal keeps it: inf, NaN -> null
-        rows[row["job"]] = row
-        if on_row is not None:
-            on_row(row)
-        if progress is not None:
-            progress(len(rows) / len(jobs))
-
-    for row in parallel(_one, todo, workers, ordered=False):
-        take(row)
+    if progress is not None:
+        progress(len(rows), len(jobs))
+    with contextlib.closing(parallel(_chunk, chunks(todo), workers, False, backend)) as results:
+        for chunk in results:
+            for row in chunk:
+                row = json.loads(json.dumps(json_safe(row)))  # as the journal has it: inf -> null
+                rows[row["job"]] = row
+                if on_row is not None:
+                    on_row(row)
+                if progress is not None:
+                    progress(len(rows), len(jobs))
     return [rows[j.index] for j in jobs]
 
 
-def parallel(fn: Callable, items: list, workers: int, ordered: bool = True) -> Iterator:
-    """``fn`` over ``items`` on a spawned process pool (in this process for one worker or item),
-    each result as soon as it is done (``ordered``: in the items' order).
+def parallel(
+    fn: Callable,
+    items: list,
+    workers: int,
+    ordered: bool = True,
+    backend: "RayRunner | None" = None,
+) -> Iterator:
+    """``fn`` over ``items`` as tasks of ``backend`` (a started :class:`RayRunner`), else on a
+    spawned process pool (in this process for one worker or item), each result as soon as it is
+    done (``ordered``: in the items' order).
 
-    The workers ignore Ctrl-C; the parent's KeyboardInterrupt stops them all before it goes up.
+    The workers ignore Ctrl-C; the parent's KeyboardInterrupt stops them all (cancels the tasks)
+    before it goes up.
     """
+    if backend is not None:
+        yield from backend.map(fn, items, ordered)
+        return
     if workers <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
@@ -225,7 +314,8 @@ def sweep(
     overrides: tuple[str, ...] = (),
     grid: list[str] | None = None,
     duration: float | None = None,
-    progress: Callable[[float], None] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    backend: "RayRunner | None" = None,
 ) -> list[dict]:
     """Run every (grid point, seed) pair, without a journal; returns one row per run, in job order.
 
@@ -233,7 +323,7 @@ def sweep(
         ScenarioError: a bad scenario, override or grid, found before any run starts.
     """
     jobs, _ = plan(scenario, plant, seeds, overrides, grid, duration)
-    return execute(jobs, workers, progress=progress)
+    return execute(jobs, workers, progress=progress, backend=backend)
 
 
 def summarize(rows: list[dict]) -> list[dict]:
@@ -292,3 +382,134 @@ def _margin(claim_seed: tuple[dict, int]) -> tuple[bool, float]:
 def default_workers() -> int:
     """The cores this process may use."""
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+# Ray retries a connection to a cluster for minutes by default (each try: the channel to the GCS,
+# its pubsub channel, then the cluster's id, 5 s + 5 s + 30 s, twenty times over). A sweep tries
+# once, each stage for this long [s]: about 3 x 3 + 1 s in all for an address nobody answers. The
+# environment's own RAY_ variables of these knobs win.
+RAY_CONNECT_TIMEOUT_S = 3
+RAY_CONNECT_KNOBS = {
+    "RAY_gcs_rpc_server_connect_timeout_s": RAY_CONNECT_TIMEOUT_S,  # the GCS channel, its pubsub
+    "RAY_py_gcs_connect_timeout_s": RAY_CONNECT_TIMEOUT_S,  # the cluster's id
+    "RAY_gcs_server_port_wait_time_s": 1,  # tries of the above (about a second between two)
+}
+
+
+@contextlib.contextmanager
+def _stderr_silenced() -> Iterator[None]:
+    """File descriptor 2 on /dev/null: Ray's core logs its start and its connection attempts there
+    (and the processes it starts inherit it); what failed is said by the error raised."""
+    sys.stderr.flush()
+    saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+
+
+class RayRunner:
+    """Tasks on Ray: a local instance of ``workers`` CPUs (on loopback) started here, or the cluster
+    at ``address`` (whose nodes have formation-mj installed). A context manager: Ray is imported and
+    started on entry, and shut down on exit, whatever ends the block.
+
+    Raises (on entry):
+        FormationError: Ray is not installed, or cannot be started or reached.
+    """
+
+    def __init__(self, workers: int, address: str | None = None) -> None:
+        self.workers, self.address = workers, address
+        self.cpus = workers  # the cluster's, once connected
+        self._ray: Any = None
+        self._remote: dict[Callable, Any] = {}
+
+    @property
+    def flag(self) -> str:
+        """The flag that asked for Ray."""
+        return "--ray" if self.address is None else "--ray-address"
+
+    def __enter__(self) -> "RayRunner":
+        if self.address is not None:
+            for name, value in RAY_CONNECT_KNOBS.items():
+                os.environ.setdefault(name, str(value))
+        try:
+            import ray
+        except ImportError:
+            raise FormationError(
+                f"{self.flag}: Ray is not installed: pip install 'formation-mj[ray]'"
+            ) from None
+        self._ray = ray
+        where = (
+            "--ray: cannot start a local Ray instance"
+            if self.address is None
+            else f"--ray-address {self.address}: cannot reach a Ray cluster there"
+        )
+        try:
+            with _stderr_silenced():
+                if self.address is None:  # "local": a new instance, whatever RAY_ADDRESS says
+                    ray.init(
+                        address="local",
+                        num_cpus=self.workers,
+                        include_dashboard=False,
+                        log_to_driver=False,
+                        logging_level=logging.ERROR,
+                        _node_ip_address="127.0.0.1",
+                    )
+                else:
+                    ray.init(address=self.address, log_to_driver=False, logging_level=logging.ERROR)
+            self.cpus = max(1, int(ray.cluster_resources().get("CPU", 1)))
+        except BaseException as exc:
+            ray.shutdown()
+            if not isinstance(exc, Exception):
+                raise
+            text = str(exc).strip().splitlines()
+            raise FormationError(
+                f"{where}: {type(exc).__name__}: {text[0] if text else ''}"
+            ) from None
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._ray.shutdown()
+
+    def map(self, fn: Callable, items: Iterable, ordered: bool = True) -> Iterator:
+        """``fn`` over ``items`` as Ray tasks, each result as soon as its task is done (``ordered``:
+        in the items' order). At most two tasks per CPU are in flight: a Ctrl-C (any exception, or
+        closing the iterator) cancels them.
+
+        Raises:
+            FormationError: a task failed in Ray itself (its worker died, say).
+        """
+        ray = self._ray
+        if fn not in self._remote:
+            self._remote[fn] = ray.remote(fn)
+        task = self._remote[fn]
+        todo, pending, finished, first = enumerate(items), {}, {}, 0
+        try:
+            while True:
+                for k, item in itertools.islice(todo, max(0, 2 * self.cpus - len(pending))):
+                    pending[task.remote(item)] = k
+                if not pending:
+                    return
+                ready, _ = ray.wait(list(pending), num_returns=1)
+                for ref in ready:
+                    k = pending.pop(ref)
+                    try:
+                        value = ray.get(ref)
+                    except ray.exceptions.RayError as exc:
+                        text = str(exc).strip().splitlines()
+                        raise FormationError(
+                            f"{self.flag}: a Ray task failed: {text[0] if text else exc}"
+                        ) from None
+                    if not ordered:
+                        yield value
+                        continue
+                    finished[k] = value
+                    while first in finished:
+                        yield finished.pop(first)
+                        first += 1
+        finally:
+            for ref in pending:
+                ray.cancel(ref)

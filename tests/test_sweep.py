@@ -195,3 +195,106 @@ def test_a_journal_line_cut_by_a_hard_kill_is_dropped_and_its_run_redone(tmp_pat
     journal.close()
     assert list(Journal(folder, plan, resume=True).rows) == [0, 1]
     assert json.loads((folder / PLAN).read_text()) == plan
+
+
+# --------------------------------------------------------------------------- batch hook, chunks
+
+TOY_SWEEP = {
+    "overrides": ("robots.jitter=0.05",),
+    "grid": ["law.gain=1,1000000"],
+    "duration": 1.0,
+}
+
+
+@pytest.fixture
+def toy(tmp_path, monkeypatch):
+    """The toy paper (its batch hook a loop of runner.run) registered here, its jittered scenario
+    over two gains, the larger diverging, and chunks of two jobs: (0, 1) batched, (2, 3) falling
+    back to runs one by one at job 3's divergence, (4, 5) both diverging."""
+    import dataclasses
+    import importlib
+    from types import SimpleNamespace
+
+    from test_registry import TOY
+
+    import formation_mj.sweep as sweep_mod
+    from formation_mj.registry import PAPERS
+
+    kind = importlib.import_module("toy_paper.kind").KIND
+    path = tmp_path / "toy-consensus.toml"
+    path.write_text(TOY)
+    monkeypatch.setattr(sweep_mod, "CHUNK", 2)
+
+    def use(batch):
+        monkeypatch.setitem(PAPERS._kinds, kind.name, dataclasses.replace(kind, batch=batch))
+
+    def rows(workers):
+        return sweep(str(path), "ideal", [0, 1, 2], workers, **TOY_SWEEP)
+
+    use(kind.batch)
+    return SimpleNamespace(use=use, rows=rows, batch=kind.batch, path=str(path))
+
+
+def test_a_batch_hook_gives_the_rows_of_runs_one_by_one(toy, monkeypatch):
+    import importlib
+
+    import formation_mj.sweep as sweep_mod
+
+    toy.use(None)
+    alone = toy.rows(1)
+    toy.use(toy.batch)
+    one = toy.rows(1)
+    # a spawned worker's registry lacks the toy paper: its chunk function registers it first
+    worker = importlib.import_module("toy_paper.sweep_worker")
+    monkeypatch.setattr(sweep_mod, "_chunk", worker.chunk)
+    two = toy.rows(2)
+    assert len({json.dumps(r["metrics"]) for r in alone[:3]}) == 3  # the seeds draw
+    assert json.dumps(_strip(one)) == json.dumps(_strip(alone)) == json.dumps(_strip(two))
+    assert [r["error"] is None for r in alone] == [True] * 3 + [False] * 3
+    assert all("diverged" in r["error"] for r in alone[3:])
+    assert all(r["wall_time_s"] > 0 for r in alone[:3])
+    for batched in (one, two):  # chunk (0, 1) from the batch; job 2 run alone after it raised
+        assert [r["wall_time_s"] for r in batched[:2]] == [0.0, 0.0]
+        assert batched[2]["wall_time_s"] > 0
+
+
+def test_a_batch_that_fails_falls_back_to_runs_one_by_one(toy):
+    toy.use(None)
+    alone = toy.rows(1)
+
+    def raises(specs, seeds, duration):
+        raise RuntimeError("no batch today")
+
+    for batch in (raises, lambda specs, seeds, duration: []):  # raising, or results missing
+        toy.use(batch)
+        fallen = toy.rows(1)
+        assert json.dumps(_strip(fallen)) == json.dumps(_strip(alone))
+        assert all(r["wall_time_s"] > 0 for r in fallen[:3])
+
+
+def test_chunks_are_job_indices_over_chunk_and_hold_only_the_jobs_to_do(toy):
+    from formation_mj.sweep import chunks, plan
+
+    jobs, _ = plan(toy.path, "ideal", [0, 1, 2], **TOY_SWEEP)
+    todo = [j for j in jobs if j.index not in (1, 2)]  # a resumed sweep
+    assert [[j.index for j in c] for c in chunks(todo)] == [[0], [3], [4, 5]]
+    mujoco, _ = plan(toy.path, "mujoco", [0, 1, 2], **TOY_SWEEP)
+    assert [len(c) for c in chunks(mujoco)] == [1] * 6  # the hook is the ideal plant's
+    toy.use(None)  # no hook: a job a chunk
+    assert [[j.index for j in c] for c in chunks(todo)] == [[0], [3], [4], [5]]
+
+
+def test_the_sweep_progress_line_counts_runs_rate_and_time_left(capsys, monkeypatch):
+    from formation_mj import cli
+
+    progress = cli.SweepProgress("sweep x [ideal]")
+    progress.enabled = True
+    progress(10, 50)  # resumed: 10 kept, not counted in the rate
+    progress.start -= 10.0
+    progress(30, 50)
+    progress(50, 50)
+    err = capsys.readouterr().err
+    lines = err.split("\r")[1:]
+    assert lines[0].startswith("sweep x [ideal] 30/50 runs, 2 runs/s, 10 s left")
+    assert lines[1].startswith("sweep x [ideal] 50/50 runs, 4 runs/s, 0 s left")
+    assert err.endswith("\n") and err.count("\n") == 1
