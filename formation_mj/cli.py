@@ -293,6 +293,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a scenario over many seeds (and a grid), in parallel; print pass rates."""
     from formation_mj import outputs, runner, spec, sweep
     from formation_mj.evaluate import json_safe
+    from formation_mj.registry import PAPERS
 
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
@@ -360,10 +361,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         }
         folder = journal.folder
         (folder / "sweep.json").write_text(json.dumps(json_safe(record), indent=1) + "\n")
+        paper = PAPERS[s.law.kind]
+        section = paper.sweep_report(rows, plan, folder) if paper.sweep_report else []
         (folder / "sweep.md").write_text(
             f"# Sweep of {s.name} on {args.plant}\n\n{len(rows)} runs, seeds "
             f"{seeds[0]}..{seeds[-1]}, {on}, {wall:.1f} s wall in the last "
-            f"session.\n\n```\n{table}\n```\n"
+            f"session.\n\n" + "\n".join(section) + f"\n```\n{table}\n```\n"
         )
         outputs.install(folder, args.out)
     return 0
@@ -401,6 +404,13 @@ def _path(text: str) -> str:
     """A destination path: not empty."""
     if not text.strip():
         raise argparse.ArgumentTypeError("an empty path names nothing")
+    return text
+
+
+def _address(text: str) -> str:
+    """A Ray cluster's address: not empty."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("an empty address names no Ray cluster")
     return text
 
 
@@ -464,7 +474,7 @@ def parser() -> argparse.ArgumentParser:
     )
     w.add_argument(
         "--ray-address",
-        type=_path,
+        type=_address,
         metavar="ADDRESS",
         help="run as Ray tasks on the Ray cluster at ADDRESS (host:port; implies --ray)",
     )

@@ -156,7 +156,8 @@ def test_ctrl_c_stops_the_workers_keeps_the_finished_runs_and_exits_130(tmp_path
 
 
 def test_bad_sweep_flags_and_seeds_that_draw_nothing(tmp_path, capsys):
-    for bad in (["--workers", "-1"], ["--workers", "0"], ["--seeds", "0"], ["--resume"]):
+    bad_flags = (["--workers", "-1"], ["--workers", "0"], ["--seeds", "0"], ["--resume"])
+    for bad in (*bad_flags, ["--ray-address", ""]):
         assert main([*SWEEP, *bad]) == 2
         assert len(capsys.readouterr().err.strip().splitlines()) == 1
     # tvf-quadrifolium has fixed poses and no noise: seeds would be copies of one run
