@@ -8,6 +8,7 @@ scenario's ``[law]`` table. NumPy and the standard library only.
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
@@ -144,6 +145,9 @@ class PaperKind:
             ``runner.run(spec, 'ideal', seed, duration)`` returns, apart from ``wall_time_s``.
             A sweep gives it chunks of its jobs (``sweep.CHUNK``), and runs a chunk one by one
             where it raises. None: runs one by one.
+        sweep_report: ``(rows, plan, folder) -> markdown lines`` of the paper's own section of a
+            sweep's report (``sweep.md``), from the sweep's rows and its plan (``sweep.plan``),
+            drawing any figures it names into ``folder``; None for the generic table alone.
     """
 
     name: str
@@ -160,6 +164,7 @@ class PaperKind:
     report_rows: tuple[tuple[str, tuple[str, ...]], ...] = ()
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
     batch: Callable[[list["ScenarioSpec"], list[int], float | None], list[RunResult]] | None = None
+    sweep_report: Callable[[list[dict], dict, Path], list[str]] | None = None
 
     @property
     def team(self) -> Literal["mobile", "arms", "track"]:

@@ -7,6 +7,8 @@ import numpy as np
 
 from formation_mj.kinds import PaperKind
 from formation_mj.papers.observer import metrics
+from formation_mj.papers.observer.batch import batch
+from formation_mj.papers.observer.characterisation import report
 from formation_mj.papers.observer.config import ObserverConfig
 from formation_mj.papers.observer.law import Gains, ObserverLaw
 from formation_mj.papers.observer.reference import reference
@@ -81,4 +83,6 @@ KIND = PaperKind(
         ),
     ),
     report_tables=objectives,
+    batch=batch,
+    sweep_report=report,
 )
