@@ -169,3 +169,22 @@ def test_graph_without_a_rooted_spanning_tree_is_one_line(sets, key, tmp_path, c
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and key in err, err
     assert not (tmp_path / "o").exists()
+
+
+def test_the_sweep_report_has_the_maps_the_topology_table_and_the_best_gains(tmp_path, capsys):
+    out = tmp_path / "char"
+    argv = ["sweep", CIRCLE, "--seeds", "1", "--duration", "6", "--out", str(out),
+            "--grid", "law.topology=chain,cycle", "--grid", "law.k1=0.1,1.0",
+            "--grid", "law.k2=0.3,3.0"]  # fmt: skip
+    assert main(argv) == 0
+    text = (out / "sweep.md").read_text()
+    for heading in ("gain characterisation", "Topologies: spectrum", "agree on stability",
+                    "Best gains per topology"):  # fmt: skip
+        assert heading in text
+    assert "| cycle | 0.181, (1.219-0.914j), (1.219+0.914j), 2.38 |" in text  # eig(L + B)
+    assert (out / "characterisation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = json.loads((out / "sweep.json").read_text())["runs"]
+    cycle_weak = [
+        r for r in rows if r["overrides"] == ["law.topology=cycle", "law.k1=0.1", "law.k2=3.0"]
+    ]
+    assert cycle_weak[0]["metrics"]["hurwitz"] == 0.0  # predicted unstable, in the rows

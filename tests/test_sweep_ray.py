@@ -29,6 +29,13 @@ def test_a_sweep_on_ray_is_the_pool_sweep_and_resumes_after_ctrl_c(tmp_path, mon
         on_ray = execute(jobs, 2, backend=ray_runner)
         assert json.dumps(_strip(on_ray)) == json.dumps(_strip(pool))
         assert [r["error"] is not None for r in on_ray] == [False] * 3 + [True] * 3
+        # seed 002's batch hook: 128 short runs in two chunks, on Ray as on one worker
+        grid = ["law.topology=chain,cycle", "law.k1=0.1,0.3,1.0,3.0", "law.k2=0.1,0.3,1.0,3.0",
+                "law.k_omega=0.3,3.0", "law.mu=0.3,3.0"]  # fmt: skip
+        batched, _ = plan("observer-square-circle", "ideal", [0], grid=grid, duration=1.0)
+        assert json.dumps(_strip(execute(batched, 2, backend=ray_runner))) == json.dumps(
+            _strip(execute(batched, 1))
+        )
 
         class Started:  # the CLI's RayRunner: the instance started here
             def __init__(self, workers, address):
