@@ -5,8 +5,8 @@ log-spaced over at least a decade: 7 x 3 x 3 x 2 x 4 x 4 = 2016 runs of 60 s on 
 runs three times, one after the other in this one process: on a pool of 1 worker, of 2 workers,
 and as Ray tasks on a local instance of 2 CPUs. Reported: runs per second of each, the scaling
 ratios, whether the three gave the same rows bit for bit, and the machine's own scaling for two
-processes (the same NumPy workload alone and two at once), the ceiling the ratios are read against. Then a 60-s run of
-observer-square-circle on each plant, one by one through ``runner.run`` (median of 3).
+processes (the same NumPy workload alone and two at once), the ceiling the ratios are read
+against. Then a 60-s run of observer-square-circle on each plant, one by one through ``runner.run`` (median of 3).
 
     python benchmarks/observer_characterisation.py [--out DIR] [--no-ray] [--seeds N]
 
@@ -117,11 +117,7 @@ def main() -> None:
         "",
         "| how | wall [s] | runs/s | scaling vs 1 worker | rows identical |",
         "|---|---|---|---|---|",
-        *(
-            f"| {k} | {r['wall_s']:.1f} | {r['runs_per_s']:.1f} | {r['scaling_vs_1_worker']:.2f} "
-            f"| {r['identical_to_first']} |"
-            for k, r in results.items()
-        ),  # fmt: skip
+        *table,
         "",
         f"This machine's own scaling for two processes (a fixed NumPy workload alone, then on "
         f"two processes at once, in this run): {ceiling:.2f}.",
