@@ -6,7 +6,8 @@ runs three times, one after the other in this one process: on a pool of 1 worker
 and as Ray tasks on a local instance of 2 CPUs. Reported: runs per second of each, the scaling
 ratios, whether the three gave the same rows bit for bit, and the machine's own scaling for two
 processes (the same NumPy workload alone and two at once), the ceiling the ratios are read
-against. Then a 60-s run of observer-square-circle on each plant, one by one through ``runner.run`` (median of 3).
+against. Then a 60-s run of observer-square-circle on each plant, one by one through
+``runner.run`` (median of 3).
 
     python benchmarks/observer_characterisation.py [--out DIR] [--no-ray] [--seeds N]
 
