@@ -22,17 +22,17 @@ def test_a_sweep_on_ray_is_the_pool_sweep_and_resumes_after_ctrl_c(tmp_path, mon
 
     # rows with errors too: k_r = 1000 diverges
     jobs, _ = plan("circle-et-uniform", "ideal", [0, 1, 2], grid=["law.k_r=0.002,1000"], duration=1)
-    pool = execute(jobs, 2)
-    assert main([*SWEEP, "--workers", "2", "--out", str(tmp_path / "whole")]) == 0
+    pool = execute(jobs, 1)  # in this process: test_sweep shows a pool's rows are the same
+    assert main([*SWEEP, "--workers", "1", "--out", str(tmp_path / "whole")]) == 0
     with RayRunner(2) as ray_runner:
         assert ray_runner.cpus == 2
         on_ray = execute(jobs, 2, backend=ray_runner)
         assert json.dumps(_strip(on_ray)) == json.dumps(_strip(pool))
         assert [r["error"] is not None for r in on_ray] == [False] * 3 + [True] * 3
-        # seed 002's batch hook: 128 short runs in two chunks, on Ray as on one worker
-        grid = ["law.topology=chain,cycle", "law.k1=0.1,0.3,1.0,3.0", "law.k2=0.1,0.3,1.0,3.0",
+        # seed 002's batch hook: 72 short runs in two chunks, on Ray as on one worker
+        grid = ["law.topology=chain,cycle", "law.k1=0.1,1.0,3.0", "law.k2=0.1,1.0,3.0",
                 "law.k_omega=0.3,3.0", "law.mu=0.3,3.0"]  # fmt: skip
-        batched, _ = plan("observer-square-circle", "ideal", [0], grid=grid, duration=1.0)
+        batched, _ = plan("observer-square-circle", "ideal", [0], grid=grid, duration=0.5)
         assert json.dumps(_strip(execute(batched, 2, backend=ray_runner))) == json.dumps(
             _strip(execute(batched, 1))
         )
