@@ -115,7 +115,7 @@ def report(rows: list[dict], record: dict, folder: Path) -> list[str]:
         "",
         f"{len(runs)} runs over {len(by_topology)} topologies; gains varied: "
         f"{', '.join(varying) or 'none'}. Settling time: the worst objective's first time "
-        "within 2 % of its initial error, for good. Stable (measured): the chained-form error's "
+        "within 2 % of its peak, for good. Stable (measured): the chained-form error's "
         "envelope shrinks over the run's last half. Predicted: every root of s^2 + k1 lambda s "
         "+ omega_0^2 (1 + k2 lambda) over eig(L + B) in the open left half-plane.",
         "",

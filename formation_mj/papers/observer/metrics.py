@@ -2,10 +2,11 @@
 characterisation's numbers: settling time, overshoot and final error of each objective, and the
 measured convergence rate beside the predicted one.
 
-Settling time: the first time from which an objective stays within 2 % of its initial value (the
-classic settling band). Overshoot: how far the error's peak rises above its initial value, as a
-fraction of it (0 for an error that never grows). These are the study's definitions: the
-dissertation gives none.
+Settling time: the first time from which an objective stays within 2 % of its largest value (the
+classic settling band, measured from the peak: an error that starts small and grows, as the
+centroid's does, settles against what it reached). Overshoot: how far the error's peak rises
+above its initial value, as a fraction of it (0 for an error that never grows). These are the
+study's definitions: the dissertation gives none.
 """
 
 import numpy as np
@@ -16,7 +17,7 @@ from formation_mj.papers.observer.law import wrap
 from formation_mj.recording import RunResult
 
 OBJECTIVES = ("observer", "heading", "formation", "centroid")
-BAND = 0.02  # the settling band, a fraction of the initial error
+BAND = 0.02  # the settling band, a fraction of the error's peak
 
 
 @produces(
@@ -80,8 +81,8 @@ def characterisation(result: RunResult, series: dict[str, np.ndarray]) -> dict[s
     out: dict[str, float] = {}
     for name in OBJECTIVES:
         e = series[f"{name}_error"]
-        start = float(e[0])
-        out[f"{name}_settling_s"] = settling(t, e, BAND * start) if start > 0 else 0.0
+        start, peak = float(e[0]), float(e.max())
+        out[f"{name}_settling_s"] = settling(t, e, BAND * peak) if peak > 0 else 0.0
         out[f"{name}_overshoot"] = float(max(e.max() / start - 1, 0.0)) if start > 0 else 0.0
         out[f"{name}_final"] = float(e[-1])
     out["settling_s"] = max(out[f"{o}_settling_s"] for o in OBJECTIVES)

@@ -36,7 +36,7 @@ def objectives(groups: list[list[Outcome]]) -> list[str]:
         "",
         "The dissertation stops before its law; these runs use the reconstruction of "
         "shared/notes/seed-002-observer-law.md. Per objective: settling time [s] (2 % band of "
-        "the initial error; inf: not within the run) / overshoot (peak over initial, minus 1) / "
+        "the error's peak; inf: not within the run) / overshoot (peak over initial, minus 1) / "
         "final error. On the line the lateral error is not driven to zero (the leader is not "
         "persistently exciting): the last column shows what is left.",
         "",
