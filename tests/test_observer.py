@@ -90,12 +90,15 @@ def test_prediction_roots_and_hurwitz():
     np.testing.assert_allclose(poly, 0, atol=1e-12)
     cycle = spec.load(CIRCLE, ['law.topology="cycle"']).law.graph(4)
     ring = spec.load(CIRCLE).law.graph(4)
-    assert predict(*cycle, 1, 2, 1, 0.1, 3.0, 0.5)["hurwitz"] == 0.0
+    assert predict(*cycle, 1, 2, 1, 0.1, 3.0, 0.5, 0.02)["hurwitz"] == 0.0
     for k1 in (0.1, 1.0, 10.0):
-        assert predict(*ring, 1, 2, 1, k1, 3.0, 0.5)["hurwitz"] == 1.0
+        assert predict(*ring, 1, 2, 1, k1, 3.0, 0.5, 0.02)["hurwitz"] == 1.0
+    # the 20 ms Euler observer: stable while h k_zeta lambda_max(L + mu B) < 2 (lambda_max 4.34)
+    assert predict(*ring, 1, 22, 1, 1, 1, 0.5, 0.02)["observer_sampled_stable"] == 1.0
+    assert predict(*ring, 1, 24, 1, 1, 1, 0.5, 0.02)["observer_sampled_stable"] == 0.0
     lap = laplacian(ring[0]) + np.diag(ring[1])
     assert eigenvalues(lap).real.min() == pytest.approx(
-        predict(*ring, 1, 2, 1, 1, 1, 0.5)["lambda_min_re"]
+        predict(*ring, 1, 2, 1, 1, 1, 0.5, 0.02)["lambda_min_re"]
     )
 
 

@@ -14,7 +14,8 @@ import numpy as np
 
 from formation_mj.formatting import fmt
 from formation_mj.papers.observer.config import ObserverConfig
-from formation_mj.papers.observer.spectrum import eigenvalues, laplacian
+from formation_mj.papers.observer.reference import turn_rate
+from formation_mj.papers.observer.spectrum import eigenvalues, laplacian, predict
 
 GAINS = ("k_omega", "k_zeta", "mu", "k1", "k2")
 
@@ -24,19 +25,33 @@ def points(rows: list[dict], record: dict) -> list[dict]:
     per_point = len(record["seeds"])
     out = []
     for row in rows:
-        law = record["specs"][row["job"] // per_point]["law"]
-        n = len(law["offsets"])
+        scenario = record["specs"][row["job"] // per_point]
+        law = scenario["law"]
         config = ObserverConfig.model_validate(law)
+        a, b = config.graph(len(law["offsets"]))
+        period = scenario["run"]["plant_periods"].get("ideal", scenario["run"]["control_period"])
+        gains = (getattr(config, g) for g in GAINS)
+        prediction = predict(a, b, *gains, turn_rate(config.leader), period)
+        metrics = None if row.get("error") else row["metrics"]
         out.append(
             {
                 "topology": law["topology"],
                 **{g: float(law[g]) for g in GAINS},
-                "graph": config.graph(n),
-                "metrics": None if row.get("error") else row["metrics"],
+                "graph": (a, b),
+                "metrics": metrics,
+                "predicted": bool(prediction["hurwitz"]),
+                "sampled": bool(prediction["observer_sampled_stable"]),
+                # a failed run (it diverged) is measured unstable
+                "measured": bool(metrics and metrics["stable_measured"]),
                 "error": row.get("error"),
             }
         )
     return out
+
+
+def _inf(value: float | None) -> float:
+    """A row's settling time: the journal keeps inf (not within the run) as null."""
+    return math.inf if value is None else value
 
 
 def _median(values: list[float]) -> float:
@@ -74,10 +89,11 @@ def heat_maps(runs: list[dict], axes: tuple[str, str], path: Path) -> None:
                     for r in runs
                     if r["topology"] == topology and r[axes[0]] == x and r[axes[1]] == y
                 ]
-                times = [r["metrics"]["settling_s"] if r["metrics"] else math.inf for r in here]
-                times = [math.inf if t is None else t for t in times]
+                times = [
+                    _inf(r["metrics"]["settling_s"]) if r["metrics"] else math.inf for r in here
+                ]
                 cell[i, j] = np.median(times) if times else np.nan
-                unstable[i, j] = any(r["metrics"] and not r["metrics"]["hurwitz"] for r in here)
+                unstable[i, j] = any(not r["predicted"] for r in here)
         ax.set_facecolor("0.8")  # never settled (inf) is drawn as the background
         shown = np.where(np.isfinite(cell), cell, np.nan)
         image = ax.imshow(
@@ -139,14 +155,14 @@ def report(rows: list[dict], record: dict, folder: Path) -> list[str]:
         lam = eigenvalues(laplacian(a) + np.diag(b))
         ok = [r for r in group if r["metrics"]]
         failed = len(group) - len(ok)
-        predicted = sum(bool(r["metrics"]["hurwitz"]) for r in ok)
-        measured = sum(bool(r["metrics"]["stable_measured"]) for r in ok)
-        agreeing = sum(bool(r["metrics"]["stability_agrees"]) for r in ok)
-        # a failed run (diverged) is measured unstable: it agrees where instability was predicted
+        predicted = sum(r["predicted"] for r in group)
+        measured = sum(r["measured"] for r in group)
+        agreeing = sum(r["predicted"] == r["measured"] for r in group)
         total += len(group)
         agree += agreeing
-        for r in ok:
-            confusion[(bool(r["metrics"]["hurwitz"]), bool(r["metrics"]["stable_measured"]))] += 1
+        for r in group:
+            confusion[(r["predicted"], r["measured"])] += 1
+            confusion["sampling"] += r["predicted"] and not r["sampled"]
         confusion["failed"] += failed
         ratios = [
             r["metrics"]["rate_ratio"]
@@ -161,7 +177,8 @@ def report(rows: list[dict], record: dict, folder: Path) -> list[str]:
         )
         lines.append(
             f"| {topology} | {eig} | {fmt(float(lam.real.min()))} | {len(group)} | {failed} | "
-            f"{predicted}/{len(ok)} | {measured}/{len(ok)} | {agreeing}/{len(ok)} | {fmt(_median(ratios))} |"
+            f"{predicted}/{len(group)} | {measured}/{len(group)} | {agreeing}/{len(group)} | "
+            f"{fmt(_median(ratios))} |"
         )
     lines += [
         "",
@@ -169,7 +186,11 @@ def report(rows: list[dict], record: dict, folder: Path) -> list[str]:
         f"({100 * agree / max(total, 1):.1f} %): predicted stable and converged "
         f"{confusion[(True, True)]}, predicted stable but not converged {confusion[(True, False)]}, "
         f"predicted unstable but converged {confusion[(False, True)]}, predicted unstable and not "
-        f"converged {confusion[(False, False)]}, failed runs {confusion['failed']}.",
+        f"converged {confusion[(False, False)]}; {confusion['failed']} runs failed (diverged: "
+        "counted as not converged). The "
+        "note's condition is for the continuous-time law; of the runs it calls stable, "
+        f"{confusion['sampling']} have observers that the Euler step of the control period makes "
+        "unstable (|1 - h k_zeta lambda| >= 1 for an eigenvalue of L + mu B).",
         "",
         "### Best gains per topology",
         "",
@@ -202,7 +223,7 @@ def report(rows: list[dict], record: dict, folder: Path) -> list[str]:
         lines.append(
             f"| {topology} | "
             + " | ".join(fmt(best[g]) for g in GAINS)
-            + f" | {fmt(m['settling_s'])} | {fmt(m['formation_overshoot'])} | "
+            + f" | {fmt(_inf(m['settling_s']))} | {fmt(m['formation_overshoot'])} | "
             f"{fmt(m['tracking_error_final_m'])} | "
             f"{fmt(m['rate_predicted'])} / {fmt(m['rate_measured'])} |"
         )

@@ -1,8 +1,6 @@
 """Seed 002 as a PaperKind: the reconstructed law built from the ``[law]`` table, the linearised
 prediction as its constants, and a batched ideal plant for sweeps."""
 
-import math
-
 import numpy as np
 
 from formation_mj.kinds import PaperKind
@@ -11,20 +9,10 @@ from formation_mj.papers.observer.batch import batch
 from formation_mj.papers.observer.characterisation import report
 from formation_mj.papers.observer.config import ObserverConfig
 from formation_mj.papers.observer.law import Gains, ObserverLaw
-from formation_mj.papers.observer.reference import reference
+from formation_mj.papers.observer.reference import turn_rate
 from formation_mj.papers.observer.report import objectives
 from formation_mj.papers.observer.spectrum import predict
 from formation_mj.schema import Robots
-
-
-def turn_rate(law: ObserverConfig) -> float:
-    """The leader's omega_0 the prediction uses: constant on the circle and the line, the RMS
-    over one lap on the eight [rad/s]."""
-    lead = law.leader
-    if lead.path != "eight":
-        return lead.turn_rate if lead.path == "circle" else 0.0
-    ts = np.linspace(0.0, lead.period, 2001)[:-1]
-    return math.sqrt(float(np.mean([reference(lead, t)[4] ** 2 for t in ts])))
 
 
 def gains(law: ObserverConfig, n: int) -> Gains:
@@ -50,7 +38,7 @@ def build(law: ObserverConfig, robots: Robots, period: float, rng: np.random.Gen
     controller = ObserverLaw(gains(law, robots.n), period)
     a, b = law.graph(robots.n)
     controller.constants = predict(
-        a, b, law.k_omega, law.k_zeta, law.mu, law.k1, law.k2, turn_rate(law)
+        a, b, law.k_omega, law.k_zeta, law.mu, law.k1, law.k2, turn_rate(law.leader), period
     )
     return controller
 
@@ -69,6 +57,7 @@ KIND = PaperKind(
         "rate_z23",
         "rate_predicted",
         "hurwitz",
+        "observer_sampled_stable",
     ),
     points="positions",
     figures="formation_mj.papers.observer.figures",

@@ -45,3 +45,12 @@ def reference(leader: "Leader", t: float) -> tuple[float, float, float, float, f
         math.sqrt(speed2),
         (dx * ddy - dy * ddx) / speed2,  # signed curvature times speed
     )
+
+
+def turn_rate(leader: "Leader") -> float:
+    """The leader's omega_0 the linearised prediction uses: constant on the circle and the line,
+    the RMS over one lap on the eight [rad/s]."""
+    if leader.path != "eight":
+        return leader.turn_rate if leader.path == "circle" else 0.0
+    laps = [reference(leader, leader.period * k / 2000)[4] for k in range(2000)]
+    return math.sqrt(sum(w * w for w in laps) / len(laps))

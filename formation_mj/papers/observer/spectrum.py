@@ -33,17 +33,20 @@ def z23_roots(lam: np.ndarray, k1: float, k2: float, omega0: float) -> np.ndarra
 
 
 def predict(a: np.ndarray, b: np.ndarray, k_omega: float, k_zeta: float, mu: float, k1: float,
-            k2: float, omega0: float) -> dict[str, float]:  # fmt: skip
+            k2: float, omega0: float, period: float) -> dict[str, float]:  # fmt: skip
     """The linearised prediction for one graph and gain set.
 
     Args:
         a: (N, N) a_ij; b: (N,) b_i; omega0: the leader's turn rate [rad/s] (the RMS over a lap
-            where it varies).
+            where it varies); period: h, the digital observers' Euler step [s].
 
     Returns:
         ``lambda_min_re`` smallest real part of eig(L + B); ``observer_lambda_min_re`` that of
         eig(L + mu B); rates [1/s] of the observers, of the heading and of (z_2, z_3), their
-        minimum ``rate_predicted``; ``hurwitz`` 1 where every root has a negative real part.
+        minimum ``rate_predicted``; ``hurwitz`` 1 where every root has a negative real part (the
+        note's continuous-time condition); ``observer_sampled_stable`` 1 where the observers'
+        Euler step is stable too, |1 - h k_zeta lambda| < 1 for every eigenvalue of L + mu B (a
+        condition of the sampled law, beyond the note).
     """
     lap = laplacian(a)
     lam = eigenvalues(lap + np.diag(b))
@@ -60,4 +63,5 @@ def predict(a: np.ndarray, b: np.ndarray, k_omega: float, k_zeta: float, mu: flo
         **rates,
         "rate_predicted": min(rates.values()),
         "hurwitz": float(min(rates.values()) > 0),
+        "observer_sampled_stable": float(np.abs(1 - period * k_zeta * lam_obs).max() < 1),
     }
