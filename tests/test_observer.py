@@ -138,11 +138,14 @@ def test_batch_is_bit_for_bit_the_single_runs():
         spec.load("observer-square-line", ["run.duration=60.0"]),
     ]
     seeds = [3, 0, 7]
+    singles = [
+        runner.run(s, "ideal", seed=k, duration=8.0) for s, k in zip(specs, seeds, strict=True)
+    ]
     for one, many in zip(
-        (runner.run(s, "ideal", seed=k, duration=8.0) for s, k in zip(specs, seeds, strict=True)),
-        batch(specs, seeds, 8.0),
+        [*singles, singles[0]],
+        [*batch(specs, seeds, 8.0), *batch(specs[:1], seeds[:1], 8.0)],
         strict=True,
-    ):
+    ):  # a batch of one (a chunk with one job left) too
         assert list(one.recording.columns) == list(many.recording.columns)
         for name, col in one.recording.columns.items():
             assert np.array_equal(col, many.recording.columns[name]), name

@@ -38,7 +38,7 @@ def batch(specs: list[ScenarioSpec], seeds: list[int], duration: float | None) -
         *(runner.setup(s, "ideal", seed) for s, seed in zip(specs, seeds, strict=True)), strict=True
     )
     r, n = len(specs), first.robots.n
-    law = ObserverLaw(Gains.stack([lw.g for lw in laws]), period)
+    law = ObserverLaw(Gains.stack([lw.g for lw in laws]), period, batched=True)
     plant = IdealUnicycle(np.concatenate([p.state for p in plants]), period)
     t = np.arange(steps) * period
     times = t.tolist()

@@ -69,7 +69,9 @@ def heat_maps(runs: list[dict], axes: tuple[str, str], path: Path) -> None:
     ys = sorted({r[axes[1]] for r in runs})
     cols = min(4, len(topologies))
     rows_ = math.ceil(len(topologies) / cols)
-    fig, grid = plt.subplots(rows_, cols, figsize=(4.2 * cols, 3.8 * rows_), squeeze=False)
+    fig, grid = plt.subplots(
+        rows_, cols, figsize=(4.2 * cols, 4.0 * rows_ + 0.6), squeeze=False, layout="constrained"
+    )
     fig.suptitle(
         f"median settling time [s] over ({axes[0]}, {axes[1]}), other gains and seeds pooled; "
         "grey: not settled within the run; red x: the linearisation predicts instability"

@@ -108,13 +108,14 @@ class ObserverLaw(Law):
     sample computes every robot's (v_i, omega_i) from zeta at the sample, then moves the
     observers one period on (a digital observer: Euler over the control period h).
 
-    The observers start at zeta = 0: no robot knows the leader's velocities.
+    The observers start at zeta = 0: no robot knows the leader's velocities. ``batched``: the
+    signals keep their run axis (a batch of one included); otherwise they are the one run's.
     """
 
     command = "unicycle"
 
-    def __init__(self, gains: Gains, period: float) -> None:
-        self.g, self.h = gains, period
+    def __init__(self, gains: Gains, period: float, batched: bool = False) -> None:
+        self.g, self.h, self.batched = gains, period, batched
         r, n = gains.b.shape
         self.runs, self.n = r, n
         # s = (z_1, z_2, z_3, zeta_1, zeta_2) of every robot; each row's leader pinning
@@ -141,8 +142,8 @@ class ObserverLaw(Law):
             obs: poses (R N, 3) [m, m, rad], run by run.
 
         Returns:
-            (R N, 2) commands [v m/s, omega rad/s] and the signals, each (R, ...) (R = 1: the
-            run's own; ``leader`` has one row when the runs share a leader): ``positions`` (N, 2)
+            (R N, 2) commands [v m/s, omega rad/s] and the signals, each (R, ...) when batched
+            (``leader`` has one row when the runs share a leader), else the one run's: ``positions`` (N, 2)
             axle midpoints [m], ``zeta`` (2, N) zeta_1 [rad/s], zeta_2 [m/s], ``z_error`` (3, N)
             z_i - z_0 (z_1 wrapped), ``leader`` (5,) x_0, y_0, theta_0, v_0, omega_0.
         """
@@ -166,6 +167,6 @@ class ObserverLaw(Law):
         s[:, 3:] -= self.h * g.k_zeta[..., None] * e[:, 3:]  # the observers, Euler over h
         command = np.empty((r * n, 2))
         command[:, 0], command[:, 1] = v.reshape(-1), omega.reshape(-1)
-        if r == 1:
+        if not self.batched:
             signals = {k: x[0] for k, x in signals.items()}
         return command, signals
