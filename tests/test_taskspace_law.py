@@ -94,8 +94,8 @@ def test_explicit_estimators_chatter_in_proportion_to_the_step():
     about ten times the band (between 4 and 25 allows for beta, which grows with the band); at
     1 ms, beta' ~ Gamma (beta h d_i)^2 outruns the band and the adaptive gain escapes."""
     bands = []
-    for h in (3e-4, 3e-5):
-        est, gamma, off, (x0, _, _) = _run_estimators("a", "explicit", h, 1.5)
+    for h in (3e-4, 3e-5):  # both on their bands by 0.5 s; 0.75 s keeps the test short
+        est, gamma, off, (x0, _, _) = _run_estimators("a", "explicit", h, 0.75)
         bands.append(np.abs(est.x - formation_targets(est.x, x0, off, gamma)).max())
     assert 4.0 < bands[0] / bands[1] < 25.0
     with np.errstate(all="ignore"):
