@@ -155,3 +155,20 @@ def test_pause_and_go_logs_the_track_rays_light_spots_and_estimate_arcs(tmp_path
     assert sum(len(s) for s in strips) == returns > 0
     _, spots = column(temporal, "/world/light_hits", "Points3D:positions")
     assert sum(len(s) for s in spots) == np.isfinite(r.recording.columns["lights"][..., 0]).sum()
+
+
+def test_observer_run_logs_the_leader_the_square_the_graph_and_the_objectives(tmp_path):
+    """Seed 002: the leader per frame and its path, the square, the ring's edges (both ways) and
+    the objectives' errors, the leader where the run put it."""
+    r = runner.run(spec.load("observer-square-circle"), "ideal", duration=1.0)
+    path = tmp_path / "observer.rrd"
+    rerun_sink.save(r, path)
+    temporal, static = read_rrd(path)
+    assert "/world/leader_path" in static
+    expected = {"/world/leader", "/world/square", "/world/graph", "/plots/objectives/heading_error"}
+    assert expected <= set(temporal)
+    k = decimation(r)
+    _, leader = column(temporal, "/world/leader", "Points3D:positions")
+    np.testing.assert_allclose(
+        np.array([p[0][:2] for p in leader]), r.recording.columns["leader"][k, :2], atol=1e-6
+    )
