@@ -240,6 +240,7 @@ OBSERVER_OVERRIDES = [
     "law.pins=[1]",
     "law.leader.path=spiral",
     "law.leader.turn_rate=0.0",
+    "law.leader.size=3.0",  # the eight's key, on the circle: refused, not ignored
     "law.edge_weight=0",
     "law.pin_weight=-1.0",
 ]

@@ -194,3 +194,18 @@ def test_the_sweep_report_has_the_maps_the_topology_table_and_the_best_gains(tmp
         r for r in rows if r["overrides"] == ["law.topology=cycle", "law.k1=0.1", "law.k2=3.0"]
     ]
     assert cycle_weak[0]["metrics"]["hurwitz"] == 0.0  # predicted unstable, in the rows
+
+
+def test_the_eights_observer_bound_is_the_consensus_lag():
+    """observers-converge on the eight: the steady lag of the consensus observers behind a ramp,
+    max (L + mu B)^-1 1 max |d omega_0 / dt| / k_zeta, from the file's graph and leader."""
+    from formation_mj.papers.observer.reference import reference
+
+    s = spec.load("observer-square-eight")
+    a, b = s.law.graph(4)
+    lag = np.linalg.solve(laplacian(a) + np.diag(s.law.mu * b), np.ones(4)).max()
+    ts = np.linspace(0.0, s.law.leader.period, 80_001)
+    omega = np.array([reference(s.law.leader, t)[4] for t in ts])
+    bound = lag * np.abs(np.gradient(omega, ts)).max() / s.law.k_zeta
+    claim = next(c for c in s.claims if c.id == "observers-converge")
+    assert claim.bound == pytest.approx(bound, rel=5e-3)

@@ -22,7 +22,8 @@ def batch(specs: list[ScenarioSpec], seeds: list[int], duration: float | None) -
     """Run ``specs[r]`` with ``seeds[r]`` on the ideal plant, all at once.
 
     Raises:
-        ValueError: the runs differ in control period, length or team size (a sweep's never do).
+        ValueError: the runs differ in control period, length or team size (a sweep over one of
+            those): the sweep then runs the chunk job by job.
         ScenarioError, DivergenceError: as ``runner.run`` (then run them one by one to tell
             which run failed).
     """

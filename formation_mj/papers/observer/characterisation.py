@@ -29,13 +29,14 @@ def points(rows: list[dict], record: dict) -> list[dict]:
         law = scenario["law"]
         config = ObserverConfig.model_validate(law)
         a, b = config.graph(len(law["offsets"]))
-        period = scenario["run"]["plant_periods"].get("ideal", scenario["run"]["control_period"])
+        run = scenario["run"]
+        period = run["plant_periods"].get(record["plant"], run["control_period"])
         gains = (getattr(config, g) for g in GAINS)
         prediction = predict(a, b, *gains, turn_rate(config.leader), period)
         metrics = None if row.get("error") else row["metrics"]
         out.append(
             {
-                "topology": law["topology"],
+                "topology": _graph_name(law),
                 **{g: float(law[g]) for g in GAINS},
                 "graph": (a, b),
                 "metrics": metrics,
@@ -47,6 +48,19 @@ def points(rows: list[dict], record: dict) -> list[dict]:
             }
         )
     return out
+
+
+def _graph_name(law: dict) -> str:
+    """The topology, with its weights and team size where they are not 1, 1 and 4: a sweep over
+    them makes other graphs of one name."""
+    extra = [f"{k} {law[k]:g}" for k in ("edge_weight", "pin_weight") if law[k] != 1.0]
+    extra += [f"N {len(law['offsets'])}"] * (len(law["offsets"]) != 4)
+    return f"{law['topology']} ({', '.join(extra)})" if extra else law["topology"]
+
+
+def _num(value: float | None) -> float:
+    """A metric as the journal keeps it (inf and NaN as null): NaN for null, for ``fmt``."""
+    return math.nan if value is None else value
 
 
 def _inf(value: float | None) -> float:
@@ -131,10 +145,12 @@ def report(rows: list[dict], record: dict, folder: Path) -> list[str]:
     lines = [
         "## Seed 002 (reconstructed law): the gain characterisation",
         "",
-        f"{len(runs)} runs over {len(by_topology)} topologies; gains varied: "
+        f"{len(runs)} runs over {len(by_topology)} graphs (topologies, with their weights and "
+        f"team size where not 1, 1, 4); gains varied: "
         f"{', '.join(varying) or 'none'}. Settling time: the worst objective's first time "
         "within 2 % of its peak, for good. Stable (measured): the chained-form error's "
-        "envelope shrinks over the run's last half. Predicted: every root of s^2 + k1 lambda s "
+        "peak over the run's last quarter is below its peak over the second quarter (or it "
+        "has reached 1e-9 of its start); a failed run is not. Predicted: every root of s^2 + k1 lambda s "
         "+ omega_0^2 (1 + k2 lambda) over eig(L + B) in the open left half-plane.",
         "",
     ]
@@ -214,19 +230,15 @@ def report(rows: list[dict], record: dict, folder: Path) -> list[str]:
 
         def rank(r):  # settled first, soonest; then the smallest error left (null: inf)
             m = r["metrics"]
-            return (
-                m["settling_s"] is None,
-                m["settling_s"] or 0.0,
-                m["tracking_error_final_m"] or math.inf,
-            )
+            return (_inf(m["settling_s"]), _inf(m["tracking_error_final_m"]))
 
         best = min(good, key=rank)
         m = best["metrics"]
         lines.append(
             f"| {topology} | "
             + " | ".join(fmt(best[g]) for g in GAINS)
-            + f" | {fmt(_inf(m['settling_s']))} | {fmt(m['formation_overshoot'])} | "
-            f"{fmt(m['tracking_error_final_m'])} | "
-            f"{fmt(m['rate_predicted'])} / {fmt(m['rate_measured'])} |"
+            + f" | {fmt(_inf(m['settling_s']))} | {fmt(_num(m['formation_overshoot']))} | "
+            f"{fmt(_num(m['tracking_error_final_m']))} | "
+            f"{fmt(_num(m['rate_predicted']))} / {fmt(_num(m['rate_measured']))} |"
         )
     return [*lines, ""]

@@ -12,6 +12,7 @@ import numpy as np
 from pydantic import Field
 
 from formation_mj.errors import ConfigError
+from formation_mj.graph import FormationGraph
 from formation_mj.schema import (
     MAX_ROBOTS,
     Count,
@@ -29,7 +30,6 @@ from formation_mj.schema import (
 
 # Named topologies over robots 1..N: the dissertation's "several communication topologies",
 # each pinned as named (the leader is heard by the pinned robots only).
-TOPOLOGIES = ("chain", "cycle", "ring", "star", "complete", "ring-2pin", "cycle-allpin", "custom")
 Topology = Literal[
     "chain", "cycle", "ring", "star", "complete", "ring-2pin", "cycle-allpin", "custom"
 ]
@@ -59,6 +59,14 @@ def topology_edges(name: str, n: int) -> tuple[list[tuple[int, int]], list[int]]
     return edges, pins
 
 
+# The keys each path reads (a key set for another path is refused, not ignored).
+USED = {
+    "circle": {"path", "start", "speed", "turn_rate"},
+    "line": {"path", "start", "speed"},
+    "eight": {"path", "start", "size", "period"},
+}
+
+
 class Leader(Frozen):
     """The virtual leader q_0 = (x_0, y_0, theta_0) of (3.10), driven by (v_0, omega_0).
 
@@ -66,7 +74,8 @@ class Leader(Frozen):
         path: ``circle`` (v_0, omega_0 constant), ``eight`` (a lemniscate of Gerono,
             x = a sin(w t), y = a sin(w t) cos(w t): omega_0 changes sign twice a lap) or ``line``
             (omega_0 = 0: not persistently exciting).
-        start: x_0 [m], y_0 [m], theta_0 [rad] at t = 0 (the eight's centre and heading of its axis).
+        start: x_0 [m], y_0 [m], theta_0 [rad] at t = 0 (the eight: its centre and the heading of
+            its axis; the leader starts there heading pi / 4 off the axis).
         speed: v_0 of the circle and the line [m/s].
         turn_rate: omega_0 of the circle [rad/s] (not 0: that is the line).
         size: a, the eight's half-width [m].
@@ -164,21 +173,20 @@ class ObserverConfig(LawConfig):
                 "law.pins" if self.topology == "custom" else "law.topology",
                 f"no spanning tree rooted at the leader: {names} hear it through no path",
             )
-        if self.leader.path == "circle" and self.leader.turn_rate == 0:
+        lead = self.leader
+        if lead.path == "circle" and lead.turn_rate == 0:
             raise ConfigError("law.leader.turn_rate", "0 is the line: use path = 'line'")
+        if unused := sorted(lead.model_fields_set - USED[lead.path]):
+            raise ConfigError(f"law.leader.{unused[0]}", f"not used by the {lead.path}")
 
 
 def unreachable(a: np.ndarray, b: np.ndarray) -> list[int]:
-    """Robots (0-based) with no directed path from the leader, given a_ij (i hears j) and b_i."""
-    seen = set(np.flatnonzero(b > 0).tolist())
-    frontier = list(seen)
-    while frontier:
-        j = frontier.pop()
-        for i in np.flatnonzero(a[:, j] > 0).tolist():
-            if i not in seen:
-                seen.add(i)
-                frontier.append(i)
-    return [i for i in range(len(b)) if i not in seen]
+    """Robots (0-based) with no directed path from the leader, given a_ij (i hears j) and b_i:
+    the leader as node N, heard by the pinned robots."""
+    n = len(b)
+    aug = np.zeros((n + 1, n + 1))
+    aug[:n, :n], aug[:n, n] = a, b
+    return [i for i in FormationGraph(aug, leader=n).unreachable() if i < n]
 
 
 CONFIG = ObserverConfig

@@ -23,7 +23,7 @@ if TYPE_CHECKING:  # the law needs no schema: a Leader is read by attribute
 
 
 def wrap(angle: np.ndarray) -> np.ndarray:
-    """Angles wrapped to [-pi, pi) [rad]."""
+    """Angles wrapped to [-pi, pi) [rad] (the note's (-pi, pi] but for the one point pi)."""
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
 

@@ -75,8 +75,9 @@ def decay_rate(t: np.ndarray, error: np.ndarray) -> float:
 def characterisation(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """Per objective: settling time [s] (inf: not within the run), overshoot [fraction] and final
     value; the worst settling time; the measured rate of the chained-form error beside the
-    predicted one; whether the run converged (the error's envelope shrinks over the run's last
-    half, or has reached 1e-9 of its start) and whether the Hurwitz prediction said so."""
+    predicted one; whether the run converged (the error's peak over the run's last quarter is
+    below its peak over the second quarter, or it has reached 1e-9 of its start) and whether the
+    Hurwitz prediction said so."""
     t = result.recording.t
     out: dict[str, float] = {}
     for name in OBJECTIVES:

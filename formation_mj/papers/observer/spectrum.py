@@ -12,10 +12,12 @@ so the slowest part of the cascade (observers, heading, (z_2, z_3)) sets the rat
 
 import numpy as np
 
+from formation_mj.graph import FormationGraph
+
 
 def laplacian(a: np.ndarray) -> np.ndarray:
-    """(N, N) L = diag(sum_j a_ij) - [a_ij]."""
-    return np.diag(a.sum(axis=1)) - a
+    """(N, N) L = diag(sum_j a_ij) - [a_ij] (``graph.FormationGraph``'s, for any weights)."""
+    return FormationGraph(a, leader=0).laplacian
 
 
 def eigenvalues(m: np.ndarray) -> np.ndarray:
