@@ -185,6 +185,14 @@ def run(
         rec.phases["law"] -= network.wall_s
     if progress is not None:
         progress(1.0)
+    return result(spec, plant, seed, rec, wall, law, sim, raw)
+
+
+def result(spec: ScenarioSpec, plant: str, seed: int, rec: Recording, wall: float, law: Law,
+           sim: Plant, raw: float | None = None) -> RunResult:  # fmt: skip
+    """The RunResult of a finished run: its recording and wall time [s], and what its law and
+    plant say of themselves (a batch of runs passes each run's law and the shared plant)."""
+    period = spec.run.period(plant)
     return RunResult(
         spec=spec,
         plant=plant,
@@ -194,7 +202,7 @@ def run(
         wall_time_s=wall,
         raw_steps_per_s=raw,
         physics_steps=sim.physics_steps,
-        sim_time_s=steps * period,
+        sim_time_s=len(rec.t) * period,
         timestep=sim.timestep,
         constants=dict(law.constants),
         counts=law.summary(),

@@ -41,47 +41,21 @@ def batch(specs: list[ScenarioSpec], seeds: list[int], duration: float | None) -
     r, n = len(specs), first.robots.n
     law = ObserverLaw(Gains.stack([lw.g for lw in laws]), period, batched=True)
     plant = IdealUnicycle(np.concatenate([p.state for p in plants]), period)
-    t = np.arange(steps) * period
-    times = t.tolist()
-    cols: dict[str, np.ndarray] = {}
+    per_robot = {*columns(plant.observe()), "commands", "demand_ratio"}  # (R N, ...) columns
+    rec = Recording(t=np.arange(steps) * period, budget=runner.memory_budget())
     start = time.perf_counter()
     with np.errstate(all="ignore"):  # non-finite states are caught by the plant's check
-        for k in range(steps):
-            obs = plant.observe()
-            command, signals = law.step(times[k], obs)
-            ratio = plant.actuate(command)
-            row = {
-                **{name: v.reshape(r, n, -1) for name, v in columns(obs).items()},
-                "demand_ratio": ratio.reshape(r, n),
-                "commands": command.reshape(r, n, 2),
-                **signals,
-            }
-            if not cols:
-                cols = {name: np.zeros((steps, *v.shape), v.dtype) for name, v in row.items()}
-            for name, v in row.items():
-                cols[name][k] = v
-            plant.advance()
+        runner.sampled(law, plant, rec, None)  # the generic loop, every array one axis longer
     wall = (time.perf_counter() - start) / r
     results = []
     for i, (s, seed, lw) in enumerate(zip(specs, seeds, laws, strict=True)):
-        own = {
-            name: np.ascontiguousarray(c[:, i if c.shape[1] == r else 0])
-            for name, c in cols.items()
-        }
-        results.append(
-            RunResult(
-                spec=s,
-                plant="ideal",
-                seed=seed,
-                period=period,
-                recording=Recording(t=t.copy(), columns=own),
-                wall_time_s=wall,
-                physics_steps=steps,
-                sim_time_s=steps * period,
-                timestep=period,
-                constants=dict(lw.constants),
-                counts=lw.summary(),
-                seed_draws=runner.seed_draws(s),
-            )
-        )
+        own = {}
+        for name, c in rec.columns.items():  # a run's robots, or its row of the law's signals
+            if name in per_robot:
+                c = c.reshape(steps, r, n, *c.shape[2:])
+            own[name] = np.ascontiguousarray(c[:, i if c.shape[1] == r else 0])
+        phases = {k: v / r for k, v in rec.phases.items()}
+        own_rec = Recording(t=rec.t.copy(), columns=own, phases=phases)
+        # the shared plant stands for each run's: the same period, steps and (no) limits
+        results.append(runner.result(s, "ideal", seed, own_rec, wall, lw, plant))
     return results

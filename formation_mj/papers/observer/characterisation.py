@@ -21,33 +21,36 @@ GAINS = ("k_omega", "k_zeta", "mu", "k1", "k2")
 
 
 def points(rows: list[dict], record: dict) -> list[dict]:
-    """One entry per run: its topology, gains, graph and metrics (None for a failed run)."""
+    """One entry per run: its topology, gains, graph, prediction and metrics (None for a failed
+    run); what depends on the grid point alone is computed once per point."""
     per_point = len(record["seeds"])
+    grid: dict[int, dict] = {}
     out = []
     for row in rows:
-        scenario = record["specs"][row["job"] // per_point]
-        law = scenario["law"]
-        config = ObserverConfig.model_validate(law)
-        a, b = config.graph(len(law["offsets"]))
-        run = scenario["run"]
-        period = run["plant_periods"].get(record["plant"], run["control_period"])
-        gains = (getattr(config, g) for g in GAINS)
-        prediction = predict(a, b, *gains, turn_rate(config.leader), period)
+        point = row["job"] // per_point
+        if point not in grid:
+            grid[point] = _point(record["specs"][point], record["plant"])
         metrics = None if row.get("error") else row["metrics"]
-        out.append(
-            {
-                "topology": _graph_name(law),
-                **{g: float(law[g]) for g in GAINS},
-                "graph": (a, b),
-                "metrics": metrics,
-                "predicted": bool(prediction["hurwitz"]),
-                "sampled": bool(prediction["observer_sampled_stable"]),
-                # a failed run (it diverged) is measured unstable
-                "measured": bool(metrics and metrics["stable_measured"]),
-                "error": row.get("error"),
-            }
-        )
+        measured = bool(metrics and metrics["stable_measured"])  # a failed run did not converge
+        out.append({**grid[point], "metrics": metrics, "measured": measured})
     return out
+
+
+def _point(scenario: dict, plant: str) -> dict:
+    """A grid point's topology name, gains, graph (a, b) and linearised prediction."""
+    law, run = scenario["law"], scenario["run"]
+    config = ObserverConfig.model_validate(law)
+    a, b = config.graph(len(law["offsets"]))
+    period = run["plant_periods"].get(plant, run["control_period"])
+    gains = [getattr(config, g) for g in GAINS]
+    prediction = predict(a, b, *gains, turn_rate(config.leader), period)
+    return {
+        "topology": _graph_name(law),
+        **dict(zip(GAINS, gains, strict=True)),
+        "graph": (a, b),
+        "predicted": bool(prediction["hurwitz"]),
+        "sampled": bool(prediction["observer_sampled_stable"]),
+    }
 
 
 def _graph_name(law: dict) -> str:
@@ -95,16 +98,15 @@ def heat_maps(runs: list[dict], axes: tuple[str, str], path: Path) -> None:
     ]  # a row keeps inf as null (the journal's JSON)
     vmin, vmax = (min(finite), max(finite)) if finite else (1.0, 10.0)
     image = None
+    cells = defaultdict(list)  # (topology, x, y) -> its runs
+    for r in runs:
+        cells[r["topology"], r[axes[0]], r[axes[1]]].append(r)
     for ax, topology in zip(grid.ravel(), topologies, strict=False):
         cell = np.full((len(ys), len(xs)), np.nan)
         unstable = np.zeros_like(cell, dtype=bool)
         for i, y in enumerate(ys):
             for j, x in enumerate(xs):
-                here = [
-                    r
-                    for r in runs
-                    if r["topology"] == topology and r[axes[0]] == x and r[axes[1]] == y
-                ]
+                here = cells.get((topology, x, y), [])
                 times = [
                     _inf(r["metrics"]["settling_s"]) if r["metrics"] else math.inf for r in here
                 ]
