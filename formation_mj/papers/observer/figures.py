@@ -10,27 +10,40 @@ from formation_mj.recording import Outcome
 
 
 def formation(outcomes: list[Outcome], path: Path) -> None:
-    """Robot paths, the leader's path and the square at six instants, with its centroid."""
+    """Top: robot paths, the leader's path and the square at six instants, with its centroid.
+    Bottom: the same robots seen from the leader, x_i - x_0, against their places p_i (3.7):
+    what is left of the formation error, the line's lateral offset included."""
     spec = outcomes[0].result.spec
-    fig, axes = figure_row(
-        outcomes, f"{spec.name}: the square around the virtual leader (cf. Fig. 3.11)"
-    )
-    for ax, o in zip(axes, outcomes, strict=True):
+    fig, grid = plt.subplots(2, len(outcomes), figsize=(8 * len(outcomes), 11), squeeze=False,
+                             gridspec_kw={"height_ratios": [3, 2]})  # fmt: skip
+    fig.suptitle(f"{spec.name}: the square around the virtual leader (cf. Fig. 3.11)")
+    places = np.array(spec.law.offsets)
+    for ax, rel, o in zip(grid[0], grid[1], outcomes, strict=True):
         cols = o.result.recording.columns
         xy, lead = cols["positions"], cols["leader"]
         ax.plot(lead[:, 0], lead[:, 1], "k--", lw=1, label="virtual leader (x_0, y_0)")
         marks = np.linspace(0, len(xy) - 1, 6).astype(int)
+        seen = xy - lead[:, None, :2]
         for i in range(xy.shape[1]):
             (line,) = ax.plot(xy[:, i, 0], xy[:, i, 1], lw=0.8, label=f"R{i + 1}")
             ax.plot(*xy[0, i], "x", color=line.get_color(), ms=8)
+            rel.plot(seen[:, i, 0], seen[:, i, 1], lw=0.8, color=line.get_color())
+            rel.plot(*seen[0, i], "x", color=line.get_color(), ms=8)
+            rel.plot(*seen[-1, i], "o", color=line.get_color(), ms=5)
+            rel.plot(*places[i], "s", mfc="none", color=line.get_color(), ms=10)
         for k in marks:
             ring = np.vstack([xy[k], xy[k, :1]])
             ax.plot(ring[:, 0], ring[:, 1], color="0.5", lw=0.6)
             ax.plot(*xy[k].mean(axis=0), "+", color="0.3", ms=7)
             ax.plot(*lead[k, :2], "ko", ms=3)
+        rel.plot(0, 0, "k+", ms=10)
         ax.set(title=f"{o.result.plant} plant; grey: the robots at six instants, +: centroid",
-               xlabel="x [m]", ylabel="y [m]", aspect="equal")  # fmt: skip
-        ax.grid(alpha=0.3)
+               xlabel="x [m]", ylabel="y [m]")  # fmt: skip
+        ax.set_aspect("equal", adjustable="datalim")  # a long line keeps a readable box
+        rel.set(title="seen from the leader (+): x: start, o: end, squares: the places p_i",
+                xlabel="x_i - x_0 [m]", ylabel="y_i - y_0 [m]", aspect="equal")  # fmt: skip
+        for a in (ax, rel):
+            a.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="upper left")
     save(fig, path)
 
