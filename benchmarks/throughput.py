@@ -48,7 +48,7 @@ def floor_ratio(s: spec.ScenarioSpec, duration: float) -> float | None:
     """Physics steps per wall second of the sampled loop with a held zero command, over bare
     mj_step on the same model; None but for mobile robots in the sampled loop on MuJoCo (the
     zero command is a planar one)."""
-    if PAPERS[s.law.kind].loop(s.law) is not None or s.law.team != "mobile":
+    if PAPERS[s.law.kind].loop(s.law, "mujoco") is not None or s.law.team != "mobile":
         return None
     _, plant = setup(s, "mujoco", s.run.seed)
     steps = control_steps(s, "mujoco", duration)

@@ -215,7 +215,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     # continuous law, seconds per simulated 10 ms), then the runs of most control periods
     cost = {
         (s.name, p): (
-            PAPERS[s.law.kind].loop(s.law) is None,
+            PAPERS[s.law.kind].loop(s.law, p) is None,
             -runner.control_steps(s, p, args.duration),
         )
         for s in specs

@@ -71,6 +71,9 @@ class ArmModel:
         link_lengths: (n,) link lengths l_k [m], joint axis to joint axis, the last to the end effector;
             the kinematic parameters theta_k of Property 2.
         theta_k: alias of ``link_lengths``.
+        link_rates: (n, n) S, joint rates -> link angular rates about the plane normal (constant).
+        link_angles0: (n,) phi_0, each link's angle in the task plane at q = 0 [rad], so that link
+            k points along (cos phi_k, sin phi_k) with phi = S q + phi_0 (checked at construction).
         theta_full: (10 n,) all inertial parameters of the links, Pinocchio's order.
         columns: indices into ``theta_full`` of the identifiable columns kept.
         parameter_names: names of the kept columns, e.g. ``"mc_x_1"``.
@@ -129,13 +132,20 @@ class ArmModel:
         )
         self._choose_basis()
         self._link_rates = self._angular_map(np.zeros(self.n))
+        self._points = np.empty((self.n + 1, 3))
+        u0, _ = self.link_frames(np.zeros(self.n))
+        self.link_angles0 = np.arctan2(u0[1], u0[0])
         probe = np.random.default_rng(_BASIS_SEED).uniform(-np.pi, np.pi, (4, self.n))
         if any(not np.allclose(self._angular_map(q), self._link_rates, atol=1e-12) for q in probe):
             raise ValueError(f"{path}: not a planar chain (link rates depend on q)")
+        for q in probe:  # the compiled law's link directions: phi = S q + phi_0
+            phi = self._link_rates @ q + self.link_angles0
+            if not np.allclose(self.link_frames(q)[0], [np.cos(phi), np.sin(phi)], atol=1e-12):
+                raise ValueError(f"{path}: link directions are not S q + phi_0")
         self._link_rates.setflags(write=False)
+        self.link_angles0.setflags(write=False)
         self._zero = np.zeros(self.n)
         self._y_full = np.empty((self.n, 10 * self.n))
-        self._points = np.empty((self.n + 1, 3))
 
     # ------------------------------------------------------------------ dynamics (model (1b))
 
@@ -305,6 +315,11 @@ class ArmModel:
         u = self._task_rows @ (tips[1:] - tips[:-1]).T
         u /= np.sqrt(u[0] ** 2 + u[1] ** 2)
         return u, self._link_rates
+
+    @property
+    def link_rates(self) -> np.ndarray:
+        """(n, n) S of :meth:`link_frames` (read-only)."""
+        return self._link_rates
 
     def _angular_map(self, q: np.ndarray) -> np.ndarray:
         """(n, n) joint rates -> link angular rates about the plane normal, at q (Pinocchio)."""

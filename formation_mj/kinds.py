@@ -108,7 +108,7 @@ def _identity(config: Any, robots: Any, state: Any, rng: np.random.Generator) ->
     return state
 
 
-def _sampled(config: Any) -> Loop | None:
+def _sampled(config: Any, plant: str) -> Loop | None:
     return None
 
 
@@ -134,8 +134,8 @@ class PaperKind:
             when a recording is asked for; None for the generic entities alone.
         arrange: ``(config, robots, initial state, rng) -> initial state``: order (or refuse) the
             robots before the plant is built; identity by default.
-        loop: ``(config) -> Loop or None``: a loop of its own for this configuration, or None for
-            the generic sampled loop.
+        loop: ``(config, plant) -> Loop or None``: a loop of its own for this configuration on
+            this plant (``ideal``, ``mujoco``), or None for the generic sampled loop.
         report_rows: (label, metric names) rows of the report's cost table.
         report_tables: ``(groups) -> markdown lines`` of extra report sections over this paper's
             scenarios (each group: one scenario's outcomes, one per plant).
@@ -160,7 +160,7 @@ class PaperKind:
     figures: str | None = None
     rerun: str | None = None
     arrange: Callable[[Any, Any, Any, np.random.Generator], Any] = _identity
-    loop: Callable[[Any], Loop | None] = _sampled
+    loop: Callable[[Any, str], Loop | None] = _sampled
     report_rows: tuple[tuple[str, tuple[str, ...]], ...] = ()
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
     batch: Callable[[list["ScenarioSpec"], list[int], float | None], list[RunResult]] | None = None

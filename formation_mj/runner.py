@@ -167,7 +167,7 @@ def run(
     period = spec.run.period(plant)
     law, sim = setup(spec, plant, seed)
     rec = Recording(t=np.arange(steps) * period, budget=memory_budget())
-    loop = PAPERS[spec.law.kind].loop(spec.law) or sampled
+    loop = PAPERS[spec.law.kind].loop(spec.law, plant) or sampled
     start = time.perf_counter()
     try:
         with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks

@@ -87,6 +87,46 @@ def _paper_of(raw: dict, source: str, overridden: dict[str, str]):
     return PAPERS.config(kind)
 
 
+def _read(path: Path, seen: tuple[str, ...]) -> dict:
+    """A scenario file's tables; a file with ``extends = "NAME"`` is the scenario NAME (a
+    built-in name or a path) with the file's own tables merged over it: tables key by key,
+    any other value (arrays of tables such as ``[[claims]]`` too) replaced whole."""
+    source = str(path)
+    try:
+        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except OSError as exc:
+        raise ScenarioError(source, "", f"cannot be read ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(source, "", f"is not UTF-8 text (byte {exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(source, "", f"not valid TOML ({exc})") from None
+    if "extends" not in raw:
+        return raw
+    base = raw.pop("extends")
+    if not isinstance(base, str):
+        raise ScenarioError(source, "extends", "must be a scenario name or a .toml path")
+    if "name" not in raw:
+        raise ScenarioError(source, "name", f"required: a file that extends {base!r} names itself")
+    try:
+        base_path = resolve(base)
+    except ScenarioError as exc:
+        raise ScenarioError(source, "extends", exc.message) from None
+    if str(base_path.resolve()) in (*seen, str(path.resolve())):
+        raise ScenarioError(source, "extends", f"{base!r} extends this file again (a cycle)")
+    merged = _read(base_path, (*seen, str(path.resolve())))
+    _merge(merged, raw)
+    return merged
+
+
+def _merge(into: dict, over: dict) -> None:
+    """Merge ``over`` into ``into`` in place: tables key by key, other values replaced."""
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(into.get(key), dict):
+            _merge(into[key], value)
+        else:
+            into[key] = value
+
+
 def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> ScenarioSpec:
     """Read, override and validate a scenario.
 
@@ -99,14 +139,7 @@ def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> Scen
     """
     path = resolve(name_or_path)
     source = str(path)
-    try:
-        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except OSError as exc:
-        raise ScenarioError(source, "", f"cannot be read ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(source, "", f"is not UTF-8 text (byte {exc.start})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(source, "", f"not valid TOML ({exc})") from None
+    raw = _read(path, ())
     overridden: dict[str, str] = {}
     for text in overrides:
         key, value = parse_override(text)

@@ -100,7 +100,7 @@ def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
     } <= summary.keys()
     assert summary["scenario"] == name and summary["plant"] == plant
     assert summary["sim_time_s"] == pytest.approx(length)
-    if PAPERS[s.law.kind].loop(s.law) is not None:
+    if PAPERS[s.law.kind].loop(s.law, plant) is not None:
         # adaptive steps: at least one right-hand side per robot per control interval
         assert summary["physics_steps"] >= s.robots.n * (round(length / s.run.period(plant)) - 1)
     else:

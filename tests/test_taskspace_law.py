@@ -178,8 +178,11 @@ def _write(tmp_path: Path, text: str) -> str:
 @pytest.mark.parametrize("plant", ["ideal", "mujoco"])
 def test_theorem2_lyapunov_function_does_not_grow_after_the_surface(tmp_path, plant):
     """V_1i (16) with the true H, theta_d, mu: V_1' = -s^T K s once the estimators slide, so the
-    V_1 never climbs back above its running minimum (to the integrator's tolerance)."""
-    result = run(spec.load(_write(tmp_path, TWO_ARMS)), plant)
+    V_1 never climbs back above its running minimum (to the integrator's tolerance; on MuJoCo,
+    where the law is a digital controller, to first order in its period: at most 0.25 ms here,
+    where 1 ms lets V_1 rise by 1.2e-4)."""
+    sets = ["law.step_max=0.00025"] if plant == "mujoco" else []
+    result = run(spec.load(_write(tmp_path, TWO_ARMS), sets), plant)
     outcome = judge(result)
     t1 = outcome.metrics["estimator_settling_s"]
     assert 0 < t1 < 3.0
@@ -191,11 +194,15 @@ def test_theorem2_lyapunov_function_does_not_grow_after_the_surface(tmp_path, pl
     assert outcome.series["position_agreement"][-1] < outcome.series["position_agreement"][0]
 
 
-def test_the_digital_controller_at_the_papers_gains_diverges_naming_time_and_robot():
-    """§4's gains and initial values: held torques at 10 ms blow up within the first periods."""
-    s = spec.load("taskspace-case-a", ["law.controller=digital"])
-    with pytest.raises(DivergenceError, match=r"t = 0\.\d+ s, robot R\d+"):
-        run(s, "ideal", duration=0.5)
+@pytest.mark.parametrize("plant", ["ideal", "mujoco"])
+def test_the_digital_controller_at_the_papers_gains_diverges_naming_time_and_robot(plant):
+    """§4's gains and initial values at a fixed 10 ms period: the start-up transient needs
+    periods of nanoseconds, and held torques blow up within the first periods."""
+    s = spec.load("taskspace-case-a", ["law.controller=digital", "law.period=0.01"])
+    with pytest.raises(
+        DivergenceError, match=rf"{plant} plant diverged in \[\d\.\d+, \d\.\d+\] s, robot R1:"
+    ):
+        run(s, plant, duration=2.0)
 
 
 def test_master_failure_drops_its_edges_and_reweights_the_slaves():

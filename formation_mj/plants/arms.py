@@ -33,7 +33,13 @@ import numpy as np
 from formation_mj.dynamics import ArmModel, arm_model
 from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.observations import ArmObservation
-from formation_mj.plants.base import MujocoTeam, listen_to_mujoco, mujoco_says, period_ratio
+from formation_mj.plants.base import (
+    MujocoTeam,
+    check_state,
+    listen_to_mujoco,
+    mujoco_says,
+    period_ratio,
+)
 from formation_mj.plants.scene import compile_scene, compose
 from formation_mj.resources import mjcf_path
 
@@ -206,10 +212,14 @@ class IdealArms:
             lambda q, dq, u: arm.forward_dynamics(q, dq, u + mu),
         )  # fmt: skip
 
+    def stepper(self, i: int) -> "IdealArm":
+        """Robot i as a digital controller's plant: (1b) by RK4 over each period, torque held."""
+        return IdealArm(self.arms[i], self.q[i], self.dq[i], self.disturbances[i], i)
+
     def place(self, i: int, q: np.ndarray, dq: np.ndarray, span: tuple[float, float],
               evaluations: int) -> None:  # fmt: skip
         """Robot i at (q, dq) after a continuous integration over ``span`` [s] that evaluated its
-        dynamics ``evaluations`` times."""
+        dynamics ``evaluations`` times (or a stepper's run of that many steps)."""
         self.q[i], self.dq[i] = q.copy(), dq.copy()
         self.physics_steps += evaluations
 
@@ -290,11 +300,9 @@ class MujocoArms(MujocoTeam):
             q0: N arrays (n_i,) of initial joint angles [rad]; None for the model's qpos0 (zeros).
             dq0: N arrays (n_i,) of initial joint rates [rad/s]; None for rest.
             disturbance: N arrays (n_i,) of constant joint disturbances mu_i [N m]; None for none.
-            arm_files: the MJCF file stem of each arm, for :meth:`dynamics`.
+            arm_files: the MJCF file stem of each arm, for :meth:`stepper`.
         """
         self.arm_files = None if arm_files is None else tuple(arm_files)
-        self._warned: dict[int, np.ndarray] = {}  # MuJoCo warnings when dynamics(i) was taken
-        self._singles: dict[str, tuple[mujoco.MjModel, mujoco.MjData]] = {}
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         self.model, self.data = model, mujoco.MjData(model)
         self.period, self.substeps = period, int(substeps)
@@ -394,69 +402,27 @@ class MujocoArms(MujocoTeam):
         mujoco.mj_kinematics(self.model, self.data)
         return self._end_effector(i, dq)
 
-    def dynamics(self, i: int) -> ArmDynamics:
-        """Robot i as a continuous-time system, on MuJoCo's compilation of its own MJCF file.
-
-        MuJoCo supplies the physics: the forward dynamics (``mj_forward``: ``qacc`` under ``ctrl``
-        and the disturbance in ``qfrc_applied``) and the kinematics of the end effector. The arms
-        do not interact, so each is its own model (the file the scene attaches; ``arm_files``), a
-        fifth of the cost of the 14-arm scene per evaluation. MuJoCo's fixed-step integrators
-        would hold the torque over a step; the paper's law is continuous, so its loop integrates.
-        """
+    def stepper(self, i: int) -> "MujocoArm":
+        """Robot i alone in MuJoCo's compilation of its own MJCF file (``arm_files``), at its
+        state and disturbance in the scene: the arms do not interact, and a model of its own
+        keeps its own period."""
         if self.arm_files is None:
-            raise ValueError("continuous integration needs the arms' MJCF files (arm_files)")
-        model, data = self._single_arm(self.arm_files[i])
-        listen_to_mujoco()
+            raise ValueError("a stepper needs the arms' MJCF files (arm_files)")
         qa, va, _ = self._slices(i)
-        data.qfrc_applied[:] = self.data.qfrc_applied[va]
-        self._warned[i] = data.warning.number.copy()
-        ee = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
-        base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
-        joints = slice(None)  # every hinge of the arm's own model
-
-        def sense(q, dq):
-            data.qpos[:], data.qvel[:] = q, dq
-            mujoco.mj_kinematics(model, data)
-            return _task_state(data, base, ee, joints, dq)
-
-        def accelerate(q, dq, u):
-            data.qpos[:], data.qvel[:], data.ctrl[:] = q, dq, u
-            mujoco.mj_forward(model, data)
-            return data.qacc.copy()
-
-        return ArmDynamics(self.data.qpos[qa].copy(), self.data.qvel[va].copy(), sense, accelerate)
+        return MujocoArm(
+            self.arm_files[i], self.data.qpos[qa], self.data.qvel[va],
+            self.data.qfrc_applied[va], i,
+        )  # fmt: skip
 
     def place(self, i: int, q: np.ndarray, dq: np.ndarray, span: tuple[float, float],
-              evaluations: int) -> None:  # fmt: skip
-        """Robot i at (q, dq) in the scene after a continuous integration over ``span`` [s] that
-        evaluated :meth:`dynamics` ``evaluations`` times.
-
-        Raises:
-            DivergenceError: MuJoCo warned during the integration.
-        """
-        _, data = self._single_arm(self.arm_files[i])
-        if (fresh := np.flatnonzero(data.warning.number > self._warned.pop(i))).size:
-            kind = int(fresh[0])
-            said = mujoco_says(kind)
-            raise DivergenceError(
-                f"mujoco plant diverged in [{span[0]:.4f}, {span[1]:.4f}] s, robot R{i + 1}: "
-                f"MuJoCo warning {mujoco.mjtWarning(kind).name}" + (f" ({said})" * bool(said))
-            )
+              steps: int) -> None:  # fmt: skip
+        """Robot i at (q, dq) in the scene after its stepper ran over ``span`` [s] in ``steps``
+        MuJoCo steps."""
         qa, va, _ = self._slices(i)
         self.data.qpos[qa], self.data.qvel[va] = q, dq
         self.data.time = span[1]
         mujoco.mj_forward(self.model, self.data)
-        self.physics_steps += evaluations
-
-    def _single_arm(self, name: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
-        """MuJoCo's compilation of one arm's MJCF file alone (cached per file)."""
-        if name not in self._singles:
-            model = mujoco.MjModel.from_xml_path(str(mjcf_path(name)))
-            model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-            if model.nq != model.nv or model.nv != model.nu:
-                raise ValueError(f"{name}: expected hinges with one motor each")
-            self._singles[name] = (model, mujoco.MjData(model))
-        return self._singles[name]
+        self.physics_steps += steps
 
     def _end_effector(self, i: int, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """x, dx of robot i from MuJoCo's kinematics (computed), joint rates dq."""
@@ -474,6 +440,117 @@ class MujocoArms(MujocoTeam):
         """
         self.data.ctrl[self._ctrl] = np.concatenate(_per_robot(command, self.dofs, "torques"))
         return np.ones(self.n)
+
+
+#: A stepper checks its state (and MuJoCo's warnings) every this many steps.
+CHECK_EVERY = 64
+
+
+class _Stepper:
+    """One arm stepped by a digital controller: ``read()`` the state, ``step(u, h, t)`` hold u
+    over h; every ``CHECK_EVERY`` steps the state is checked, and a bad one raises naming the
+    robot and the time window."""
+
+    def __init__(self, robot: int) -> None:
+        self.robot, self._count, self._checked_at = robot, 0, 0.0
+
+    def _tick(self, t: float, h: float) -> None:
+        self._count += 1
+        if self._count % CHECK_EVERY == 0:
+            self._check(t + h)
+
+    def _check(self, t: float) -> None:
+        problem = self._problem()
+        if problem:
+            raise DivergenceError(
+                f"{self.plant} plant diverged in [{self._checked_at:.6f}, {t:.6f}] s, "
+                f"robot R{self.robot + 1}: {problem}"
+            )
+        self._checked_at = t
+
+
+class IdealArm(_Stepper):
+    """(1b) of one arm by classical RK4 over each period, the torque held and mu added."""
+
+    plant = "ideal"
+
+    def __init__(self, arm: ArmModel, q: np.ndarray, dq: np.ndarray, mu: np.ndarray,
+                 robot: int) -> None:  # fmt: skip
+        super().__init__(robot)
+        self.arm, self.q, self.dq, self.mu = arm, q.copy(), dq.copy(), mu.copy()
+
+    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """q, dq and the end effector x = h(q), dx = J(q) dq (1a)."""
+        return self.q, self.dq, self.arm.end_effector(self.q), self.arm.jacobian(self.q) @ self.dq
+
+    def step(self, u: np.ndarray, h: float, t: float) -> None:
+        """Hold torque u [N m] over h [s] from t [s]."""
+        self.q, self.dq = _rk4_step(self.arm, self.q, self.dq, u + self.mu, h)
+        self._tick(t, h)
+
+    def _problem(self) -> str:
+        ok = np.isfinite(self.q).all() and np.isfinite(self.dq).all()
+        return "" if ok else "non-finite state"
+
+
+class MujocoArm(_Stepper):
+    """One arm in its own MuJoCo model, stepped in MuJoCo's loop with the period as timestep.
+
+    Each period is MuJoCo's split step: ``mj_step1`` (positions and velocities at the current
+    state, so the end-effector site is current), the controller's torque into ``ctrl``,
+    ``opt.timestep = h``, ``mj_step2`` (semi-implicit Euler, the integrator of the arm files; the
+    split step needs it). mu_i sits in ``qfrc_applied``. The task velocity dx = J dq uses the
+    site's true Jacobian (``mj_jacSite``): a measurement, never used for control.
+    """
+
+    plant = "mujoco"
+
+    def __init__(self, name: str, q: np.ndarray, dq: np.ndarray, mu: np.ndarray,
+                 robot: int) -> None:  # fmt: skip
+        super().__init__(robot)
+        model = mujoco.MjModel.from_xml_path(str(mjcf_path(name)))
+        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+        if model.nq != model.nv or model.nv != model.nu:
+            raise ValueError(f"{name}: expected hinges with one motor each")
+        if model.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
+            raise ValueError(f"{name}: the split step mj_step1/mj_step2 needs the Euler integrator")
+        listen_to_mujoco()
+        self.model, self.data = model, mujoco.MjData(model)
+        self.data.qpos[:], self.data.qvel[:], self.data.qfrc_applied[:] = q, dq, mu
+        self._site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
+        base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
+        mujoco.mj_kinematics(model, self.data)
+        self._rows = self.data.xmat[base].reshape(3, 3).T[[0, 2]].copy()  # world -> task (x, y)
+        self._origin = self.data.xpos[base].copy()
+        self._tip = self.data.site_xpos[self._site]  # a view: current after each mj_step1
+        self._jacp = np.zeros((3, model.nv))
+        self._qpos, self._qvel = self.data.qpos, self.data.qvel  # views, fetched once
+
+    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """q, dq from MuJoCo's state, x and dx = J dq from its end-effector site."""
+        m, d = self.model, self.data
+        mujoco.mj_step1(m, d)
+        mujoco.mj_jacSite(m, d, self._jacp, None, self._site)
+        q, dq = self._qpos.copy(), self._qvel.copy()
+        return q, dq, self._rows @ (self._tip - self._origin), self._rows @ (self._jacp @ dq)
+
+    def step(self, u: np.ndarray, h: float, t: float) -> None:
+        """Hold torque u [N m] over h [s] from t [s]: one MuJoCo step of h."""
+        self.data.ctrl[:] = u
+        self.model.opt.timestep = h
+        mujoco.mj_step2(self.model, self.data)
+        self._tick(t, h)
+
+    def _problem(self) -> str:
+        check_state(self.model, self.data)  # MuJoCo checks a state before it integrates, not after
+        fresh = np.flatnonzero(self.data.warning.number)
+        if fresh.size:
+            said = mujoco_says(int(fresh[0]))
+            return f"MuJoCo warning {mujoco.mjtWarning(int(fresh[0])).name}" + f" ({said})" * bool(
+                said
+            )
+        ok = np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()
+        return "" if ok else "non-finite state"
 
 
 def _task_state(

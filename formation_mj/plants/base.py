@@ -31,7 +31,7 @@ def mujoco_says(kind: int) -> str:
     return next((t for t in MUJOCO_SAYS if key in t), MUJOCO_SAYS[0] if MUJOCO_SAYS else "")
 
 
-def _check_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+def check_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
     """Have MuJoCo check the state a step made (it checks qpos and qvel before it integrates, not
     after): a non-finite or huge value is a BADQPOS or BADQVEL warning, said to MUJOCO_SAYS."""
     mujoco.mj_checkPos(model, data)
@@ -152,7 +152,7 @@ class MujocoTeam:
                 raise DivergenceError(f"mujoco plant warned before its first step: {names}")
         mujoco.mj_getState(model, data, self._start, _STATE)
         mujoco.mj_step(model, data, nstep=n)
-        _check_state(model, data)
+        check_state(model, data)
         self.physics_steps += n
         if MUJOCO_SAYS:
             self._diverged(n)
@@ -183,7 +183,7 @@ class MujocoTeam:
             began = data.time
             mujoco.mj_step(model, data)
             if not (data.warning.number > 0).any():  # its own warnings first, as they came
-                _check_state(model, data)  # then the state it made, as advance checks it
+                check_state(model, data)  # then the state it made, as advance checks it
             if (fresh := np.flatnonzero(data.warning.number)).size:
                 break
         else:  # nothing failed: the period stands as replayed (MuJoCo is deterministic)

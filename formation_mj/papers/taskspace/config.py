@@ -47,8 +47,18 @@ class TaskspaceConfig(LawConfig):
 
     Attributes:
         variant: ``adaptive`` (the paper's law) or ``baseline`` (Example 2).
-        controller: ``continuous``: the law integrated with the plant, as the paper's; ``digital``:
-            sampled at the control period with a zero-order hold.
+        controller: ``continuous``: the paper's continuous-time law. On the ideal plant it is
+            integrated with (1b) by LSODA (the oracle); MuJoCo's loop holds each torque over a
+            step, so on the mujoco plant it runs as the digital controller with its own period
+            (``period = "adaptive"`` whatever the key says), the nearest a fixed-step simulator
+            comes. ``digital``: each arm's digital controller at ``period``, on either plant.
+            The signals are evaluated every ``run.control_period`` in either case.
+        period: the digital controller's period: ``adaptive`` (each controller picks its own, the
+            forward-Euler limits of (14b)-(14c) at its current regressors) or a fixed period [s]
+            (a whole number of estimator steps, dividing ``run.control_period``).
+        step_max, step_floor, step_safety: the adaptive period's longest and shortest steps [s]
+            and the fraction of the stability limits it takes; a step the rule wants below the
+            floor is taken at the floor and counted in the summary.
         masters: m of Assumption 1.
         pinning: b_i of each master (the virtual leader's weights).
         edges: w_ij among robots.
@@ -61,6 +71,8 @@ class TaskspaceConfig(LawConfig):
         boundary_layer: phi of sat(s / phi) standing in for sgn(s) of (24) [rad/s]; 0: sgn.
         K, gamma_k, gamma_d, gamma_mu: K_i, Gamma_ki, Gamma_di, Gamma_mui (times I).
         theta_k0: initial kinematic estimates theta-hat_k(0) per arm model [m].
+        theta_d0: initial dynamic estimates: ``zero`` (§4) or ``true`` (the arm's own base
+            parameters, a remedy beyond the paper).
         theta_k_bounds: beyond the paper, project theta-hat_k onto [low, high] [m] (the paper has
             no projection, and its estimates may cross zero); None: as written.
         redundancy_gain, redundancy_target: lambda_i = [0; gain (target - q_i2); 0] (3-link).
@@ -96,6 +108,7 @@ class TaskspaceConfig(LawConfig):
     gamma_d: Positive
     gamma_mu: Positive
     theta_k0: dict[str, tuple[Positive, ...]]
+    theta_d0: Literal["zero", "true"] = "zero"
     theta_k_bounds: tuple[Positive, Positive] | None = None
     redundancy_gain: NonNegative = 0.9
     redundancy_target: Finite = math.pi / 3
@@ -106,6 +119,10 @@ class TaskspaceConfig(LawConfig):
     regressor_rates: Literal["reference", "measured"] = "reference"
     jdot_adaptation: bool = True
     failure: MasterFailure | None = None
+    period: Literal["adaptive"] | Positive = "adaptive"
+    step_max: Positive = 0.001
+    step_floor: Positive = 1e-7
+    step_safety: Positive = 0.5
     rtol: Positive = 1e-6
     atol: Positive = 1e-8
 
@@ -176,12 +193,29 @@ class TaskspaceConfig(LawConfig):
                     raise ConfigError(f"law.{key}", "required by the baseline (24)-(25)")
         elif self.gamma_beta is None:
             raise ConfigError("law.gamma_beta", "required by the adaptive gains (10), (19)")
+        if self.step_safety >= 1:
+            raise ConfigError("law.step_safety", "must be below 1 (a fraction of the limits)")
+        if self.step_floor > self.step_max:
+            raise ConfigError("law.step_floor", "above law.step_max")
+        if self.period != "adaptive":
+            if not _whole(self.period, self.estimator_step):
+                raise ConfigError("law.period", "must be a whole number of law.estimator_step")
+            for key, h in run.periods().items():
+                if not _whole(h, self.period):
+                    raise ConfigError(
+                        "law.period", f"must divide {key} ({h} s) a whole number of times"
+                    )
         for key, h in run.periods().items():
-            ratio = h / self.estimator_step
-            if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            if not _whole(h, self.estimator_step):
                 raise ConfigError(
                     "law.estimator_step", f"must divide {key} ({h} s) a whole number of times"
                 )
+
+
+def _whole(h: float, step: float) -> bool:
+    """Whether ``h`` is a whole number (at least one) of ``step``."""
+    ratio = h / step
+    return ratio >= 1 - 1e-9 and abs(ratio - round(ratio)) <= 1e-9 * ratio
 
 
 def _no_containment(adjacency: np.ndarray, m: int) -> str:

@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 
+from formation_mj.papers.taskspace.metrics import burst
 from formation_mj.plots import figure_row, plt, save
 from formation_mj.recording import Outcome
 
@@ -101,4 +102,39 @@ def estimates(outcomes: list[Outcome], path: Path) -> None:
     save(fig, path)
 
 
-FIGURES = {"errors": errors, "formation": formation, "estimates": estimates}
+def bursts(outcomes: list[Outcome], path: Path) -> None:
+    """The reproduction finding per robot: theta-hat_k against time (one panel per robot, each
+    link a line, the true lengths dotted) and the burst, max ||x-tilde dot_i|| after 15 s, beside
+    the velocities claim's bound (one row per plant)."""
+    spec = outcomes[0].result.spec
+    from formation_mj.dynamics import arm_model  # the true lengths: the oracle's
+
+    true = [arm_model(name).link_lengths for name in spec.robots.models]
+    n = spec.robots.n
+    fig, grid = plt.subplots(len(outcomes), n + 1, figsize=(2.2 * (n + 1), 2.6 * len(outcomes)),
+                             squeeze=False)  # fmt: skip
+    fig.suptitle(f"{spec.name}: link-length estimates per robot, and the burst after 15 s")
+    claim = next((c for c in spec.claims if c.signal == "velocity_agreement"), None)
+    for row, o in enumerate(outcomes):
+        t, cols = o.result.recording.t, o.result.recording.columns
+        for i in range(n):
+            ax = grid[row, i]
+            for k, length in enumerate(true[i]):
+                (line,) = ax.plot(t, cols["theta_k"][:, i, k], lw=0.8)
+                ax.axhline(length, color=line.get_color(), ls=":", lw=0.8)
+            ax.set_title(f"{o.result.plant}: R{i + 1}", fontsize=8)
+            ax.tick_params(labelsize=6)
+            ax.grid(alpha=0.3)
+        late = burst(o.result)["late_velocity_error"]
+        ax = grid[row, n]
+        ax.bar(np.arange(1, n + 1), np.maximum(late, 1e-12), color="tab:red")
+        ax.set_yscale("log")
+        if claim is not None:
+            ax.axhline(claim.bound, color="k", ls="--", lw=0.8)
+        ax.set_title("max ||x-tilde dot_i|| after 15 s", fontsize=8)
+        ax.set_xlabel("robot", fontsize=7)
+        ax.tick_params(labelsize=6)
+    save(fig, path)
+
+
+FIGURES = {"errors": errors, "formation": formation, "estimates": estimates, "bursts": bursts}

@@ -3,9 +3,9 @@
 import numpy as np
 
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.taskspace import metrics
+from formation_mj.papers.taskspace import metrics, report
 from formation_mj.papers.taskspace.config import TaskspaceConfig
-from formation_mj.papers.taskspace.law import TaskspaceLaw, TaskspaceParams, nearest_target
+from formation_mj.papers.taskspace.law import TaskspaceLaw, TaskspaceParams, Timing, nearest_target
 from formation_mj.schema import Robots
 
 
@@ -26,6 +26,7 @@ def params(law: TaskspaceConfig, robots: Robots) -> TaskspaceParams:
             "gamma_d": law.gamma_d,
             "gamma_mu": law.gamma_mu,
             "theta_k": np.array(law.theta_k0[name], dtype=float),
+            "theta_d": arm.theta_d.copy() if law.theta_d0 == "true" else None,
             "redundancy_gain": law.redundancy_gain if arm.n > 2 else 0.0,
             "redundancy_target": nearest_target(law.redundancy_target, robots.initial_q[i][1])
             if law.redundancy_wrap and arm.n > 2
@@ -54,6 +55,14 @@ def params(law: TaskspaceConfig, robots: Robots) -> TaskspaceParams:
         measured_masters=law.slave_reference == "measured",
         failure=None if law.failure is None else (law.failure.master - 1, law.failure.time),
         continuous=law.controller == "continuous",
+        timing=Timing(
+            fixed=None
+            if law.controller == "continuous" or law.period == "adaptive"
+            else law.period,
+            step_max=law.step_max,
+            floor=law.step_floor,
+            safety=law.step_safety,
+        ),
         rtol=law.rtol,
         atol=law.atol,
     )
@@ -64,11 +73,12 @@ def build(law: TaskspaceConfig, robots: Robots, period: float, rng: np.random.Ge
     return TaskspaceLaw(params(law, robots), period)
 
 
-def choose_loop(law: TaskspaceConfig):
-    """The paper's continuous-time law runs in its own loop; the digital one in the sampled loop."""
+def choose_loop(law: TaskspaceConfig, plant: str):
+    """The continuous law on the ideal plant is the LSODA oracle; everything else runs as each
+    arm's digital controller stepping the plant (on MuJoCo, MuJoCo's own loop)."""
     from formation_mj.papers.taskspace import loop  # SciPy and Pinocchio: imported when it runs
 
-    return loop.continuous if law.controller == "continuous" else None
+    return loop.continuous if law.controller == "continuous" and plant == "ideal" else loop.digital
 
 
 KIND = PaperKind(
@@ -82,6 +92,8 @@ KIND = PaperKind(
     points="x",
     figures="formation_mj.papers.taskspace.figures",
     rerun="formation_mj.papers.taskspace.rerun",
+    report_tables=report.finding,
+    sweep_report=report.sweep,
     report_rows=(
         ("estimators on their sliding surfaces from t_1 [s]", ("estimator_settling_s",)),
         (
@@ -111,6 +123,15 @@ KIND = PaperKind(
             "estimator step [s]; implicit steps off the surface",
             ("estimator_step_s", "clipped_estimator_steps"),
         ),
-        ("closed-loop right-hand sides per simulated s", ("rhs_evaluations_per_s",)),
+        (
+            "closed-loop right-hand sides (continuous) or controller periods (digital) per "
+            "simulated s",
+            ("rhs_evaluations_per_s",),
+        ),
+        (
+            "digital controller: periods (all robots), shortest period [s], periods at the floor",
+            ("controller_periods", "shortest_period_s", "floored_periods"),
+        ),
+        ("smallest link-length estimate theta-hat_k over the run [m]", ("smallest_theta_k_m",)),
     ),
 )

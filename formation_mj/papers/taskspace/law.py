@@ -32,10 +32,11 @@ so they are stepped on their own grid (``estimator_step``), either
   beta h d_i (h the step, d_i the in-degree), while the gains of (10) grow with the chattering
   (beta' ~ Gamma (beta h d_i)^2) and escape at coarse steps.
 
-The arm law is either integrated with the plant (``continuous``, the paper's law: this paper's
-own loop, ``loop.py``, integrates each arm closed by :meth:`TaskspaceLaw.rates`, the estimates
-interpolated between estimator steps) or sampled with a zero-order hold (``digital``: :meth:`step`;
-(14b)-(14d) advance by forward Euler over the control period).
+The arm law's arithmetic is compiled (``kernel.py``); Pinocchio supplies Y_d. This paper's own
+loops (``loop.py``) either integrate each arm closed by :meth:`TaskspaceLaw.rates` (``continuous``,
+the paper's law, the estimates interpolated between estimator steps), or run it as each arm's
+digital controller (``digital``: (14b)-(14d) advanced by forward Euler over a period the
+controller picks, :class:`Timing`, then the torque held over it).
 
 Remark 8 redefines epsilon_i only: the slaves' position layer compares with the masters' measured
 x_j; their velocity and acceleration layers keep (18).
@@ -53,6 +54,7 @@ from formation_mj.graph import containment_weights
 from formation_mj.kinds import Law
 from formation_mj.leaders import CircularOrbit
 from formation_mj.observations import ArmObservation
+from formation_mj.papers.taskspace import kernel
 
 if TYPE_CHECKING:  # the law reads an arm's structure through this interface, never the plant
     from formation_mj.dynamics import ArmModel
@@ -279,6 +281,15 @@ class ArmController:
             self.theta_d = np.zeros(len(self.arm.columns))  # theta-hat_d(0) = 0, §4
         if self.mu is None:
             self.mu = np.zeros(n)  # mu-hat(0) = 0
+        # the compiled law's structure of the chain (writable copies: numba dispatches faster)
+        self._S = np.array(self.arm.link_rates)
+        self._phi0 = np.array(self.arm.link_angles0)
+        self._c = kernel.constants(
+            {name: getattr(self, name) for name in (
+                "alpha", "redundancy_gain", "redundancy_target", "gamma_k", "regressor_rates",
+                "jdot_adaptation", "theta_k_bounds", "K", "gamma_d", "gamma_mu", "k_mu",
+                "boundary_layer")}
+        )  # fmt: skip
 
     def reference(
         self,
@@ -291,52 +302,43 @@ class ArmController:
         ah: np.ndarray,
         theta_k: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Reference velocity (12), its exact derivative (13b) and the kinematic rate (14b).
+        """Reference velocity (12), its exact derivative (13b) and the kinematic rate (14b)
+        (:func:`kernel.reference`).
 
         Returns:
             dq_r (n,) [rad/s], ddq_r (n,) [rad/s^2] and theta-hat_k' (n,) [m/s].
         """
-        n, alpha = self.arm.n, self.alpha
-        U, S = self.arm.link_frames(q)
-        R = np.array([-U[1], U[0]])  # rot90(u_k): d(tip of link k)/d(its angle), per unit length
-        J_hat = (R * theta_k) @ S  # (3): J-hat y = Y_k(q, y) theta-hat_k
-        x_err = x - xh  # x-tilde
-        dx_err = dx - vh  # x-tilde dot
-        w = vh - alpha * x_err  # x-hat dot - alpha x-tilde
-        dw = ah - alpha * dx_err  # x-hat ddot - alpha x-tilde dot
-        redundant = n > 2
-        if redundant:
-            M_inv = _inv2(J_hat @ J_hat.T)
-            J_pinv = J_hat.T @ M_inv  # J-hat^+ = J-hat^T (J-hat J-hat^T)^-1
-        else:
-            J_pinv = _inv2(J_hat)  # nonredundant: J-hat^+ = J-hat^-1
-        dq_r = J_pinv @ w  # (12)
-        if redundant:  # lambda_i = [0; 0.9 (pi/3 - q_i2); 0], §4
-            lam = np.zeros(n)
-            dlam = np.zeros(n)
-            lam[1] = self.redundancy_gain * (self.redundancy_target - q[1])
-            dlam[1] = -self.redundancy_gain * dq[1]
-            null_lam = lam - J_pinv @ (J_hat @ lam)  # (I - J-hat^+ J-hat) lambda
-            dq_r = dq_r + null_lam
-        rates = dq_r if self.regressor_rates == "reference" else dq
-        Y_k = R * (S @ rates)  # Y_k(q, dq_r) of (14b), or Y_k(q, dq) (Corollary 1)
-        dtheta_k = self.gamma_k * Y_k.T @ (dx_err / alpha + 2.0 * x_err)  # (14b)
-        if self.theta_k_bounds is not None:  # projection: no rate out of the box at its faces
-            lo, hi = self.theta_k_bounds
-            dtheta_k[((theta_k <= lo) & (dtheta_k < 0)) | ((theta_k >= hi) & (dtheta_k > 0))] = 0.0
-        # dJ-hat/dt: the link directions turn, d rot90(u_k)/dt = -u_k (S dq)_k, and (optionally)
-        # the length estimates move.
-        dJ_hat = (-U * (theta_k * (S @ dq))) @ S
-        if self.jdot_adaptation:
-            dJ_hat += (R * dtheta_k) @ S
-        if redundant:  # (13b)'s formula for d(J-hat^+)/dt
-            dJ_pinv = dJ_hat.T @ M_inv - J_pinv @ ((dJ_hat @ J_hat.T + J_hat @ dJ_hat.T) @ M_inv)
-        else:
-            dJ_pinv = -J_pinv @ dJ_hat @ J_pinv
-        ddq_r = dJ_pinv @ w + J_pinv @ dw  # (13b)
-        if redundant:  # + d/dt((I - J-hat^+ J-hat) lambda)
-            ddq_r += dlam - dJ_pinv @ (J_hat @ lam) - J_pinv @ (dJ_hat @ lam + J_hat @ dlam)
+        dq_r, ddq_r, dtheta_k, _ = kernel.reference(
+            q, dq, x, dx, xh, vh, ah, theta_k, self._S, self._phi0, self._c
+        )
         return dq_r, ddq_r, dtheta_k
+
+    def evaluate(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        x: np.ndarray,
+        dx: np.ndarray,
+        xh: np.ndarray,
+        vh: np.ndarray,
+        ah: np.ndarray,
+        theta_k: np.ndarray,
+        theta_d: np.ndarray,
+        mu: np.ndarray,
+    ) -> tuple[np.ndarray, ...]:
+        """The law at one instant, with the regressors' sizes that bound a digital period.
+
+        Returns:
+            u, s, theta-hat_k', theta-hat_d', mu-hat' as :meth:`rates`, the regressor Y_d, and
+            ||Y_k||_F^2, ||Y_d||_F^2 of the regressors in (14b) and (14c).
+        """
+        dq_r, ddq_r, dtheta_k, yk2 = kernel.reference(
+            q, dq, x, dx, xh, vh, ah, theta_k, self._S, self._phi0, self._c
+        )
+        s = dq - dq_r  # (13a)
+        Y_d = self.arm.regressor(q, dq, dq_r, ddq_r)  # Y_d(q, dq, ddq_r, dq_r) of (14a), Pinocchio
+        u, dtheta_d, dmu, yd2 = kernel.torque(Y_d, s, theta_d, mu, self._c)
+        return u, s, dtheta_k, dtheta_d, dmu, Y_d, yk2, yd2
 
     def rates(
         self,
@@ -363,45 +365,7 @@ class ArmController:
             u (n,) joint torques [N m], s (n,) the sliding vector (13a) [rad/s], and the rates of
             theta-hat_k, theta-hat_d and mu-hat.
         """
-        dq_r, ddq_r, dtheta_k = self.reference(q, dq, x, dx, xh, vh, ah, theta_k)
-        s = dq - dq_r  # (13a)
-        Y_d = self.arm.regressor(q, dq, dq_r, ddq_r)  # Y_d(q, dq, ddq_r, dq_r) of (14a)
-        if self.k_mu > 0:  # (24): u = Y_d theta-hat_d - K s - K_mu sgn(s), no observer
-            phi = self.boundary_layer
-            relay = np.clip(s / phi, -1.0, 1.0) if phi > 0 else np.sign(s)
-            u = Y_d @ theta_d - self.K * s - self.k_mu * relay
-            dmu = np.zeros(self.arm.n)
-        else:
-            u = -self.K * s + Y_d @ theta_d - mu  # (14a)
-            dmu = self.gamma_mu * s  # (14d)
-        dtheta_d = -self.gamma_d * (Y_d.T @ s)  # (14c)
-        return u, s, dtheta_k, dtheta_d, dmu
-
-    def __call__(
-        self,
-        q: np.ndarray,
-        dq: np.ndarray,
-        x: np.ndarray,
-        dx: np.ndarray,
-        xh: np.ndarray,
-        vh: np.ndarray,
-        ah: np.ndarray,
-        h: float,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Digital controller: torque for the next period, adaptation advanced by forward Euler.
-
-        Returns:
-            u (n,) joint torques [N m] and s (n,) the sliding vector (13a) [rad/s].
-        """
-        u, s, dk, dd, dmu = self.rates(
-            q, dq, x, dx, xh, vh, ah, self.theta_k, self.theta_d, self.mu
-        )
-        self.theta_k = self.theta_k + h * dk
-        if self.theta_k_bounds is not None:
-            self.theta_k = np.clip(self.theta_k, *self.theta_k_bounds)
-        self.theta_d = self.theta_d + h * dd
-        self.mu = self.mu + h * dmu
-        return u, s
+        return self.evaluate(q, dq, x, dx, xh, vh, ah, theta_k, theta_d, mu)[:5]
 
 
 def nearest_target(target: float, q0: float) -> float:
@@ -415,12 +379,6 @@ def nearest_target(target: float, q0: float) -> float:
     return target + 2 * math.pi * round((q0 - target) / (2 * math.pi))
 
 
-def _inv2(a: np.ndarray) -> np.ndarray:
-    """Inverse of a 2 x 2 matrix (explicit: a tenth of the cost of np.linalg.inv at this size)."""
-    det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-    return np.array([[a[1, 1], -a[0, 1]], [-a[1, 0], a[0, 0]]]) / det
-
-
 def formation_targets(
     x: np.ndarray, x0: np.ndarray, offsets: np.ndarray, gamma: np.ndarray
 ) -> np.ndarray:
@@ -431,6 +389,43 @@ def formation_targets(
     target[:m] = x0 + offsets[:m]
     target[m:] = offsets[m:] + gamma @ x[:m]
     return target
+
+
+@dataclass(frozen=True)
+class Timing:
+    """How a digital controller picks its period h_k (:func:`run_arm`).
+
+    Attributes:
+        fixed: a fixed period [s]; None: the controller's own period,
+            h_k = min(step_max, safety K / (Gamma_d ||Y_d||_F^2), safety 2 alpha / (Gamma_k ||Y_k||_F^2)),
+            the forward-Euler limits of the s-theta-hat_d loop (14a), (14c) and of the
+            x-tilde-theta-hat_k loop (14b) at the current regressors.
+        step_max: the longest self-chosen period [s].
+        floor: the shortest self-chosen period [s]: a step the rule wants shorter is taken at the
+            floor and counted (``floored``), so a collapsing period is flagged, not ground through.
+        safety: the fraction of the stability limits taken.
+    """
+
+    fixed: float | None
+    step_max: float
+    floor: float
+    safety: float
+
+
+@dataclass
+class ArmSteps:
+    """What one arm's digital controller did over a run.
+
+    Attributes:
+        steps: controller periods (one MuJoCo or RK4 step each).
+        smallest: the shortest period the rule chose [s], and when (``smallest_at``) [s].
+        floored: periods the rule wanted below the floor.
+    """
+
+    steps: int = 0
+    smallest: float = math.inf
+    smallest_at: float = 0.0
+    floored: int = 0
 
 
 @dataclass(frozen=True)
@@ -451,7 +446,8 @@ class TaskspaceParams:
         measured_masters: Remark 8.
         failure: (master, time) after which that master sends nothing; None for none.
         continuous: the law is integrated with the plant (the paper's continuous-time law), or
-            sampled with a zero-order hold (a digital controller).
+            runs as each arm's digital controller.
+        timing: how a digital controller picks its period.
         rtol, atol: error control of the closed-loop integrator.
     """
 
@@ -470,6 +466,7 @@ class TaskspaceParams:
     measured_masters: bool
     failure: tuple[int, float] | None
     continuous: bool
+    timing: Timing
     rtol: float
     atol: float
 
@@ -492,12 +489,11 @@ def _padded(values, width: int) -> np.ndarray:
 class TaskspaceLaw(Law):
     """The estimators and the N arm controllers of seed 004, one law for the team.
 
-    Continuous (the paper's law, ``continuous = True``): the estimators have no feedback from the
-    arms (Remark 6), so :meth:`estimate` runs them over the whole run first and keeps every value;
-    the loop then integrates each arm's (1b) closed by :meth:`rates` (the estimates interpolated
-    between estimator steps) in one adaptive solve, masters before slaves (under Remark 8 the slaves'
-    estimators are run again with the masters' measured end effectors). Digital: each :meth:`step`
-    advances the estimators over one control period and returns torques to hold over it.
+    The estimators have no feedback from the arms (Remark 6), so :meth:`estimate` runs them over
+    the whole run first and keeps every value; a loop then runs each arm, masters before slaves
+    (under Remark 8 the slaves' estimators are run again with the masters' measured end
+    effectors), reading the estimates at any t (:meth:`_estimates`): integrated with (1b) closed by
+    :meth:`rates`, or as a digital controller through :meth:`ArmController.evaluate`.
     """
 
     command = "torque"
@@ -524,6 +520,8 @@ class TaskspaceLaw(Law):
             else containment_weights(without_master(p.adjacency, p.failure[0]), p.masters)
         )
         self.constants = {"estimator_step_s": self.estimator_step}
+        self.timing = p.timing
+        self.steps: list[ArmSteps] | None = None  # set by the digital loop
 
     def _reset_estimators(self) -> None:
         p = self.p
@@ -543,11 +541,24 @@ class TaskspaceLaw(Law):
         return self.gamma_before
 
     def summary(self) -> dict[str, object]:
-        """Counts of the run: implicit estimator steps off the sliding surface."""
-        return {
+        """Counts of the run: implicit estimator steps off the sliding surface and, under the
+        digital controller, each robot's periods (R1 first), the shortest the rule chose [s] and
+        when [s], and the periods taken at the floor."""
+        counts: dict[str, object] = {
             "clipped_estimator_steps": self.estimators.clipped_steps,
             "unconverged_estimator_steps": self.estimators.unconverged_steps,
         }
+        if self.steps is not None:
+            counts |= {
+                "controller_periods": [a.steps for a in self.steps],
+                "shortest_period_s": [
+                    None if a.steps == 0 or math.isinf(a.smallest) else a.smallest
+                    for a in self.steps
+                ],
+                "shortest_period_at_s": [a.smallest_at for a in self.steps],
+                "floored_periods": [a.floored for a in self.steps],
+            }
+        return counts
 
     # ------------------------------------------------------------------ estimators
 
@@ -555,8 +566,8 @@ class TaskspaceLaw(Law):
         """Run the estimators ``steps`` estimator steps from t, keeping every value.
 
         Args:
-            x_meas: masters' measured end effectors for Remark 8, (m, 2) held over the steps (a
-                digital controller's sample) or (steps + 1, m, 2) one per step; None otherwise.
+            x_meas: (steps + 1, m, 2) masters' measured end effectors at every step, for
+                Remark 8; None otherwise.
         """
         p, est = self.p, self.estimators
         grid = np.empty((steps + 1, 3, self.n, 2))
@@ -569,8 +580,8 @@ class TaskspaceLaw(Law):
                 self.failed = True
             grid[k] = est.x, est.v, est.a
             beta[k] = est.beta
-            if x_meas is None or x_meas.ndim == 2:
-                est.step(tk, self.estimator_step, p.leader, x_meas)
+            if x_meas is None:
+                est.step(tk, self.estimator_step, p.leader)
             else:
                 est.step(tk, self.estimator_step, p.leader, x_meas[k], x_meas[k + 1])
             # the residuals of this step are those of the state at tk
@@ -599,24 +610,11 @@ class TaskspaceLaw(Law):
         return np.arange(steps + 1) * self.estimator_step
 
     def _estimates(self, i: int, t: float) -> np.ndarray:
-        """(3, 2) x-hat, v-hat, a-hat of robot i at t between estimator steps.
-
-        x-hat and v-hat are cubic Hermite interpolants whose slopes at the steps are v-hat and
-        a-hat, a-hat is linear: on the sliding surfaces, where x-hat' = v-hat and v-hat' = a-hat,
-        the interpolated estimates keep those relations to O(h^3), so that (13b) stays the
-        derivative of (12) between steps (linear pieces would break it by about h |d2x_0/dt2|).
-        """
-        f = (t - self._t0) / self.estimator_step
-        last = len(self._grid) - 2
-        k = min(max(int(f), 0), last)
-        r = min(max(f - k, 0.0), 1.0)
-        g0, g1, h = self._grid[k, :, i], self._grid[k + 1, :, i], self.estimator_step
-        r2, r3 = r * r, r * r * r
-        h00, h10, h01, h11 = 2 * r3 - 3 * r2 + 1, r3 - 2 * r2 + r, 3 * r2 - 2 * r3, r3 - r2
-        out = np.empty((3, 2))
-        out[:2] = h00 * g0[:2] + h01 * g1[:2] + h * (h10 * g0[1:] + h11 * g1[1:])
-        out[2] = (1.0 - r) * g0[2] + r * g1[2]
-        return out
+        """(3, 2) x-hat, v-hat, a-hat of robot i at t between estimator steps
+        (:func:`kernel.estimates`: cubic Hermite in x-hat and v-hat with slopes v-hat and a-hat,
+        so that on the sliding surfaces, where x-hat' = v-hat and v-hat' = a-hat, (13b) stays the
+        derivative of (12) between steps; linear pieces would break it by about h |d2x_0/dt2|)."""
+        return kernel.estimates(self._grid, self._t0, self.estimator_step, i, t)
 
     # ------------------------------------------------------------------ signals
 
@@ -667,22 +665,6 @@ class TaskspaceLaw(Law):
             "theta_d": _padded([b for _, b, _ in parts], self.width_d),
             "mu_hat": _padded([c for _, _, c in parts], self.width_q),
         }
-        return torques, signals
-
-    # ------------------------------------------------------------------ digital controller
-
-    def step(self, t: float, obs: ArmObservation) -> tuple[list[np.ndarray], dict]:
-        """Digital controller: signals at t, estimators over [t, t + h], torques to hold.
-
-        Args:
-            t: time [s].
-            obs: joint states and end effectors of the team.
-        """
-        m = self.m
-        self._advance_estimators(t, self.substeps, obs.x[:m])
-        torques, signals = self.signals(t, obs, [self.controller_state(i) for i in range(self.n)])
-        for i, c in enumerate(self.controllers):  # (14b)-(14d) by forward Euler over the period
-            c(obs.q[i], obs.dq[i], obs.x[i], obs.dx[i], *self._grid[0, :, i], self.period)
         return torques, signals
 
     # ------------------------------------------------------------------ continuous feedback

@@ -1,8 +1,14 @@
-"""Seed 004's own loop: the paper's continuous-time law integrated with the plant (no hold).
+"""Seed 004's own loops: the paper's continuous-time law integrated with the plant (no hold), or
+the law as each arm's own digital controller stepping the plant.
 
-The plant supplies each arm's sensing and forward dynamics at any state (``plants.arms``
-:meth:`dynamics`); this loop integrates (1b) closed by the law with error control and hands the
-final state back (:meth:`place`). The plant never sees the law.
+- :func:`continuous`: the plant supplies each arm's sensing and forward dynamics at any state
+  (``plants.arms`` :meth:`dynamics`); LSODA integrates (1b) closed by the law with error control:
+  the oracle.
+- :func:`digital`: the plant supplies each arm as a stepper (:meth:`stepper`: read the state,
+  hold a torque over h); each controller picks its own period (:class:`Timing`), so a MuJoCo arm
+  runs in MuJoCo's own loop, one ``mj_step`` per period.
+
+Either hands each arm's final state back (:meth:`place`). The plant never sees the law.
 """
 
 from dataclasses import dataclass
@@ -13,7 +19,8 @@ from scipy.integrate import solve_ivp
 from formation_mj.errors import DivergenceError
 from formation_mj.kinds import Progress
 from formation_mj.observations import ArmObservation, columns
-from formation_mj.papers.taskspace.law import TaskspaceLaw
+from formation_mj.papers.taskspace import kernel
+from formation_mj.papers.taskspace.law import ArmSteps, TaskspaceLaw, Timing
 from formation_mj.plants.arms import ArmDynamics
 from formation_mj.recording import Recording
 
@@ -80,42 +87,34 @@ def integrate_closed_loop(
     return sol.y.T.copy(), int(sol.nfev)
 
 
-def continuous(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | None) -> None:
-    """The run: estimators first, then each arm in one adaptive solve, then the signals.
+def _run(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | None, solve) -> None:
+    """The run: estimators first, then each arm by ``solve(i, t_eval) -> (K, 2 n + c) states``,
+    then the signals.
 
     The estimators take nothing from the arms (Remark 6), so they run over the whole run first;
-    masters are integrated before slaves, and under Remark 8 the slaves' estimators are run again
+    masters are solved before slaves, and under Remark 8 the slaves' estimators are run again
     with the masters' measured end effectors at every estimator step. Signals are evaluated at
-    the control instants from the solutions.
-
-    Args:
-        law: the law, built with ``controller = "continuous"``.
-        plant: an arm plant (``plants.arms``): ``dynamics``, ``place`` and ``sense``.
-        rec: the recording, one row per control instant.
-        progress: called with the completed fraction.
+    the recording's instants from the solutions.
     """
     t = rec.t
     duration = t[-1] + law.period if len(t) else 0.0
     estimates = (duration / law.estimator_step + 1) * law.n * 6 * 8  # (K + 1, 3, N, 2) floats
     rec.reserve(estimates, "law.estimator_step")
     grid = law.estimate(duration)
-    tol = Tolerance(law.p.rtol, law.p.atol)
     n, m = law.n, law.m
     on_grid = np.rint(t / law.estimator_step).astype(int)  # sample instants on the estimator grid
     states: list[np.ndarray | None] = [None] * n
     dofs = [c.arm.n for c in law.controllers]
 
-    def solve(i: int, t_eval: np.ndarray) -> np.ndarray:
-        z, evaluations = integrate_closed_loop(i, law, plant.dynamics(i), t_eval, tol)
-        d = dofs[i]
-        plant.place(i, z[-1, :d], z[-1, d : 2 * d], (t_eval[0], t_eval[-1]), evaluations)
+    def one(i: int, t_eval: np.ndarray) -> np.ndarray:
+        z = solve(i, t_eval)
         if progress is not None:
             progress(0.9 * (i + 1) / n)
         return z
 
     if law.p.measured_masters:  # masters first, on the estimator grid, then Remark 8's slaves
         for i in range(m):
-            states[i] = solve(i, grid)
+            states[i] = one(i, grid)
         x_m = np.array(
             [[plant.sense(i, z[: dofs[i]], z[dofs[i] : 2 * dofs[i]])[0] for z in states[i]]
              for i in range(m)]
@@ -127,7 +126,7 @@ def continuous(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | No
     else:
         todo = range(n)
     for i in todo:
-        states[i] = solve(i, t)
+        states[i] = one(i, t)
     for k, tk in enumerate(t):
         q = tuple(states[i][k, : dofs[i]] for i in range(n))
         dq = tuple(states[i][k, dofs[i] : 2 * dofs[i]] for i in range(n))
@@ -137,3 +136,97 @@ def continuous(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | No
         )
         _, signals = law.signals(tk, obs, [states[i][k, 2 * dofs[i] :] for i in range(n)])
         rec.write(k, {**columns(obs), "demand_ratio": np.ones(n), **signals})
+
+
+def continuous(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | None) -> None:
+    """The paper's continuous-time law: each arm in one adaptive solve (LSODA) with the plant's
+    dynamics (:func:`integrate_closed_loop`).
+
+    Args:
+        law: the law, built with ``controller = "continuous"``.
+        plant: an arm plant (``plants.arms``): ``dynamics``, ``place`` and ``sense``.
+        rec: the recording, one row per control instant.
+        progress: called with the completed fraction.
+    """
+    tol = Tolerance(law.p.rtol, law.p.atol)
+
+    def solve(i: int, t_eval: np.ndarray) -> np.ndarray:
+        z, evaluations = integrate_closed_loop(i, law, plant.dynamics(i), t_eval, tol)
+        d = law.controllers[i].arm.n
+        plant.place(i, z[-1, :d], z[-1, d : 2 * d], (t_eval[0], t_eval[-1]), evaluations)
+        return z
+
+    _run(law, plant, rec, progress, solve)
+
+
+def digital(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | None) -> None:
+    """The law as each arm's own digital controller, the plant stepped once per period
+    (:func:`run_arm`): MuJoCo's loop on the ``mujoco`` plant, RK4 of (1b) on the ``ideal`` one.
+
+    The law's counts (:meth:`TaskspaceLaw.summary`) gain each robot's periods, the shortest and
+    when it occurred, and the periods taken at the floor.
+
+    Args:
+        law: the law; its ``timing`` says how each controller picks its period.
+        plant: an arm plant (``plants.arms``): ``stepper``, ``place`` and ``sense``.
+        rec: the recording, one row per control instant.
+        progress: called with the completed fraction.
+    """
+    law.steps = [ArmSteps() for _ in range(law.n)]
+
+    def solve(i: int, t_eval: np.ndarray) -> np.ndarray:
+        z, law.steps[i] = run_arm(i, law, plant.stepper(i), t_eval, law.timing)
+        d = law.controllers[i].arm.n
+        plant.place(i, z[-1, :d], z[-1, d : 2 * d], (t_eval[0], t_eval[-1]), law.steps[i].steps)
+        return z
+
+    _run(law, plant, rec, progress, solve)
+
+
+def run_arm(i: int, law: TaskspaceLaw, arm, t_eval: np.ndarray,
+            timing: Timing) -> tuple[np.ndarray, ArmSteps]:  # fmt: skip
+    """Robot i under the digital controller from t_eval[0] to t_eval[-1].
+
+    Each period: read q, dq, x, dx from the plant, evaluate (12)-(13) at t with the estimates of
+    t (:func:`kernel.reference`) and Y_d (Pinocchio), then :func:`kernel.advance`: choose h,
+    advance the adaptive states by forward Euler over h and only then compute the torque (14a)
+    from them (update-then-apply, which stays stable where holding the torque of the old
+    estimates does not), and hold it over h (one plant step). The periods land on every t_eval.
+
+    Args:
+        arm: the plant's stepper of robot i (``read() -> q, dq, x, dx``, ``step(u, h, t)``).
+        t_eval: (K,) increasing sample times [s].
+
+    Returns:
+        (K, 2 n + c) states (q, dq, theta-hat_k, theta-hat_d, mu-hat) at t_eval, and the counts.
+    """
+    c = law.controllers[i]
+    theta_k, theta_d, mu = c.theta_k.copy(), c.theta_d.copy(), c.mu.copy()
+    out = np.empty((len(t_eval), 2 * c.arm.n + len(theta_k) + len(theta_d) + len(mu)))
+    done = ArmSteps()
+    plan = np.array([timing.fixed or 0.0, timing.step_max, timing.floor, timing.safety])
+    S, phi0, consts, regressor = c._S, c._phi0, c._c, c.arm.regressor
+    grid, t0, step = law._grid, law._t0, law.estimator_step
+    t, k, end = float(t_eval[0]), 0, len(t_eval)
+    while True:
+        q, dq, x, dx = arm.read()
+        if t >= t_eval[k] - 1e-12:
+            out[k] = np.concatenate([q, dq, theta_k, theta_d, mu])
+            k += 1
+            if k == end:
+                break
+        dq_r, ddq_r, dk, yk2, s = kernel.at(grid, t0, step, i, t, q, dq, x, dx, theta_k, S,
+                                            phi0, consts)  # (12)-(13b), (14b) # fmt: skip
+        Y_d = regressor(q, dq, dq_r, ddq_r)  # Pinocchio
+        gap = t_eval[k] - t
+        u, h, chosen, floored = kernel.advance(
+            Y_d, s, dk, yk2, theta_k, theta_d, mu, consts, plan, gap
+        )
+        if chosen:
+            done.floored += floored
+            if chosen < done.smallest:
+                done.smallest, done.smallest_at = chosen, t
+        arm.step(u, h, t)
+        t = float(t_eval[k]) if h == gap else t + h
+        done.steps += 1
+    return out, done

@@ -99,6 +99,7 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     "formation_error_at_claim_m", "formation_error_final_m", "lyapunov_rise_max", "max_torque_Nm",
     "max_beta", "link_length_error_final_m", "max_theta_d_norm", "max_mu_hat_norm",
     "clipped_estimator_steps", "unconverged_estimator_steps", "rhs_evaluations_per_s",
+    "smallest_theta_k_m", "controller_periods", "shortest_period_s", "floored_periods",
 )  # fmt: skip
 def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """Settling of agreement and formation at the bounds of the claims on them, their values at the
@@ -131,4 +132,35 @@ def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, f
         "clipped_estimator_steps": float(result.counts.get("clipped_estimator_steps", 0)),
         "unconverged_estimator_steps": float(result.counts.get("unconverged_estimator_steps", 0)),
         "rhs_evaluations_per_s": float(result.physics_steps / result.sim_time_s),
+        "smallest_theta_k_m": float(np.nanmin(cols["theta_k"])),
+        **periods(result),
+    }
+
+
+def periods(result: RunResult) -> dict[str, float]:
+    """The digital controller's periods over all robots, the shortest the rule chose [s] and
+    those taken at the floor; NaN for the continuous law (no periods)."""
+    counts = result.counts
+    if "controller_periods" not in counts:
+        return dict.fromkeys(("controller_periods", "shortest_period_s", "floored_periods"), np.nan)
+    shortest = [h for h in counts["shortest_period_s"] if h is not None]
+    return {
+        "controller_periods": float(sum(counts["controller_periods"])),
+        "shortest_period_s": float(min(shortest)) if shortest else np.nan,
+        "floored_periods": float(sum(counts["floored_periods"])),
+    }
+
+
+def burst(result: RunResult) -> dict[str, np.ndarray]:
+    """Per robot (N,): the largest ||x-tilde dot_i|| after the velocities claim's settling time
+    (15 s, the burst's size) [m/s], and the smallest and largest theta-hat_k over the run [m]."""
+    t, cols = result.recording.t, result.recording.columns
+    claim = claim_on(result, "velocity_agreement")
+    after = t >= (claim.after if claim else 0.0)
+    dx = np.linalg.norm(cols["x_tilde_dot"], axis=-1)
+    late = dx[after].max(axis=0) if after.any() else np.full(dx.shape[1], np.nan)
+    return {
+        "late_velocity_error": late,
+        "theta_k_min": np.nanmin(cols["theta_k"], axis=(0, 2)),
+        "theta_k_max": np.nanmax(cols["theta_k"], axis=(0, 2)),
     }

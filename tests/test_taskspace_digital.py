@@ -1,0 +1,176 @@
+"""Seed 004's digital controller in the plant's own loop: its period rule, its order of accuracy
+against the continuous oracle, its counts, the compiled law against the law's identities, and the
+scenario files that extend case (a)."""
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_taskspace_law import TWO_ARMS, _write
+
+from formation_mj import spec
+from formation_mj.cli import main
+from formation_mj.papers.taskspace import kernel, loop
+from formation_mj.runner import run, setup
+
+
+def _theta(result) -> np.ndarray:
+    """(N, n) link-length estimates at the end of a run."""
+    return result.recording.columns["theta_k"][-1]
+
+
+@pytest.mark.parametrize("plant", ["ideal", "mujoco"])
+def test_the_digital_controller_converges_to_the_continuous_law_at_first_order(tmp_path, plant):
+    """Forward Euler of (14b)-(14d) with the torque held over each period, the plant RK4 (ideal)
+    or MuJoCo's semi-implicit Euler: halving the period halves the gap to the LSODA oracle (first
+    order), and at 1 ms the gap is already small against the estimates' own motion."""
+    path = _write(tmp_path, TWO_ARMS)
+    length, grid = 0.5, "law.estimator_step=0.00025"  # the same estimates for every period
+    oracle = run(spec.load(path, [grid]), "ideal", duration=length)
+    gaps = []
+    for period in (0.001, 0.0005, 0.00025):
+        sets = [grid, "law.controller=digital", f"law.period={period}"]
+        digital = run(spec.load(path, sets), plant, duration=length)
+        gaps.append(np.nanmax(np.abs(_theta(digital) - _theta(oracle))))
+    moved = np.nanmax(np.abs(_theta(oracle) - oracle.recording.columns["theta_k"][0]))
+    assert gaps[0] < 0.05 * moved
+    for coarse, fine in itertools.pairwise(gaps):
+        assert 1.7 < coarse / fine < 2.3  # first order: 2
+
+
+def test_mujoco_runs_the_law_in_its_own_loop_and_counts_each_robots_periods(tmp_path):
+    """The mujoco plant runs the continuous law as each arm's digital controller, one MuJoCo
+    step per self-chosen period: every period within [floor, step_max], the counts per robot in
+    the summary, and the run within 1 % of the end effectors' motion of the ideal oracle."""
+    path = _write(tmp_path, TWO_ARMS)
+    s = spec.load(path)
+    length = 0.5
+    mj = run(s, "mujoco", duration=length)
+    ideal = run(s, "ideal", duration=length)
+    c = mj.counts
+    assert len(c["controller_periods"]) == s.robots.n
+    for k, h, at, floored in zip(c["controller_periods"], c["shortest_period_s"],
+                                 c["shortest_period_at_s"], c["floored_periods"], strict=True):  # fmt: skip
+        assert k >= length / s.law.step_max  # never longer than step_max
+        assert s.law.step_floor <= h <= s.law.step_max and 0 <= at < length
+        assert floored == 0  # these gains never ask for less than the floor
+    assert mj.physics_steps == sum(c["controller_periods"])
+    assert "controller_periods" not in ideal.counts  # the oracle has no periods
+    gap = np.abs(mj.recording.columns["x"] - ideal.recording.columns["x"]).max()
+    assert (
+        gap
+        < 0.01 * np.abs(ideal.recording.columns["x"][-1] - ideal.recording.columns["x"][0]).max()
+    )
+
+
+def test_a_floor_above_the_rule_flags_the_periods_it_raises(tmp_path):
+    """A step the rule wants shorter than law.step_floor is taken at the floor and counted."""
+    path = _write(tmp_path, TWO_ARMS)
+    result = run(spec.load(path, ["law.step_floor=0.001", "law.step_max=0.001"]), "mujoco",
+                 duration=0.05)  # fmt: skip
+    assert sum(result.counts["floored_periods"]) > 0
+    assert min(result.counts["shortest_period_s"]) == pytest.approx(0.001)
+
+
+def test_a_fixed_period_takes_exactly_its_periods(tmp_path):
+    """law.period = 1 ms: one MuJoCo step per millisecond per robot, no rule, no floor."""
+    path = _write(tmp_path, TWO_ARMS)
+    result = run(spec.load(path, ["law.controller=digital", "law.period=0.001"]), "mujoco",
+                 duration=0.1)  # fmt: skip
+    last = result.recording.t[-1]  # the arms are run to the last sample
+    assert result.counts["controller_periods"] == [round(last / 0.001)] * 2
+    assert result.counts["shortest_period_s"] == [None, None]
+
+
+def test_update_then_apply_uses_the_advanced_estimates():
+    """kernel.advance: the torque (14a) is -K s + Y_d theta-hat_d(t + h) - mu-hat(t + h), the
+    estimates advanced by forward Euler with (14b)-(14d)."""
+    rng = np.random.default_rng(3)
+    s0, _ = setup(spec.load("taskspace-case-a"), "ideal", 0)
+    c = s0.controllers[3]  # a 3-link arm
+    n, p = c.arm.n, len(c.theta_d)
+    Y, s, dk = rng.normal(size=(n, p)), rng.normal(size=n), rng.normal(size=n)
+    theta_k, theta_d, mu = rng.uniform(0.5, 1.5, n), rng.normal(size=p), rng.normal(size=n)
+    before = theta_k.copy(), theta_d.copy(), mu.copy()
+    h = 1e-4
+    plan = np.array([h, 1e-3, 1e-9, 0.5])  # fixed period h
+    u, taken, chosen, floored = kernel.advance(Y, s, dk, 1.0, theta_k, theta_d, mu, c._c, plan, 1.0)
+    assert taken == h and chosen == 0 and not floored
+    np.testing.assert_allclose(theta_k, before[0] + h * dk, rtol=1e-14)
+    np.testing.assert_allclose(theta_d, before[1] - h * c.gamma_d * Y.T @ s, rtol=1e-14)
+    np.testing.assert_allclose(mu, before[2] + h * c.gamma_mu * s, rtol=1e-14)
+    np.testing.assert_allclose(u, -c.K * s + Y @ theta_d - mu, rtol=1e-13, atol=1e-13)
+    # the rule: h = safety K / (Gamma_d ||Y_d||^2) when that is the smallest limit
+    plan = np.array([0.0, 1.0, 1e-12, 0.5])
+    _, taken, chosen, _ = kernel.advance(Y, s, dk, 0.0, theta_k, theta_d, mu, c._c, plan, 1.0)
+    assert chosen == pytest.approx(0.5 * c.K / (c.gamma_d * (Y * Y).sum()), rel=1e-14)
+
+
+def test_the_sample_lands_every_period_on_the_recording(tmp_path):
+    """Periods land on every sample instant: the states are those at t_eval exactly."""
+    path = _write(tmp_path, TWO_ARMS)
+    law, plant = setup(spec.load(path), "ideal", 0)
+    law.estimate(0.05)
+    t_eval = np.array([0.0, 0.013, 0.02, 0.0345])
+    z, done = loop.run_arm(0, law, plant.stepper(0), t_eval, law.timing)
+    assert z.shape[0] == 4 and done.steps >= 35
+    np.testing.assert_array_equal(z[0, :2], plant.q[0])
+
+
+def test_a_file_that_extends_case_a_is_case_a_with_its_own_tables():
+    """extends: tables merged key by key, the rest replaced; the variants change one thing."""
+    base = spec.load("taskspace-case-a")
+    projected = spec.load("taskspace-case-a-projected")
+    assert projected.law.theta_k_bounds == (0.1, 5.0)
+    assert projected.law.model_copy(update={"theta_k_bounds": None}) == base.law
+    assert projected.claims == base.claims and projected.robots == base.robots
+    rest = spec.load("taskspace-case-a-at-rest")
+    assert all(not any(v) for v in rest.robots.initial_dq)
+    assert rest.robots.initial_q == base.robots.initial_q
+    true = spec.load("taskspace-case-a-true-estimates")
+    law, _ = setup(true, "ideal", 0)
+    for c in law.controllers:
+        np.testing.assert_array_equal(c.theta_d, c.arm.theta_d)
+        np.testing.assert_allclose(c.theta_k, c.arm.link_lengths, rtol=1e-15)  # Table 2, as typed
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ('extends = "no-such-scenario"\nname = "x"\n', "extends"),
+        ('extends = "taskspace-case-a"\n', "name"),
+        ('extends = 3\nname = "x"\n', "extends"),
+        ('extends = "taskspace-case-a"\nname = "x"\n[law]\ngamma_k = -1.0\n', "law.gamma_k"),
+    ],
+)
+def test_bad_extending_files_name_the_key(tmp_path, capsys, text, key):
+    path = tmp_path / "variant.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert (
+        main(["run", str(path), "--plant", "ideal", "--duration", "0.01", "--out", str(out)]) == 2
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0] and key in err[0]
+    assert not out.exists()
+
+
+def test_an_extends_cycle_is_refused(tmp_path, capsys):
+    a, b = tmp_path / "a.toml", tmp_path / "b.toml"
+    a.write_text(f'extends = "{b}"\nname = "a"\n')
+    b.write_text(f'extends = "{a}"\nname = "b"\n')
+    assert main(["run", str(a), "--plant", "ideal", "--duration", "0.01"]) == 2
+    assert "cycle" in capsys.readouterr().err
+
+
+def test_bad_digital_periods_name_the_key(tmp_path, capsys):
+    path = Path(_write(tmp_path, TWO_ARMS))
+    for sets, key in (
+        (["law.controller=digital", "law.period=0.0015"], "law.period"),
+        (["law.step_safety=1.5"], "law.step_safety"),
+        (["law.step_floor=0.01"], "law.step_floor"),
+    ):
+        argv = ["run", str(path), "--plant", "mujoco", "--duration", "0.01"]
+        assert main([*argv, *[a for s in sets for a in ("--set", s)]]) == 2
+        assert key in capsys.readouterr().err
