@@ -8,8 +8,8 @@ Two measurements, each in this process:
    consensus value (x_0 + delta_i, eta_i + sum_j gamma_j x-hat_j) over the last half of the run; it
    is compared with the scenario's ``positions-agree`` bound. The adaptive gains of (10) are printed
    too: under chattering they grow, and at coarse steps they escape.
-2. ``digital``: the whole law sampled and held (``law.controller = "digital"``) at a ladder of
-   control periods on both plants, reporting when and where it diverges.
+2. ``digital``: the law as a fixed-period digital controller (``law.controller = "digital"``,
+   ``law.period``) at a ladder of periods on both plants, reporting when and where it diverges.
 
     python benchmarks/seed004_steps.py [SCENARIO] [--duration S] [--digital-duration S]
 """
@@ -65,13 +65,13 @@ def s_step(name: str) -> float:
 
 
 def digital(name: str, plant: str, period: float, duration: float) -> dict:
-    """Run the sampled-and-held law; the time and robot of a divergence, or the end."""
+    """Run the law as a digital controller at a fixed ``period`` (update-then-apply, the
+    torque held over each period); the time and robot of a divergence, or the end."""
     s = spec.load(
         name,
         [
             "law.controller=digital",
-            f"run.control_period={period}",
-            f"run.record_period={period}",
+            f"law.period={period}",
             f"law.estimator_step={min(period, s_step(name))}",
         ],
     )

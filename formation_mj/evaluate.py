@@ -92,6 +92,7 @@ def summary(outcome: Outcome) -> dict:
             "timestep_s": r.timestep,
             "real_time_factor": r.sim_time_s / r.wall_time_s if r.wall_time_s > 0 else None,
             "metrics": outcome.metrics,
+            "counts": r.counts,
             "claims": [c.as_dict() for c in outcome.claims],
             "published": [
                 {

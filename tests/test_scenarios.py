@@ -24,6 +24,11 @@ MUJOCO_ARMS_ELSEWHERE = {
     "taskspace-case-b",
     "taskspace-case-c",
     "taskspace-master-failure",
+    # case (a) with one remedy each: other initial values or one gain, (a)'s path on MuJoCo
+    "taskspace-case-a-true-estimates",
+    "taskspace-case-a-at-rest",
+    "taskspace-case-a-projected",
+    "taskspace-case-a-slow-kinematics",
 }
 
 

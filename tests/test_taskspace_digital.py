@@ -174,3 +174,48 @@ def test_bad_digital_periods_name_the_key(tmp_path, capsys):
         argv = ["run", str(path), "--plant", "mujoco", "--duration", "0.01"]
         assert main([*argv, *[a for s in sets for a in ("--set", s)]]) == 2
         assert key in capsys.readouterr().err
+
+
+def test_the_report_shows_the_bursts_the_agreement_and_each_robots_periods(tmp_path):
+    """report.finding: a row per scenario and plant with every claim, a burst cell per robot, the
+    plants side by side, and each digital controller's periods per robot."""
+    from formation_mj.evaluate import judge
+    from formation_mj.papers.taskspace.report import finding
+
+    path = _write(tmp_path, TWO_ARMS)
+    s = spec.load(path)
+    outcomes = [judge(run(s, plant, duration=0.2)) for plant in ("ideal", "mujoco")]
+    lines = finding([outcomes])
+    text = "\n".join(lines)
+    rows = [line for line in lines if line.startswith("| two-arms |")]
+    assert len(rows) == 2 + 2 + 1 + 1  # variants, per robot, agreement, periods
+    assert "estimates-bounded" in rows[0]
+    periods = rows[-1].split("|")[3:-1]
+    mj = outcomes[1].result.counts
+    assert len(periods) == s.robots.n
+    assert all(str(k) in cell for k, cell in zip(mj["controller_periods"], periods, strict=True))
+    assert "MuJoCo's loop beside the oracle" in text
+    for line in lines:  # every table row has as many cells as its header
+        if line.startswith("|"):
+            assert not line.endswith("||")
+
+
+def test_the_sweep_section_gives_pass_rates_and_the_spread_over_seeds():
+    """report.sweep: per grid point, runs finished, each claim's pass rate over the finished runs,
+    min / median / max of the formation error at 23 s, the first error."""
+    from formation_mj.papers.taskspace.report import sweep
+
+    def row(seed, passed, formation, error=None):
+        return {
+            "seed": seed, "overrides": [], "error": error,
+            "claims": [] if error else [{"id": "formation-achieved", "passed": passed}],
+            "metrics": {} if error else {"formation_error_at_claim_m": formation,
+                                         "velocity_agreement_at_claim_m_s": 0.1},
+        }  # fmt: skip
+
+    rows = [row(0, True, 0.01), row(1, False, 0.3), row(2, True, 0.02), row(3, None, 0, "boom")]
+    lines = sweep(rows, {}, None)
+    line = next(x for x in lines if x.startswith("| (the file)"))
+    cells = [c.strip() for c in line.split("|")[1:-1]]
+    assert cells[1] == "3/4" and cells[2] == "2/3"
+    assert cells[3] == "0.01 / 0.02 / 0.3" and cells[-1] == "boom"

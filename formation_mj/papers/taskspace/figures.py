@@ -111,22 +111,29 @@ def bursts(outcomes: list[Outcome], path: Path) -> None:
 
     true = [arm_model(name).link_lengths for name in spec.robots.models]
     n = spec.robots.n
-    fig, grid = plt.subplots(len(outcomes), n + 1, figsize=(2.2 * (n + 1), 2.6 * len(outcomes)),
+    cols_ = 5
+    rows_ = -(-(n + 1) // cols_)  # the robots and the burst panel, five to a row
+    fig, grid = plt.subplots(rows_ * len(outcomes), cols_,
+                             figsize=(3.2 * cols_, 2.4 * rows_ * len(outcomes)),
                              squeeze=False)  # fmt: skip
-    fig.suptitle(f"{spec.name}: link-length estimates per robot, and the burst after 15 s")
+    fig.suptitle(f"{spec.name}: link-length estimates per robot (true lengths dotted), "
+                 "and the burst after 15 s")  # fmt: skip
     claim = next((c for c in spec.claims if c.signal == "velocity_agreement"), None)
     for row, o in enumerate(outcomes):
+        panels = grid[row * rows_ : (row + 1) * rows_].ravel()
         t, cols = o.result.recording.t, o.result.recording.columns
         for i in range(n):
-            ax = grid[row, i]
+            ax = panels[i]
             for k, length in enumerate(true[i]):
                 (line,) = ax.plot(t, cols["theta_k"][:, i, k], lw=0.8)
                 ax.axhline(length, color=line.get_color(), ls=":", lw=0.8)
-            ax.set_title(f"{o.result.plant}: R{i + 1}", fontsize=8)
+            ax.set_title(f"{o.result.plant}: R{i + 1} theta-hat_k [m]", fontsize=8)
             ax.tick_params(labelsize=6)
             ax.grid(alpha=0.3)
+        for ax in panels[n + 1 :]:
+            ax.axis("off")
         late = burst(o.result)["late_velocity_error"]
-        ax = grid[row, n]
+        ax = panels[n]
         ax.bar(np.arange(1, n + 1), np.maximum(late, 1e-12), color="tab:red")
         ax.set_yscale("log")
         if claim is not None:

@@ -254,15 +254,7 @@ def advance(Y_d, s, dtheta_k, yk2, theta_k, theta_d, mu, c, timing, gap):
         u (n,) [N m], h [s], the rule's own choice of h [s] (0 when fixed), and whether it was
         raised to the floor.
     """
-    n, p = Y_d.shape
-    rates = np.zeros(p)  # theta-hat_d' of (14c)
-    yd2 = 0.0
-    for j in range(p):
-        acc = 0.0
-        for i in range(n):
-            acc += Y_d[i, j] * s[i]
-            yd2 += Y_d[i, j] * Y_d[i, j]
-        rates[j] = -c[GAMMA_D] * acc
+    _, dtheta_d, dmu, yd2 = torque(Y_d, s, theta_d, mu, c)  # the rates at t
     floored = False
     chosen = 0.0
     if timing[0] > 0:
@@ -279,20 +271,11 @@ def advance(Y_d, s, dtheta_k, yk2, theta_k, theta_d, mu, c, timing, gap):
         chosen = h
     if h >= gap - 1e-12:
         h = gap
-    for k in range(n):
+    for k in range(theta_k.shape[0]):
         theta_k[k] += h * dtheta_k[k]  # (14b)
         if c[BOUNDED] > 0:
             theta_k[k] = min(max(theta_k[k], c[LOW]), c[HIGH])
-    for j in range(p):
-        theta_d[j] += h * rates[j]  # (14c)
-    u = _mv(Y_d, theta_d) - c[K_GAIN] * s
-    if c[K_MU] > 0:  # (24): no observer
-        phi = c[PHI]
-        for i in range(n):
-            relay = min(max(s[i] / phi, -1.0), 1.0) if phi > 0 else np.sign(s[i])
-            u[i] -= c[K_MU] * relay
-    else:
-        for i in range(n):
-            mu[i] += h * c[GAMMA_MU] * s[i]  # (14d)
-        u -= mu  # (14a)
+    theta_d += h * dtheta_d  # (14c)
+    mu += h * dmu  # (14d) (zero for the baseline)
+    u = torque(Y_d, s, theta_d, mu, c)[0]  # (14a) or (24) from the advanced estimates
     return u, h, chosen, floored
