@@ -74,7 +74,7 @@ def pieces(law, plant, i: int, t: float) -> dict:
         "update and torque kernel_s": per_call(
             lambda: kernel.advance(
                 Y, s, dk, yk2, theta_k.copy(), theta_d.copy(), mu.copy(), c._c, plan, 1.0
-            )  # fmt: skip
+            )
         ),
         "step (ctrl, timestep, mj_step2)_s": per_call(lambda: arm.step(u * 0, 1e-7, 0.0), 5000),
         "aba (Pinocchio)_s": per_call(lambda: c.arm.forward_dynamics(q, dq, u)),
