@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from formation_mj.errors import ScenarioError
 from formation_mj.registry import PAPERS
 from formation_mj.resources import data_dir
 
@@ -27,6 +28,68 @@ def scenario_dir() -> Path:
 def builtin_names() -> list[str]:
     """Names of the built-in scenarios, sorted."""
     return sorted(p.stem for p in scenario_dir().glob("*.toml"))
+
+
+def resolve(name_or_path: str) -> Path:
+    """A built-in scenario name or a path to a TOML file -> the file's path."""
+    try:
+        return _resolve(name_or_path)
+    except OSError as exc:  # a name too long, a folder we may not look into
+        raise ScenarioError(name_or_path, "", f"cannot be read ({exc.strerror or exc})") from None
+
+
+def _resolve(name_or_path: str) -> Path:
+    p = Path(name_or_path)
+    if p.suffix == ".toml":
+        if not p.is_file():
+            raise ScenarioError(str(p), "", "no such file")
+        return p
+    candidate = scenario_dir() / f"{name_or_path}.toml"
+    if not candidate.is_file():
+        raise ScenarioError(
+            name_or_path, "", f"unknown scenario (known: {', '.join(builtin_names())})"
+        )
+    return candidate
+
+
+def read_tables(path: Path, seen: tuple[str, ...] = ()) -> dict:
+    """A scenario file's tables; a file with ``extends = "NAME"`` is the scenario NAME (a
+    built-in name or a path) with the file's own tables merged over it: tables key by key,
+    any other value (arrays of tables such as ``[[claims]]`` too) replaced whole."""
+    source = str(path)
+    try:
+        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except OSError as exc:
+        raise ScenarioError(source, "", f"cannot be read ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(source, "", f"is not UTF-8 text (byte {exc.start})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(source, "", f"not valid TOML ({exc})") from None
+    if "extends" not in raw:
+        return raw
+    base = raw.pop("extends")
+    if not isinstance(base, str):
+        raise ScenarioError(source, "extends", "must be a scenario name or a .toml path")
+    if "name" not in raw:
+        raise ScenarioError(source, "name", f"required: a file that extends {base!r} names itself")
+    try:
+        base_path = resolve(base)
+    except ScenarioError as exc:
+        raise ScenarioError(source, "extends", exc.message) from None
+    if str(base_path.resolve()) in (*seen, str(path.resolve())):
+        raise ScenarioError(source, "extends", f"{base!r} extends this file again (a cycle)")
+    merged = read_tables(base_path, (*seen, str(path.resolve())))
+    _merge(merged, raw)
+    return merged
+
+
+def _merge(into: dict, over: dict) -> None:
+    """Merge ``over`` into ``into`` in place: tables key by key, other values replaced."""
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(into.get(key), dict):
+            _merge(into[key], value)
+        else:
+            into[key] = value
 
 
 def in_order(drawn: set[str] | tuple[str, ...]) -> tuple[str, ...]:
@@ -62,7 +125,7 @@ def entries() -> list[Entry]:
     """Every built-in scenario, by name."""
     out = []
     for name in builtin_names():
-        raw = tomllib.loads((scenario_dir() / f"{name}.toml").read_text(encoding="utf-8"))
+        raw = read_tables(scenario_dir() / f"{name}.toml")
         paper, law = raw.get("paper", {}), raw.get("law", {})
         draws = {*team_draws(raw.get("robots", {})), *PAPERS.seed_draws(law.get("kind"), law)}
         out.append(

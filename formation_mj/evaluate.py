@@ -13,7 +13,9 @@ from formation_mj.spec import to_dict
 
 
 def json_safe(x):
-    """NaN and infinities become null: JSON has no such numbers."""
+    """NaN and infinities become null: JSON has no such numbers; arrays become lists."""
+    if isinstance(x, np.ndarray | np.generic):
+        return json_safe(x.tolist())
     if isinstance(x, dict):
         return {k: json_safe(v) for k, v in x.items()}
     if isinstance(x, list | tuple):

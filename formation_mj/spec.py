@@ -5,39 +5,18 @@ Every error names the file and the dotted key, so the CLI can print one line and
 """
 
 import tomllib
-from pathlib import Path
 from typing import Any
 
 from pydantic import ValidationError
 
-from formation_mj.catalog import builtin_names, scenario_dir
+from formation_mj.catalog import builtin_names, read_tables, resolve
 from formation_mj.errors import ConfigError, ScenarioError
 from formation_mj.registry import PAPERS
 from formation_mj.schema import ScenarioSpec
 
-__all__ = ["ScenarioSpec", "builtin_names", "load", "parse_override", "resolve", "to_dict"]
-
-
-def resolve(name_or_path: str) -> Path:
-    """A built-in scenario name or a path to a TOML file -> the file's path."""
-    try:
-        return _resolve(name_or_path)
-    except OSError as exc:  # a name too long, a folder we may not look into
-        raise ScenarioError(name_or_path, "", f"cannot be read ({exc.strerror or exc})") from None
-
-
-def _resolve(name_or_path: str) -> Path:
-    p = Path(name_or_path)
-    if p.suffix == ".toml":
-        if not p.is_file():
-            raise ScenarioError(str(p), "", "no such file")
-        return p
-    candidate = scenario_dir() / f"{name_or_path}.toml"
-    if not candidate.is_file():
-        raise ScenarioError(
-            name_or_path, "", f"unknown scenario (known: {', '.join(builtin_names())})"
-        )
-    return candidate
+__all__ = [
+    "ScenarioSpec", "builtin_names", "load", "parse_override", "read_tables", "resolve", "to_dict",
+]  # fmt: skip
 
 
 def parse_override(text: str) -> tuple[str, Any]:
@@ -87,46 +66,6 @@ def _paper_of(raw: dict, source: str, overridden: dict[str, str]):
     return PAPERS.config(kind)
 
 
-def _read(path: Path, seen: tuple[str, ...]) -> dict:
-    """A scenario file's tables; a file with ``extends = "NAME"`` is the scenario NAME (a
-    built-in name or a path) with the file's own tables merged over it: tables key by key,
-    any other value (arrays of tables such as ``[[claims]]`` too) replaced whole."""
-    source = str(path)
-    try:
-        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except OSError as exc:
-        raise ScenarioError(source, "", f"cannot be read ({exc.strerror})") from None
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(source, "", f"is not UTF-8 text (byte {exc.start})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(source, "", f"not valid TOML ({exc})") from None
-    if "extends" not in raw:
-        return raw
-    base = raw.pop("extends")
-    if not isinstance(base, str):
-        raise ScenarioError(source, "extends", "must be a scenario name or a .toml path")
-    if "name" not in raw:
-        raise ScenarioError(source, "name", f"required: a file that extends {base!r} names itself")
-    try:
-        base_path = resolve(base)
-    except ScenarioError as exc:
-        raise ScenarioError(source, "extends", exc.message) from None
-    if str(base_path.resolve()) in (*seen, str(path.resolve())):
-        raise ScenarioError(source, "extends", f"{base!r} extends this file again (a cycle)")
-    merged = _read(base_path, (*seen, str(path.resolve())))
-    _merge(merged, raw)
-    return merged
-
-
-def _merge(into: dict, over: dict) -> None:
-    """Merge ``over`` into ``into`` in place: tables key by key, other values replaced."""
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(into.get(key), dict):
-            _merge(into[key], value)
-        else:
-            into[key] = value
-
-
 def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> ScenarioSpec:
     """Read, override and validate a scenario.
 
@@ -139,7 +78,7 @@ def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> Scen
     """
     path = resolve(name_or_path)
     source = str(path)
-    raw = _read(path, ())
+    raw = read_tables(path, ())
     overridden: dict[str, str] = {}
     for text in overrides:
         key, value = parse_override(text)

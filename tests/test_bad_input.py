@@ -10,7 +10,6 @@ import contextlib
 import math
 import os
 import tempfile
-import tomllib
 from pathlib import Path
 
 import pytest
@@ -19,14 +18,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from formation_mj.cli import main
-from formation_mj.spec import builtin_names, resolve
+from formation_mj.spec import builtin_names, read_tables, resolve
 
 RUN = ["run", "--plant", "ideal", "--duration", "0.1"]  # the scenario goes after "run"
 NAMES = builtin_names()
 
 
 def _raw(name: str) -> dict:
-    return tomllib.loads(resolve(name).read_text(encoding="utf-8"))
+    """A built-in scenario's tables, a file that extends another merged with it."""
+    return read_tables(resolve(name))
 
 
 def _tree(folder: Path) -> set[str]:

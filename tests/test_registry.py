@@ -5,7 +5,6 @@ import importlib
 import json
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -103,7 +102,7 @@ def _toml(value) -> str:
 def test_every_key_round_trips_through_set(name):
     """Setting every key of a scenario to its own value, written as a user writes it after --set,
     gives the same scenario."""
-    raw = tomllib.loads(spec.resolve(name).read_text())
+    raw = spec.read_tables(spec.resolve(name))  # a file that extends another: merged
     overrides = [f"{k}={_toml(v)}" for k, v in _leaves(raw) if k != "law.kind"]
     assert len(overrides) > 20
     assert spec.load(name, overrides).model_dump() == spec.load(name).model_dump()

@@ -29,18 +29,18 @@ def finding(groups: list[list[Outcome]]) -> list[str]:
         for o in g:
             r, m = o.result, o.metrics
             b = burst(r)
-            worst = int(np.nanargmax(b["late_velocity_error"])) if np.isfinite(
-                b["late_velocity_error"]).any() else None  # fmt: skip
+            late = b["late_velocity_error"]
+            worst = int(np.nanargmax(late)) if np.isfinite(late).any() else None
             variants.append(
-                f"| {r.spec.name} | {r.plant} | {fmt(np.nanmax(b['late_velocity_error']))}"
+                f"| {r.spec.name} | {r.plant} | "
+                f"{fmt(float(late[worst]) if worst is not None else np.nan)}"
                 f"{f' (R{worst + 1})' if worst is not None else ''} | "
                 f"{fmt(float(np.nanmin(b['theta_k_min'])))} / "
                 f"{fmt(float(np.nanmax(b['theta_k_max'])))} | "
                 f"{fmt(m['formation_error_at_claim_m'])} | {_claims(o)} |"
             )
-            late = [fmt(v) for v in b["late_velocity_error"]]
-            late += [""] * (n - len(late))
-            robots.append(f"| {r.spec.name} | {r.plant} | " + " | ".join(late) + " |")
+            cells = [fmt(float(v)) for v in late] + [""] * (n - len(late))
+            robots.append(f"| {r.spec.name} | {r.plant} | " + " | ".join(cells) + " |")
             counts = r.counts
             if "controller_periods" in counts:
                 cells = [
