@@ -168,7 +168,8 @@ def plan(
         if plant not in s.plants:
             raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
         control_steps(s, plant, duration)
-        specs.append(spec_mod.to_dict(s))
+        # what runs, not how it is described: a new tag or note leaves the plan as it was
+        specs.append({k: v for k, v in spec_mod.to_dict(s).items() if k not in DESCRIPTION})
     jobs = [
         Job(k, scenario, (*overrides, *p), plant, seed, duration)
         for k, (p, seed) in enumerate(itertools.product(points, seeds))
@@ -182,6 +183,9 @@ def plan(
         "specs": specs,  # the scenario as each grid point runs it: a changed file is another plan
     }
     return jobs, json_safe(record)
+
+
+DESCRIPTION = ("title", "tags", "notes")
 
 
 class Journal:

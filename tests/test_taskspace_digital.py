@@ -219,3 +219,31 @@ def test_the_sweep_section_gives_pass_rates_and_the_spread_over_seeds():
     cells = [c.strip() for c in line.split("|")[1:-1]]
     assert cells[1] == "3/4" and cells[2] == "2/3"
     assert cells[3] == "0.01 / 0.02 / 0.3" and cells[-1] == "boom"
+
+
+def test_the_projection_fades_an_outward_rate_across_its_layer_and_keeps_the_box():
+    """law.theta_k_bounds: the rate (14b) as written inside the box, an outward rate scaled by
+    the distance to the face over kernel.PROJECTION_LAYER within the layer (zero at the face),
+    an inward rate untouched: continuous in theta-hat_k, so the box is invariant."""
+    s0, _ = setup(spec.load("taskspace-case-a-projected"), "ideal", 0)
+    free, _ = setup(spec.load("taskspace-case-a"), "ideal", 0)
+    c, c_free = s0.controllers[3], free.controllers[3]
+    rng = np.random.default_rng(5)
+    n, layer = c.arm.n, kernel.PROJECTION_LAYER
+    for _ in range(20):
+        q, dq = rng.uniform(-2, 2, n), rng.normal(size=n)
+        x, dx, xh, vh, ah = (rng.normal(size=2) for _ in range(5))
+        for where, fade in (
+            (3.0, 1.0),
+            (0.1 + 0.3 * layer, 0.3),
+            (0.1, 0.0),
+            (5.0 - 0.6 * layer, 0.6),
+        ):
+            theta = np.full(n, where)
+            rate = c.reference(q, dq, x, dx, xh, vh, ah, theta)[2]
+            written = c_free.reference(q, dq, x, dx, xh, vh, ah, theta)[2]
+            outward = written < 0 if where < 2.5 else written > 0
+            np.testing.assert_allclose(
+                rate[outward], fade * written[outward], rtol=1e-12, atol=1e-15
+            )
+            np.testing.assert_array_equal(rate[~outward], written[~outward])

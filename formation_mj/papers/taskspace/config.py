@@ -9,6 +9,7 @@ from pydantic import Field
 from formation_mj.errors import ConfigError
 from formation_mj.graph import FormationGraph, containment_weights
 from formation_mj.leaders import CircularOrbit
+from formation_mj.papers.taskspace.kernel import PROJECTION_LAYER
 from formation_mj.papers.taskspace.law import without_master
 from formation_mj.schema import (
     Count,
@@ -74,7 +75,8 @@ class TaskspaceConfig(LawConfig):
         theta_d0: initial dynamic estimates: ``zero`` (§4) or ``true`` (the arm's own base
             parameters, a remedy beyond the paper).
         theta_k_bounds: beyond the paper, project theta-hat_k onto [low, high] [m] (the paper has
-            no projection, and its estimates may cross zero); None: as written.
+            no projection, and its estimates may cross zero): an outward rate fades to zero across
+            a layer of kernel.PROJECTION_LAYER inside each face; None: as written.
         redundancy_gain, redundancy_target: lambda_i = [0; gain (target - q_i2); 0] (3-link).
         redundancy_wrap: each 3-link arm aims at the representative target + 2 pi k nearest its
             initial q_i2 (false: the target as given).
@@ -182,8 +184,11 @@ class TaskspaceConfig(LawConfig):
                 )
         if self.theta_k_bounds is not None:
             lo, hi = self.theta_k_bounds
-            if lo >= hi:
-                raise ConfigError("law.theta_k_bounds", "the lower bound must be below the upper")
+            if hi - lo <= 2 * PROJECTION_LAYER:
+                raise ConfigError(
+                    "law.theta_k_bounds",
+                    f"the box must be wider than its two {PROJECTION_LAYER} m layers (lower < upper)",
+                )
             for name in sorted(set(robots.models)):
                 if not all(lo <= v <= hi for v in self.theta_k0.get(name, (lo,))):
                     raise ConfigError(f"law.theta_k0.{name}", "outside law.theta_k_bounds")

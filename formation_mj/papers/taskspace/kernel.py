@@ -27,6 +27,13 @@ CONSTANTS = (
 ALPHA, KAPPA, Q_TARGET, GAMMA_K, MEASURED, JDOT, BOUNDED, LOW, HIGH = range(9)
 K_GAIN, GAMMA_D, GAMMA_MU, K_MU, PHI = range(9, 14)
 
+#: Width of the projection's layer inside each face of law.theta_k_bounds [m]. The smooth
+#: projection of adaptive control (the projection operator's boundary layer, Lavretsky & Wise 2013):
+#: zeroing an outward rate at the face would make the rate jump there, and LSODA then grinds
+#: at every touch; fading it linearly across the layer keeps the rate Lipschitz and the box
+#: invariant (the rate vanishes at the face itself).
+PROJECTION_LAYER = 0.05
+
 
 def constants(c: dict) -> np.ndarray:
     """The constants array from an ArmController's fields (see :data:`CONSTANTS`)."""
@@ -138,12 +145,12 @@ def reference(q, dq, x, dx, xh, vh, ah, theta_k, S, phi0, c):
         y0, y1 = R[0, k] * Sr[k], R[1, k] * Sr[k]
         yk2 += y0 * y0 + y1 * y1
         dtheta_k[k] = c[GAMMA_K] * (y0 * e[0] + y1 * e[1])  # (14b)
-    if c[BOUNDED] > 0:  # projection: no rate out of the box at its faces
+    if c[BOUNDED] > 0:  # projection: an outward rate fades to zero across a layer inside each face
         for k in range(n):
-            if (theta_k[k] <= c[LOW] and dtheta_k[k] < 0) or (
-                theta_k[k] >= c[HIGH] and dtheta_k[k] > 0
-            ):
-                dtheta_k[k] = 0.0
+            if dtheta_k[k] < 0:
+                dtheta_k[k] *= min(max((theta_k[k] - c[LOW]) / PROJECTION_LAYER, 0.0), 1.0)
+            else:
+                dtheta_k[k] *= min(max((c[HIGH] - theta_k[k]) / PROJECTION_LAYER, 0.0), 1.0)
     # dJ-hat/dt: the link directions turn, d rot90(u_k)/dt = -u_k (S dq)_k, and (optionally)
     # the length estimates move.
     Sd = _mv(S, dq)
