@@ -38,6 +38,10 @@ def evaluate(
         measured = float(x.max())
         margin = bound - measured
         passed = margin >= 0 if claim.check == "max_at_most" else margin > 0
+    if np.isnan(measured):  # a signal undefined where judged (a run too short to reach it): n/a
+        return ClaimResult(
+            claim.id, None, measured, bound, measured, claim.source, claim.check, claim.after
+        )
     return ClaimResult(
         claim.id, bool(passed), measured, bound, margin, claim.source, claim.check, claim.after
     )

@@ -1,7 +1,9 @@
 """Command line: ``formation-mj list | run | bench | sweep``.
 
-Every FormationError becomes one line on stderr and exit status 2, before any output is written;
-Ctrl-C becomes one line and exit status 130, with staged outputs removed (a sweep keeps its
+One exit status for ``run``, ``bench`` and ``sweep`` (:data:`EXIT_STATUS`): 0 when every claim
+that could be judged passed (n/a claims, those a shortened run ended before, do not fail a run),
+1 when at least one failed or a run diverged, 2 on bad input (one line on stderr, before any
+output is written), 130 when interrupted (one line; staged outputs removed, a sweep keeps its
 finished runs for ``--resume``).
 """
 
@@ -16,7 +18,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from formation_mj.errors import FormationError, ScenarioError
+from formation_mj.errors import DivergenceError, FormationError, ScenarioError
+
+EXIT_STATUS = """exit status (run, bench, sweep):
+  0    every claim that could be judged passed (n/a claims do not fail a run)
+  1    at least one claim failed, or a run diverged
+  2    bad input: one line naming the file and key; nothing is written
+  130  interrupted (Ctrl-C); nothing half-written is left"""
 
 # Each command imports what it runs: ``list`` and ``--help`` start without NumPy, pydantic, MuJoCo,
 # Pinocchio or matplotlib (a run imports matplotlib only to draw and rerun only to record).
@@ -161,7 +169,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         values = [outcome.metrics[k] for k in keys]
         if any(math.isfinite(v) for v in values):
             print(f"{label}: " + ", ".join("n/a" if math.isnan(v) else f"{v:.4g}" for v in values))
-    return 0
+    return 0 if outcome.passed else 1
 
 
 def _bench_one(job: tuple[str, str, float | None, int]) -> "Outcome":
@@ -369,7 +377,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"session.\n\n" + "\n".join(section) + f"\n```\n{table}\n```\n"
         )
         outputs.install(folder, args.out)
-    return 0
+    # a run that raised (it diverged) broke its promises as surely as a failing claim
+    failed = any(r["error"] or any(c["passed"] is False for c in r["claims"]) for r in rows)
+    return 1 if failed else 0
 
 
 def _duration(text: str) -> float:
@@ -420,10 +430,16 @@ WORKERS = _count(1, 1024)
 
 def parser() -> argparse.ArgumentParser:
     """The argument parser."""
-    p = _Parser(prog="formation-mj", description=__doc__.splitlines()[0])
+    p = _Parser(
+        prog="formation-mj",
+        description=__doc__.splitlines()[0],
+        epilog=EXIT_STATUS,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="named scenarios, their papers, plants and tags")
-    r = sub.add_parser("run", help="run one scenario headless and print its claims")
+    judged = {"epilog": EXIT_STATUS, "formatter_class": argparse.RawDescriptionHelpFormatter}
+    r = sub.add_parser("run", help="run one scenario headless and print its claims", **judged)
     r.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
     r.add_argument("--plant", choices=["ideal", "mujoco"], default="mujoco")
     r.add_argument("--seed", type=SEED, default=None)
@@ -439,7 +455,9 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--rerun", type=_path, metavar="FILE.rrd", help="write a rerun recording")
     r.add_argument("--no-figures", action="store_true", help="write the numbers, draw nothing")
     r.add_argument("--rerun-spawn", action="store_true", help="open the rerun viewer")
-    b = sub.add_parser("bench", help="run a suite headless on every plant; write a report")
+    b = sub.add_parser(
+        "bench", help="run a suite headless on every plant; write a report", **judged
+    )
     b.add_argument("--suite", default="paper", help="scenario tag selecting the suite")
     b.add_argument("--out", type=_path, default="reports")
     b.add_argument("--duration", type=_duration, default=None, help="shorten every run (smoke)")
@@ -453,7 +471,7 @@ def parser() -> argparse.ArgumentParser:
         help="leave out the suite's scenarios carrying TAG (e.g. seed-004)",
     )
     w = sub.add_parser(
-        "sweep", help="Monte Carlo over seeds (and a grid of overrides), in parallel"
+        "sweep", help="Monte Carlo over seeds (and a grid of overrides), in parallel", **judged
     )
     w.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
     w.add_argument("--plant", choices=["ideal", "mujoco"], default="ideal")
@@ -490,6 +508,9 @@ def main(argv: list[str] | None = None) -> int:
     commands = {"list": cmd_list, "run": cmd_run, "bench": cmd_bench, "sweep": cmd_sweep}
     try:
         return commands[args.command](args)
+    except DivergenceError as exc:  # the law or the plant broke down: a result, not bad input
+        print(f"formation-mj: {exc}", file=sys.stderr)
+        return 1
     except FormationError as exc:
         print(f"formation-mj: {exc}", file=sys.stderr)
         return 2

@@ -79,18 +79,30 @@ END_TO_END = [
 
 @pytest.mark.parametrize(("name", "plant"), END_TO_END)
 def test_end_to_end_reduced_length(name, plant, tmp_path, capsys):
+    """Every registered scenario, shorter than any of its claims' windows: every windowed claim is
+    n/a, a claim measured as null is n/a, none crashes, and the exit status is 1 exactly when a
+    judged claim failed."""
     s, overrides = shortened(name)
     out = tmp_path / "run"
     length = reduced(s)
+    windows = [c.after for c in s.claims if c.check.endswith("_after")]
+    assert all(length < after for after in windows)  # too short to judge any window
     sets = [arg for o in overrides for arg in ("--set", o)]
     argv = ["run", name, "--plant", plant, "--duration", str(length), *sets, "--out", str(out)]
     # figures are drawn for each paper's first scenario (seed 004's, 14 arms with legends, cost
     # more than its short runs: in test_registry.py only, as every paper's are)
     first = next(n for n in NAMES if spec.load(n).law.kind == s.law.kind)
     draw = name == first and s.law.kind != "taskspace"
-    assert main([*argv] if draw else [*argv, "--no-figures"]) == 0
+    code = main([*argv] if draw else [*argv, "--no-figures"])
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
+    claims = summary["claims"]
+    assert code == (1 if any(c["passed"] is False for c in claims) else 0)
+    for c in claims:
+        if c["check"].endswith("_after"):
+            assert c["passed"] is None and c["measured"] is None, c["id"]
+        if c["measured"] is None:
+            assert c["passed"] is None, c["id"]  # null only together with n/a
     assert {
         "scenario",
         "plant",

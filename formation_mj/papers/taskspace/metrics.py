@@ -66,8 +66,10 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     own formation error [m], and ``lyapunov_rise``: max_i (V_1i(t) - min_{t_1 <= tau <= t} V_1i) /
     V_1i(t_1), how far V_1i has climbed back above its lowest value since the estimators' surface
     time t_1 (t_2 for slaves, each robot its own), relative to V_1i(t_1); Theorem 2
-    (V_1' = -s^T K s) says 0 (0 before t_1, where it promises nothing; inf for a robot whose
-    estimators never stay on their surface, where it cannot be checked)."""
+    (V_1' = -s^T K s) says 0 (0 before t_1, where it promises nothing). NaN throughout when a
+    robot's estimators are not yet settled on their surfaces at the run's end: the run has not
+    reached that robot's t_1, so the promise for every robot cannot be judged (the claim is n/a;
+    ``estimator_settling_s`` is then inf)."""
     cols = result.recording.columns
     m = result.spec.law.masters
     form = cols["formation_error"]
@@ -76,8 +78,8 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     rise = np.zeros_like(v1)
     for i, t1 in enumerate(surface_times(result)):
         after = t >= t1
-        if not after.any():  # never on its surface: Theorem 2 cannot be checked, the claim fails
-            rise[:, i] = np.inf
+        if not after.any():  # t_1 not reached in this run: Theorem 2 cannot be checked yet
+            rise[:, i] = np.nan
             continue
         v = v1[after, i]
         rise[after, i] = (v - np.minimum.accumulate(v)) / (v[0] if v[0] > 0 else np.inf)
