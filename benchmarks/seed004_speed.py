@@ -56,15 +56,17 @@ def pieces(law, plant, i: int, t: float) -> dict:
     arm = plant.stepper(i)
     q, dq, x, dx = arm.read()
     theta_k, theta_d, mu = c.theta_k.copy(), c.theta_d.copy(), c.mu.copy()
-    grid, t0, step = law._grid, law._t0, law.estimator_step
+    grid, t0, step = law.estimator_table
 
     def at():
-        return kernel.at(grid, t0, step, i, t, q, dq, x, dx, theta_k, c._S, c._phi0, c._c)
+        return kernel.at(grid, t0, step, i, t, q, dq, x, dx, theta_k, c.S, c.phi0, c.constants)
 
     dq_r, ddq_r, dk, yk2, s = at()
     Y = c.arm.regressor(q, dq, dq_r, ddq_r)
     plan = np.array([1e-6, 1e-3, 1e-9, 0.5])
-    u = kernel.advance(Y, s, dk, yk2, theta_k.copy(), theta_d.copy(), mu.copy(), c._c, plan, 1.0)[0]
+    u = kernel.advance(
+        Y, s, dk, yk2, theta_k.copy(), theta_d.copy(), mu.copy(), c.constants, plan, 1.0
+    )[0]
     return {
         "read (mj_step1, mj_jacSite, x, dx)_s": per_call(arm.read),
         "law kernel (estimates, (12)-(13b), (14b))_s": per_call(at),
@@ -73,7 +75,7 @@ def pieces(law, plant, i: int, t: float) -> dict:
         ),
         "update and torque kernel_s": per_call(
             lambda: kernel.advance(
-                Y, s, dk, yk2, theta_k.copy(), theta_d.copy(), mu.copy(), c._c, plan, 1.0
+                Y, s, dk, yk2, theta_k.copy(), theta_d.copy(), mu.copy(), c.constants, plan, 1.0
             )
         ),
         "step (ctrl, timestep, mj_step2)_s": per_call(lambda: arm.step(u * 0, 1e-7, 0.0), 5000),

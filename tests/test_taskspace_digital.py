@@ -95,7 +95,9 @@ def test_update_then_apply_uses_the_advanced_estimates():
     before = theta_k.copy(), theta_d.copy(), mu.copy()
     h = 1e-4
     plan = np.array([h, 1e-3, 1e-9, 0.5])  # fixed period h
-    u, taken, chosen, floored = kernel.advance(Y, s, dk, 1.0, theta_k, theta_d, mu, c._c, plan, 1.0)
+    u, taken, chosen, floored = kernel.advance(
+        Y, s, dk, 1.0, theta_k, theta_d, mu, c.constants, plan, 1.0
+    )
     assert taken == h and chosen == 0 and not floored
     np.testing.assert_allclose(theta_k, before[0] + h * dk, rtol=1e-14)
     np.testing.assert_allclose(theta_d, before[1] - h * c.gamma_d * Y.T @ s, rtol=1e-14)
@@ -103,7 +105,9 @@ def test_update_then_apply_uses_the_advanced_estimates():
     np.testing.assert_allclose(u, -c.K * s + Y @ theta_d - mu, rtol=1e-13, atol=1e-13)
     # the rule: h = safety K / (Gamma_d ||Y_d||^2) when that is the smallest limit
     plan = np.array([0.0, 1.0, 1e-12, 0.5])
-    _, taken, chosen, _ = kernel.advance(Y, s, dk, 0.0, theta_k, theta_d, mu, c._c, plan, 1.0)
+    _, taken, chosen, _ = kernel.advance(
+        Y, s, dk, 0.0, theta_k, theta_d, mu, c.constants, plan, 1.0
+    )
     assert chosen == pytest.approx(0.5 * c.K / (c.gamma_d * (Y * Y).sum()), rel=1e-14)
 
 

@@ -281,10 +281,11 @@ class ArmController:
             self.theta_d = np.zeros(len(self.arm.columns))  # theta-hat_d(0) = 0, §4
         if self.mu is None:
             self.mu = np.zeros(n)  # mu-hat(0) = 0
-        # the compiled law's structure of the chain (writable copies: numba dispatches faster)
-        self._S = np.array(self.arm.link_rates)
-        self._phi0 = np.array(self.arm.link_angles0)
-        self._c = kernel.constants(
+        # the compiled law's arguments: S (joint rates -> link rates), phi0 (link angles at q = 0)
+        # and the constants array (writable copies: numba dispatches faster)
+        self.S = np.array(self.arm.link_rates)
+        self.phi0 = np.array(self.arm.link_angles0)
+        self.constants = kernel.constants(
             {name: getattr(self, name) for name in (
                 "alpha", "redundancy_gain", "redundancy_target", "gamma_k", "regressor_rates",
                 "jdot_adaptation", "theta_k_bounds", "K", "gamma_d", "gamma_mu", "k_mu",
@@ -309,7 +310,7 @@ class ArmController:
             dq_r (n,) [rad/s], ddq_r (n,) [rad/s^2] and theta-hat_k' (n,) [m/s].
         """
         dq_r, ddq_r, dtheta_k, _ = kernel.reference(
-            q, dq, x, dx, xh, vh, ah, theta_k, self._S, self._phi0, self._c
+            q, dq, x, dx, xh, vh, ah, theta_k, self.S, self.phi0, self.constants
         )
         return dq_r, ddq_r, dtheta_k
 
@@ -333,11 +334,11 @@ class ArmController:
             ||Y_k||_F^2, ||Y_d||_F^2 of the regressors in (14b) and (14c).
         """
         dq_r, ddq_r, dtheta_k, yk2 = kernel.reference(
-            q, dq, x, dx, xh, vh, ah, theta_k, self._S, self._phi0, self._c
+            q, dq, x, dx, xh, vh, ah, theta_k, self.S, self.phi0, self.constants
         )
         s = dq - dq_r  # (13a)
         Y_d = self.arm.regressor(q, dq, dq_r, ddq_r)  # Y_d(q, dq, ddq_r, dq_r) of (14a), Pinocchio
-        u, dtheta_d, dmu, yd2 = kernel.torque(Y_d, s, theta_d, mu, self._c)
+        u, dtheta_d, dmu, yd2 = kernel.torque(Y_d, s, theta_d, mu, self.constants)
         return u, s, dtheta_k, dtheta_d, dmu, Y_d, yk2, yd2
 
     def rates(
@@ -608,6 +609,12 @@ class TaskspaceLaw(Law):
         self._reset_estimators()
         self._advance_estimators(0.0, steps, x_masters)
         return np.arange(steps + 1) * self.estimator_step
+
+    @property
+    def estimator_table(self) -> tuple[np.ndarray, float, float]:
+        """The estimates as the compiled law reads them (:func:`kernel.estimates`): the grid
+        (2, 3, N, 2) of the current estimator step and the next, its start t0 [s] and step [s]."""
+        return self._grid, self._t0, self.estimator_step
 
     def _estimates(self, i: int, t: float) -> np.ndarray:
         """(3, 2) x-hat, v-hat, a-hat of robot i at t between estimator steps

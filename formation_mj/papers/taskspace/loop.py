@@ -205,8 +205,8 @@ def run_arm(i: int, law: TaskspaceLaw, arm, t_eval: np.ndarray,
     out = np.empty((len(t_eval), 2 * c.arm.n + len(theta_k) + len(theta_d) + len(mu)))
     done = ArmSteps()
     plan = np.array([timing.fixed or 0.0, timing.step_max, timing.floor, timing.safety])
-    S, phi0, consts, regressor = c._S, c._phi0, c._c, c.arm.regressor
-    grid, t0, step = law._grid, law._t0, law.estimator_step
+    S, phi0, consts, regressor = c.S, c.phi0, c.constants, c.arm.regressor
+    grid, t0, step = law.estimator_table
     t, k, end = float(t_eval[0]), 0, len(t_eval)
     while True:
         q, dq, x, dx = arm.read()
