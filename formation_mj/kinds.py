@@ -62,6 +62,7 @@ class Plant(Protocol):
         timestep: its integration step [s].
         physics_steps: integration steps taken so far.
         max_acceleration: largest acceleration its motors give [m/s^2] (inf: unlimited).
+        max_speed: largest speed its motors give a robot [m/s] (inf: unlimited).
         limited: whether its actuators saturate (the demand ratios can exceed 1).
         disturbances: the true constant disturbances per robot, where the model has any.
     """
@@ -71,6 +72,7 @@ class Plant(Protocol):
     timestep: float
     physics_steps: int
     max_acceleration: float
+    max_speed: float
     limited: bool
     disturbances: list[np.ndarray] | None
 

@@ -42,11 +42,15 @@ def claim_on(result: RunResult, signal: str, check: str = "below_after"):
 
 
 @produces(
-    "saturation_time_s", "saturation_time_max_robot_s", "max_demand_ratio", "max_acceleration_m_s2"
+    "saturation_time_s",
+    "saturation_time_max_robot_s",
+    "max_demand_ratio",
+    "max_acceleration_m_s2",
+    "max_speed_limit_m_s",
 )
 def common(result: RunResult) -> dict[str, float]:
     """Costs of every run: time with some actuator saturated (any robot; the worst robot) [s], the
-    largest demand / limit ratio, and the plant's acceleration limit [m/s^2]."""
+    largest demand / limit ratio, and the plant's acceleration [m/s^2] and speed [m/s] limits."""
     ratio, h = result.recording.columns["demand_ratio"], result.period
     saturated = ratio > 1.0
     return {
@@ -54,4 +58,5 @@ def common(result: RunResult) -> dict[str, float]:
         "saturation_time_max_robot_s": float(saturated.sum(axis=0).max() * h),
         "max_demand_ratio": float(ratio.max()),
         "max_acceleration_m_s2": float(result.max_acceleration),
+        "max_speed_limit_m_s": float(result.max_speed),
     }

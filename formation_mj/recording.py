@@ -92,6 +92,7 @@ class RunResult:
         constants: the law's derived constants (name -> number).
         counts: the law's counts after the run (events, messages ...), see ``Law.summary``.
         max_acceleration: largest acceleration the plant's motors give [m/s^2] (inf: none).
+        max_speed: largest speed the plant's motors give a robot [m/s] (inf: none).
         limited: whether the plant's actuators have limits (demand ratios mean something).
         disturbances: the plant's true constant disturbances per robot, where it has any.
         seed_draws: the inputs the seed drew (``catalog.SEED_STREAMS`` names); empty: none.
@@ -111,6 +112,7 @@ class RunResult:
     constants: dict[str, float]
     counts: dict[str, Any]
     max_acceleration: float = float("inf")
+    max_speed: float = float("inf")
     limited: bool = False
     disturbances: list[np.ndarray] | None = None
     seed_draws: tuple[str, ...] = ()

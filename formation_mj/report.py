@@ -24,7 +24,10 @@ COSTS = [
     ("largest actuator demand / limit", lambda o: _limited(o, o.metrics["max_demand_ratio"])),
 ]
 # Rows every run may have, shown where some plant has a finite value (label, metric names).
-LIMITS = (("plant acceleration limit [m/s^2] (wheeled robots)", ("max_acceleration_m_s2",)),)
+LIMITS = (
+    ("plant acceleration limit [m/s^2] (wheeled robots)", ("max_acceleration_m_s2",)),
+    ("plant speed limit [m/s] (wheeled robots)", ("max_speed_limit_m_s",)),
+)
 
 
 def _limited(o: Outcome, value: float) -> float | str:

@@ -207,6 +207,7 @@ def result(spec: ScenarioSpec, plant: str, seed: int, rec: Recording, wall: floa
         constants=dict(law.constants),
         counts=law.summary(),
         max_acceleration=sim.max_acceleration,
+        max_speed=sim.max_speed,
         limited=sim.limited,
         disturbances=sim.disturbances,
         seed_draws=seed_draws(spec),

@@ -126,6 +126,7 @@ class IdealArms:
 
     name = "ideal"
     max_acceleration = float("inf")  # torques are unlimited (the paper has no bound)
+    max_speed = float("inf")
     limited = False
 
     def __init__(

@@ -101,6 +101,7 @@ class MujocoTeam:
 
     name = "mujoco"
     max_acceleration = float("inf")
+    max_speed = float("inf")  # subclasses with speed-limited motors say their limit
     physics_steps = 0
     limited = True  # motors with control and force ranges
     disturbances = None

@@ -25,6 +25,7 @@ class _Kinematic(ABC):
 
     name = "ideal"
     max_acceleration = float("inf")  # a kinematic model changes velocity at once
+    max_speed = float("inf")  # and has no motor to limit its speed
     limited = False
     disturbances = None
 
@@ -94,6 +95,7 @@ class FrontPointDrive:
         self._heading = np.cos(theta), np.sin(theta)
         self.name = unicycles.name
         self.max_acceleration = unicycles.max_acceleration
+        self.max_speed = unicycles.max_speed  # of the axle (the front point adds l |w| turning)
 
     def __getattr__(self, attr: str):
         return getattr(self.inner, attr)  # n, period, time, physics_steps, model ...
@@ -183,6 +185,7 @@ class MujocoDiffDrive(MujocoTeam):
         self._wheels = rows(self.data.ctrl, self._ctrl)
         mujoco.mj_forward(model, self.data)
         self.max_acceleration = self._max_acceleration(model)
+        self.max_speed = self.wheel_radius * self.wheel_limit  # both wheels at their limit
 
     def _max_acceleration(self, model: mujoco.MjModel) -> float:
         """Largest straight-line acceleration the motors give robot 1 [m/s^2].
@@ -267,6 +270,7 @@ class MujocoPoint(MujocoTeam):
         self._origin = self.data.xpos[chassis, :2].copy()  # where each frame was placed
         self._dof_robot = self._robot_dofs(n)
         self.limit = float(model.actuator_ctrlrange[self._ctrl[0, 0], 1])
+        self.max_speed = self.limit * np.sqrt(2)  # both slide servos at their limit
         # views into MjData, made once
         self._slides = rows(self.data.qpos, self._qpos)
         self._rates = rows(self.data.qvel, self._qvel)

@@ -273,6 +273,7 @@ class MujocoSonarTeam(MujocoTeam):
         right = model.body_pos[idx(obj.mjOBJ_BODY, "r1/right_wheel")]
         self.track_width = float(np.linalg.norm(left - right))
         self.wheel_limit = float(model.actuator_ctrlrange[ctrl[0, 0], 1])
+        self.max_speed = self.wheel_radius * self.wheel_limit
         self._light_y = model.site_pos[self._lights[0], 1].copy()  # lateral offsets [m]
         # reflectance of every geom a light ray can hit (the floor, the floor-coloured disc)
         self._reflect = np.full(model.ngeom, REFLECTANCE["floor"])

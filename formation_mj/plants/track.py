@@ -64,6 +64,7 @@ class IdealTrack:
 
     name = "ideal"
     max_acceleration = float("inf")
+    max_speed = float("inf")
     limited = False
     disturbances = None
 

@@ -30,6 +30,24 @@ def settling_time(result: RunResult) -> float:
     return max((c.after for c in result.spec.claims if c.check == "below_after"), default=0.0)
 
 
+def entry_allowance(result: RunResult) -> float:
+    """What a sampled law on a real plant cannot avoid of the field's distance d [m], fixed before
+    the run from the scenario and the robot model, never from the signal it judges.
+
+    Theorems 3-5 are for kinematic agents under a continuous-time law. A sampled law sees a pair
+    enter the field (22) only at the next sample, after closing v_c h, and robots that accelerate
+    at most a_max then close v_c^2 / (4 a_max) more while both brake. v_c = 2 v_max: two robots
+    head on at the speed limit v_max, the motors' (r times the wheel limit, mujoco) or, where the
+    plant has none, the bound eta_hat of Lemma 2 on every robot's speed (the ideal plant). The
+    front point's extra speed l |w| when a robot turns is not counted: at the motors' limit it
+    would make the bound negative (no run could fail it), so the claim assumes the law's approach
+    is a translation.
+    """
+    v_max = min(result.max_speed, result.constants["eta_hat"])
+    v_c = 2.0 * v_max
+    return float(v_c * result.period + v_c**2 / (4.0 * result.max_acceleration))
+
+
 @produces(
     "leader_error_final_m", "formation_error_final_m", "leader_error_max_after_settling_m",
     "formation_error_max_after_settling_m", "max_error_after_settling", "min_pair_distance",
@@ -47,13 +65,8 @@ def tracking(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, floa
     k_min = int(np.argmin(series["min_pair_distance"]))
     dist = pair_distances(cols["front_points"])
     d = result.spec.law.d
-    # Theorems 3-5 are for kinematic agents under a continuous-time law. A sampled law sees a pair
-    # enter the field (22) only at the next sample, after closing v_c h; a robot that accelerates at
-    # most a_max then needs v_c^2 / (4 a_max) more (both brake) before the pair stops closing.
     entering = (dist[:-1] > d) & (dist[1:] <= d)
-    closing_speed = (dist[:-1] - dist[1:])[entering] / h
-    a_max = result.max_acceleration
-    allowance = closing_speed * h + closing_speed**2 / (4 * a_max)
+    closing_speed = (dist[:-1] - dist[1:])[entering] / h  # measured, for the report alone
     return {
         "leader_error_final_m": float(series["leader_error"][-1]),
         "formation_error_final_m": float(series["formation_error"][-1]),
@@ -66,7 +79,7 @@ def tracking(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, floa
         "min_pair_distance": float(series["min_pair_distance"][k_min]),
         "min_pair_distance_time_s": float(t[k_min]),
         "entry_closing_speed_m_s": float(closing_speed.max(initial=0.0)),
-        "entry_allowance_m": float(allowance.max(initial=0.0)),
+        "entry_allowance_m": entry_allowance(result),
         "max_command_speed_m_s": float(np.abs(cols["commands"][..., 0]).max()),
         "max_command_turn_rate_rad_s": float(np.abs(cols["commands"][..., 1]).max()),
         "field_active_time_s": float(cols["field_active"].any(axis=1).sum() * h),
