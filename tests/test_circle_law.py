@@ -155,3 +155,56 @@ def test_impossible_circle_parameters(override, key, words):
     with pytest.raises(ScenarioError) as err:
         spec.load("circle-et-uniform", [override])
     assert err.value.key == key and words in err.value.message
+
+
+def test_the_zeno_margin_is_the_measured_interval_plus_h_less_the_bound_at_its_event():
+    from formation_mj.papers.circle.metrics import zeno_margin
+
+    times = [np.array([0.0, 0.01, 0.03]), np.array([0.0, 0.02])]
+    bounds = [np.array([0.005, 0.05, 0.001]), np.array([0.0, 0.3])]  # 0: underflowed, skipped
+    out = zeno_margin(times, bounds, 0.01)
+    # intervals 0.01 (bound 0.005) and 0.02 (bound 0.05): 0.015 and -0.02
+    assert out["zeno_margin_s"] == pytest.approx(-0.02, abs=1e-15)
+    assert out["zeno_informative_events"] == 1  # only 0.05 exceeds h
+    assert math.isnan(zeno_margin([np.array([0.0])], [np.array([0.1])], 0.01)["zeno_margin_s"])
+
+
+def test_the_events_bound_is_the_one_the_law_states_at_each_event():
+    """Each event records the bound (33)/(45) on the interval it opens; under self-triggering the
+    scheduled interval is (45) rounded up to the sampling, so no-zeno holds by construction."""
+    for name in ("circle-et-uniform", "circle-st-uniform"):
+        r = run(spec.load(name), "ideal", duration=2.0)
+        c = r.counts
+        assert [len(b) for b in c["event_bounds"]] == list(c["computations"])
+        assert [len(t) for t in c["event_times"]] == list(c["computations"])
+    from formation_mj.papers.circle.metrics import zeno_margin
+
+    m = zeno_margin(c["event_times"], c["event_bounds"], r.period)  # self-triggered
+    assert m["zeno_margin_s"] >= r.period - 1e-12
+
+
+@pytest.mark.parametrize("name", ["circle-et-uniform", "circle-st-uniform"])
+def test_the_reports_exponent_limit_and_sigma_bring_the_bound_to_h(name):
+    """At |l_i| = the report's limit the law's own bound is h; at the run's largest |l_i| after
+    settling, the report's sigma makes (33) h."""
+    from formation_mj.evaluate import judge
+    from formation_mj.papers.circle.kind import build
+    from formation_mj.papers.circle.report import _exponent_limit, _sigma_needed, zeno
+
+    s = spec.load(name, ["law.trigger_length_unit=1.0"])
+    o = judge(run(s, "ideal", duration=25.0))
+    h, limit = o.result.period, _exponent_limit(o)
+    law = build(s.law, s.robots, h, np.random.default_rng(0))
+    if s.law.trigger == "self":
+        np.testing.assert_allclose(law._interval_45(np.full(6, limit)), h, rtol=1e-9)
+        assert math.isnan(_sigma_needed(o))
+    else:
+        np.testing.assert_allclose(law._zeno_bound(np.full(6, limit)), h, rtol=1e-9)
+        sigma = _sigma_needed(o)
+        lifted = spec.load(name, ["law.trigger_length_unit=1.0", f"law.sigma={min(sigma, 0.99)}"])
+        if sigma < 0.99:  # an admissible sigma: check it lifts the bound to h
+            law = build(lifted.law, lifted.robots, h, np.random.default_rng(0))
+            big = np.full(6, o.metrics["l_scaled_max_after_settling"])
+            np.testing.assert_allclose(law._zeno_bound(big), h, rtol=1e-9)
+    lines = zeno([[o]])
+    assert lines[0].startswith("## Zeno") and s.name in "\n".join(lines)

@@ -7,7 +7,7 @@ from formation_mj.kinds import PaperKind
 from formation_mj.papers.circle import metrics
 from formation_mj.papers.circle.config import CircleConfig
 from formation_mj.papers.circle.law import CircleFormation, CircleParams, label_anonymous
-from formation_mj.papers.circle.report import table2
+from formation_mj.papers.circle.report import tables
 from formation_mj.schema import Robots
 
 
@@ -51,6 +51,10 @@ KIND = PaperKind(
         ("||L_d^T||, ||Upsilon L_d^T|| of (23), (45)", ("norm_Ld", "norm_Upsilon_Ld")),
         ("longest self-triggered interval (45) at l_i = 0 [s]", ("tau_max_s",)),
         ("samples where e^|l_i| zeroed a threshold", ("threshold_underflow",)),
+        (
+            "no-zeno margin [s]; intervals whose bound exceeds h",
+            ("zeno_margin_s", "zeno_informative_events"),
+        ),
     ),
-    report_tables=table2,
+    report_tables=tables,
 )

@@ -140,6 +140,7 @@ class CircleFormation(Law):
         self.held_delta = np.zeros(n)  # delta_hat_i = delta_i(t_k)
         self.underflow = 0
         self.tau_45 = np.full(n, h)  # the interval (45) predicted at each robot's last event
+        self.event_bounds: list[list[float]] = [[] for _ in range(n)]  # (33)/(45) at each event
         norm_upsilon_inv = float(1 / self.gamma.min())  # ||Upsilon^-1||
         # (33): tau_m = 2 pi sigma / (phi (sqrt(N) rho e^|l| + sigma) ||Upsilon L_d^T|| ||Upsilon^-1||)
         self._log_33 = math.log(
@@ -176,6 +177,9 @@ class CircleFormation(Law):
                 tau = self._interval_45(l_now)
                 self.tau_45 = np.where(due, tau, self.tau_45)
                 self.schedule.schedule(k, due, tau, self.h)
+        zeno = self._zeno_bound(l_now)
+        for i in np.flatnonzero(due):  # the bound on the interval that this event opens
+            self.event_bounds[i].append(float(zeno[i]))
         kl = p.k_r * self.held_l
         gain = p.phi * self.held_g
         u = np.empty_like(p_hat)  # eq. (14)
@@ -185,7 +189,7 @@ class CircleFormation(Law):
             "alpha": alpha,
             "radius": np.sqrt(squared),
             "event": due,
-            "zeno_bound": self._zeno_bound(l_now),
+            "zeno_bound": zeno,
         }
         return u, signals
 
@@ -240,6 +244,8 @@ class CircleFormation(Law):
             "computations": self.events.computations,
             "transmissions": self.network.transmissions,
             "inter_event_times": self.events.inter_event_times(self.h),
+            "event_times": [np.array(s) * self.h for s in self.events.samples],
+            "event_bounds": [np.array(b) for b in self.event_bounds],
             "max_events_per_sample": self.events.max_events_per_sample(),
             "threshold_underflow": self.underflow,
         }

@@ -4,7 +4,7 @@ import numpy as np
 
 from formation_mj.geometry import pair_distances
 from formation_mj.kinds import produces
-from formation_mj.metrics import claim_on, min_or_nan
+from formation_mj.metrics import claim_on, max_or_nan, min_or_nan
 from formation_mj.recording import RunResult
 
 
@@ -37,6 +37,7 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     "average_inter_event_period_s", "min_inter_event_s", "max_events_per_sample",
     "computations_per_robot", "transmissions_per_robot", "computation_ratio",
     "transmission_ratio", "samples", "threshold_underflow", "intervals_at_h_floor",
+    "zeno_margin_s", "zeno_informative_events",
 )  # fmt: skip
 def counts(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """Table 2's counts, per robot and averaged over the robots as Table 2 reports them (its
@@ -61,17 +62,43 @@ def counts(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]
         "intervals_at_h_floor": float(np.mean(intervals <= 1.5 * result.period))
         if intervals.size
         else float("nan"),
+        **zeno_margin(counts["event_times"], counts["event_bounds"], result.period),
+    }
+
+
+def zeno_margin(times: list[np.ndarray], bounds: list[np.ndarray], h: float) -> dict[str, float]:
+    """How the measured inter-event times sit against the paper's own lower bound on them.
+
+    Each event opens an interval the law's bound ((33) event-triggered, (45) self-triggered, as
+    it stood at the event) says is at least tau_m. The trigger is monitored at every sample of h,
+    so an event is seen up to h late: the interval measured between two seen events, plus h, is
+    the longest the continuously monitored one can have been. ``zeno_margin_s`` is the smallest
+    (measured + h - tau_m) over every interval whose bound is positive (e^|l_i| underflows it to
+    0 far from the circle): negative means events came faster than Theorem 1 (or 2) allows.
+    ``zeno_informative_events``: the intervals whose bound exceeds h, where a measurement could
+    refute it at all (on a grid coarser than the bound it cannot). NaN: no interval closed."""
+    margins, informative = [], 0
+    for t, b in zip(times, bounds, strict=True):
+        measured, tau = np.diff(t), b[:-1]
+        positive = tau > 0
+        margins.append(measured[positive] + h - tau[positive])
+        informative += int(np.count_nonzero(tau > h))
+    margin = np.concatenate(margins) if margins else np.zeros(0)
+    return {
+        "zeno_margin_s": float(margin.min()) if margin.size else float("nan"),
+        "zeno_informative_events": float(informative),
     }
 
 
 @produces(
     "radius_error_final", "spacing_error_final_rad", "order_defect_max_rad", "min_pair_distance",
     "max_speed_m_s", "zeno_bound_min_s", "zeno_bound_min_after_settling_s",
+    "l_scaled_max_after_settling",
 )  # fmt: skip
 def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """Convergence at the end of the run, the order defect, the closest pass, the effort, and the
     paper's Zeno bound over the run and after the ``zeno_bound`` claim's settling time."""
-    cols, t = result.recording.columns, result.recording.t
+    cols, t, law = result.recording.columns, result.recording.t, result.spec.law
     claim = claim_on(result, "zeno_bound", "above_after")
     after = claim.after if claim is not None else np.inf
     return {
@@ -82,4 +109,8 @@ def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, f
         "max_speed_m_s": float(np.linalg.norm(cols["commands"], axis=-1).max()),
         "zeno_bound_min_s": float(series["zeno_bound"].min()),
         "zeno_bound_min_after_settling_s": min_or_nan(series["zeno_bound"][t >= after]),
+        # |l_i| / unit^2, the exponent of (33) and (45), at its largest after the settling time
+        "l_scaled_max_after_settling": max_or_nan(
+            np.abs(law.radius**2 - cols["radius"][t >= after] ** 2) / law.trigger_length_unit**2
+        ),
     }
