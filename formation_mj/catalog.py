@@ -17,7 +17,7 @@ from formation_mj.resources import data_dir
 PLANTS = ("ideal", "mujoco")  # a scenario's plants when its file names none
 
 # The named streams a run's root seed spawns, in spawn order (runner.seed_streams).
-SEED_STREAMS = ("initial_poses", "sensors", "network", "disturbances")
+SEED_STREAMS = ("initial_poses", "sensors", "network", "disturbances", "faults")
 
 
 def scenario_dir() -> Path:
@@ -109,6 +109,12 @@ def team_draws(robots: Mapping[str, Any]) -> tuple[str, ...]:
     )
 
 
+def fault_draws(faults: Mapping[str, Any]) -> tuple[str, ...]:
+    """The seed streams a ``[faults]`` table draws from: lost messages, noisy sensors."""
+    noisy = any((f.get("noise") or 0) > 0 for f in faults.get("robots", ()))
+    return ("network",) * bool(faults.get("loss")) + ("faults",) * noisy
+
+
 @dataclass(frozen=True)
 class Entry:
     """One built-in scenario as its file states it."""
@@ -127,7 +133,11 @@ def entries() -> list[Entry]:
     for name in builtin_names():
         raw = read_tables(scenario_dir() / f"{name}.toml")
         paper, law = raw.get("paper", {}), raw.get("law", {})
-        draws = {*team_draws(raw.get("robots", {})), *PAPERS.seed_draws(law.get("kind"), law)}
+        draws = {
+            *team_draws(raw.get("robots", {})),
+            *PAPERS.seed_draws(law.get("kind"), law),
+            *fault_draws(raw.get("faults", {})),
+        }
         out.append(
             Entry(
                 name=raw.get("name", name),

@@ -7,6 +7,7 @@ control computation (event) of every robot and gives the inter-event times and t
 when it sends. Time is counted in samples k of the sampling period h.
 """
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -14,7 +15,8 @@ import numpy as np
 
 
 class Network:
-    """Broadcasts over a directed graph, with optional packet loss and delay.
+    """Broadcasts over a directed graph, with optional packet loss and delay, links that drop out
+    and robots that fall silent (a scenario's ``[faults]``, :meth:`configure`).
 
     Args:
         listens: (N, N) boolean, ``listens[i, j]`` when robot i receives what robot j sends.
@@ -22,7 +24,8 @@ class Network:
         loss: probability that one message on one link is lost.
         delay: samples between a send and its delivery.
 
-    ``wall_s`` sums the wall time spent in it (the runner reports it apart from the law's).
+    Values are (N,) or (N, d): one number or one vector per sender. ``wall_s`` sums the wall time
+    spent in it (the runner reports it apart from the law's).
     """
 
     def __init__(
@@ -35,16 +38,43 @@ class Network:
         self.transmissions = np.zeros(n, dtype=int)  # broadcasts sent, per sender
         self.delivered = np.zeros(n, dtype=int)  # messages received, per receiver
         self.lost = np.zeros(n, dtype=int)  # messages lost, per receiver
+        self.cut = np.zeros(n, dtype=int)  # messages on a link that was down, per receiver
         self.wall_s = 0.0
         self._pending: list[tuple[int, np.ndarray, np.ndarray]] = []  # (due sample, links, values)
+        self._down: list[tuple[int, int, int, int]] = []  # (i, j, first, last sample) i hears no j
+        self._silent: list[tuple[int, int, int]] = []  # (robot, first, last sample) sending nothing
+
+    def configure(self, faults, period: float) -> None:
+        """Apply a scenario's ``[faults]`` (``schema.Faults``) at the sampling period [s]: its loss
+        and delay, its links down and its silent robots over their windows (in samples k with
+        start <= k h < end)."""
+        self.loss, self.delay = faults.loss, faults.delay
+
+        def window(start: float, end: float) -> tuple[int, int]:
+            last = math.ceil(end / period - 1e-9) - 1 if math.isfinite(end) else 2**62
+            return math.ceil(start / period - 1e-9), last
+
+        self._down = [(f.to - 1, f.source - 1, *window(f.start, f.end)) for f in faults.links]
+        self._silent = [
+            (f.robot - 1, *window(f.start, f.end)) for f in faults.robots if f.fault == "silent"
+        ]
 
     def broadcast(self, k: int, senders: np.ndarray, values: np.ndarray) -> None:
         """Robots where ``senders`` is true send their entry of ``values`` (N,) at sample k."""
         start = time.perf_counter()
         senders = np.asarray(senders, dtype=bool)
+        if self._silent:
+            senders = senders.copy()
+            for i, first, last in self._silent:
+                if first <= k <= last:
+                    senders[i] = False  # a silent robot sends nothing, and is not counted
         if senders.any():
             self.transmissions += senders
             links = self.listens & senders  # listens[i, j] and j sends
+            for i, j, first, last in self._down:
+                if first <= k <= last and links[i, j]:
+                    links[i, j] = False
+                    self.cut[i] += 1
             if self.loss > 0:
                 dropped = links & (self.rng.random(links.shape) < self.loss)
                 self.lost += dropped.sum(axis=1)
@@ -55,6 +85,12 @@ class Network:
                 self._put(links, values)
         self._deliver(k)
         self.wall_s += time.perf_counter() - start
+
+    def prime(self, values: np.ndarray) -> None:
+        """Every link's inbox holds ``values`` (what each robot knows of its neighbours at the
+        start), whatever the faults: no message is sent or counted."""
+        self._put(self.listens, values)
+        self.delivered[:] = 0
 
     def receive(self, k: int) -> np.ndarray:
         """(N, N) latest values delivered by sample k (NaN: nothing received yet): the network's
@@ -74,7 +110,13 @@ class Network:
 
     def _put(self, links: np.ndarray, values: np.ndarray) -> None:
         """Deliver values[j] to every i with links[i, j], in place."""
-        np.copyto(self.inbox, values, where=links)
+        values = np.asarray(values, dtype=float)
+        if values.ndim == 2:  # a vector per sender: inbox (N, N, d)
+            if self.inbox.ndim == 2:
+                self.inbox = np.full((*self.listens.shape, values.shape[1]), np.nan)
+            np.copyto(self.inbox, values[None], where=links[..., None])
+        else:
+            np.copyto(self.inbox, values, where=links)
         self.delivered += np.count_nonzero(links, axis=1)
 
 

@@ -4,6 +4,7 @@ Seeds come from one tree: ``SeedSequence(seed)`` spawns a fixed list of named st
 stream never changes the bits of another, and the same seed gives the same bits.
 """
 
+import functools
 import math
 import os
 import time
@@ -13,6 +14,7 @@ import numpy as np
 from formation_mj import plants
 from formation_mj.catalog import SEED_STREAMS, in_order
 from formation_mj.errors import ConfigError, DivergenceError, ScenarioError
+from formation_mj.faults import Injector
 from formation_mj.kinds import Law, Plant, Progress
 from formation_mj.observations import columns
 from formation_mj.recording import Recording, RecordingSizeError, RunResult
@@ -32,7 +34,7 @@ def seed_streams(seed: int) -> dict[str, np.random.Generator]:
 def seed_draws(spec: ScenarioSpec) -> tuple[str, ...]:
     """The inputs a scenario's seed draws (names of ``SEED_STREAMS``): empty where every run of it
     is the same whatever the seed."""
-    return in_order({*spec.robots.seed_draws, *spec.law.seed_draws})
+    return in_order({*spec.robots.seed_draws, *spec.law.seed_draws, *spec.faults.seed_draws})
 
 
 def memory_budget() -> int:
@@ -73,9 +75,17 @@ def control_steps(spec: ScenarioSpec, plant: str, duration: float | None = None)
     return round(ratio)
 
 
-def sampled(law: Law, plant: Plant, rec: Recording, progress: Progress | None) -> None:
+def sampled(
+    law: Law,
+    plant: Plant,
+    rec: Recording,
+    progress: Progress | None,
+    faults: Injector | None = None,
+) -> None:
     """The digital loop: observe, command, hold over one period, record; every control period.
 
+    Robot faults sit between the plant and the law: the law reads what a faulty sensor says and a
+    stopped robot's plant gets zero; the recording keeps the true state and the applied command.
     The wall time of each phase is summed into ``rec.phases`` (five clock reads a period)."""
     steps = len(rec.t)
     tick = max(1, steps // 100)
@@ -85,14 +95,17 @@ def sampled(law: Law, plant: Plant, rec: Recording, progress: Progress | None) -
     t0 = clock()
     for k in range(steps):
         obs = plant.observe()
+        seen = obs if faults is None else faults.sense(times[k], obs)
         t1 = clock()
         try:
-            command, signals = law.step(times[k], obs)
+            command, signals = law.step(times[k], seen)
         except ArithmeticError as exc:  # Python float arithmetic (math, **) raises, numpy does not
             raise DivergenceError(
                 f"the law's arithmetic failed at step {k}, t = {times[k]:.4f} s: {exc}"
             ) from None
         t2 = clock()
+        if faults is not None:
+            command = faults.command(times[k], command)
         ratio = plant.actuate(command)
         t3 = clock()
         if isinstance(command, np.ndarray):
@@ -133,6 +146,13 @@ def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
         )
     except ConfigError as exc:
         raise ScenarioError(spec.source, exc.key, exc.message) from None
+    if spec.faults.communication:  # message faults are the communication layer's
+        network = getattr(law, "network", None)
+        if network is None:
+            raise ScenarioError(
+                spec.source, "faults", f"law kind {spec.law.kind!r} sends no messages to lose"
+            )
+        network.configure(spec.faults, period)
     return law, sim
 
 
@@ -167,7 +187,13 @@ def run(
     period = spec.run.period(plant)
     law, sim = setup(spec, plant, seed)
     rec = Recording(t=np.arange(steps) * period, budget=memory_budget())
-    loop = PAPERS[spec.law.kind].loop(spec.law, plant) or sampled
+    own = PAPERS[spec.law.kind].loop(spec.law, plant)
+    injector = None
+    if any(f.fault != "silent" for f in spec.faults.robots):
+        if own is not None:
+            raise ScenarioError(spec.source, "faults.robots", "this law runs its own loop")
+        injector = Injector(spec.faults, period, seed_streams(seed)["faults"])
+    loop = own or functools.partial(sampled, faults=injector)
     start = time.perf_counter()
     try:
         with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks

@@ -20,7 +20,7 @@ from pydantic import (
     model_validator,
 )
 
-from formation_mj.catalog import PLANTS, team_draws
+from formation_mj.catalog import PLANTS, fault_draws, team_draws
 from formation_mj.errors import ConfigError
 from formation_mj.resources import data_dir
 
@@ -412,6 +412,104 @@ class LawConfig(Frozen):
         return PAPERS.seed_draws(self.kind, self.model_dump())
 
 
+# Longest message delay [samples]: the degradation sweep reaches 20; beyond 10^4 a message is lost.
+MAX_DELAY = 10_000
+Time = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=True)]  # [s]; inf: to the run's end
+
+
+class LinkFault(Frozen):
+    """A link that drops out over a window: robot ``to`` hears nothing from robot ``from``.
+
+    Attributes:
+        source: j, 1-based (the key ``from``); to: i, 1-based.
+        start, end: the window [s] (end = inf: to the run's end).
+    """
+
+    source: Annotated[int, Strict(), Field(ge=1, le=MAX_ROBOTS, alias="from")]
+    to: Count
+    start: Time = 0.0
+    end: Time = math.inf
+
+
+class RobotFault(Frozen):
+    """A robot that misbehaves over a window.
+
+    ``silent``: it sends nothing (its neighbours keep what they last heard); ``stopped``: its
+    commands are zero (its motors hold it still); ``sensor``: what the law reads of its position
+    is off by ``bias`` [m] plus Gaussian ``noise`` [m] (standard deviation, per axis and sample,
+    from the seed's ``faults`` stream), while the recording keeps the truth.
+    """
+
+    robot: Count
+    fault: Literal["silent", "stopped", "sensor"]
+    start: Time = 0.0
+    end: Time = math.inf
+    bias: Vec2 = (0.0, 0.0)
+    noise: NonNegative = 0.0
+
+    @model_validator(mode="after")
+    def _sensor_only(self) -> "RobotFault":
+        if self.fault != "sensor" and (self.bias != (0.0, 0.0) or self.noise > 0):
+            raise ConfigError(
+                "bias",
+                f"a {self.fault} robot has no sensor fault: bias and noise "
+                'belong to fault = "sensor"',
+            )
+        return self
+
+
+class Faults(Frozen):
+    """What goes wrong in a run, applied by the communication layer (``network``) and between the
+    plant and the law (``faults``), never inside a law.
+
+    Attributes:
+        loss: probability that one message on one link is lost (the seed's ``network`` stream).
+        delay: samples between a send and its delivery.
+        links: links that drop out over a window.
+        robots: robots that fall silent, stop or read wrong.
+    """
+
+    loss: Probability = 0.0
+    delay: Annotated[int, Strict(), Field(ge=0, le=MAX_DELAY)] = 0
+    links: tuple[LinkFault, ...] = ()
+    robots: tuple[RobotFault, ...] = ()
+
+    @property
+    def seed_draws(self) -> tuple[str, ...]:
+        """The seed streams the faults draw from."""
+        return fault_draws(self.model_dump())
+
+    @property
+    def communication(self) -> bool:
+        """Whether any fault acts on messages."""
+        return bool(
+            self.loss or self.delay or self.links or any(f.fault == "silent" for f in self.robots)
+        )
+
+    def check(self, n: int, team: str) -> None:
+        """Robots and links exist, windows open before they close, robot faults act on mobile
+        robots' commands and positions."""
+        for k, link in enumerate(self.links):
+            for end in ("source", "to"):
+                if getattr(link, end) > n:
+                    key = "from" if end == "source" else "to"
+                    raise ConfigError(f"faults.links.{k}.{key}", f"the team has {n} robots")
+            if link.source == link.to:
+                raise ConfigError(f"faults.links.{k}.to", "a robot has no link to itself")
+            if link.start >= link.end:
+                raise ConfigError(f"faults.links.{k}.end", "the window closes before it opens")
+        for k, f in enumerate(self.robots):
+            if f.robot > n:
+                raise ConfigError(f"faults.robots.{k}.robot", f"the team has {n} robots")
+            if f.start >= f.end:
+                raise ConfigError(f"faults.robots.{k}.end", "the window closes before it opens")
+            if f.fault != "silent" and team != "mobile":
+                raise ConfigError(
+                    f"faults.robots.{k}.fault",
+                    f"{f.fault} acts on a mobile robot's commands and position; this team is {team}",
+                )
+
+
 class Claim(Frozen):
     """A paper's promise as an executable check over a recorded signal.
 
@@ -459,6 +557,7 @@ class ScenarioSpec(Frozen):
     run: Run
     robots: Robots
     law: SerializeAsAny[LawConfig]
+    faults: Faults = Faults()
     claims: tuple[Claim, ...] = ()
     published: tuple[Published, ...] = ()
     source: str = Field(default="", exclude=True)
@@ -485,7 +584,9 @@ class ScenarioSpec(Frozen):
                 key = "robots.track"
             raise ConfigError(key, f"law kind {self.law.kind!r} drives {what}")
         self.law.check(self.robots, self.run)
-        if self.run.trials > 1 and not {*self.robots.seed_draws, *self.law.seed_draws}:
+        self.faults.check(self.robots.n, self.robots.team)
+        draws = {*self.robots.seed_draws, *self.law.seed_draws, *self.faults.seed_draws}
+        if self.run.trials > 1 and not draws:
             raise ConfigError(
                 "run.trials", "this scenario draws nothing from its seed: its trials would be one"
             )

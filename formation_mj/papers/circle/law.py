@@ -243,6 +243,8 @@ class CircleFormation(Law):
         return {
             "computations": self.events.computations,
             "transmissions": self.network.transmissions,
+            "messages_lost": self.network.lost,
+            "messages_cut": self.network.cut,
             "inter_event_times": self.events.inter_event_times(self.h),
             "event_times": [np.array(s) * self.h for s in self.events.samples],
             "event_bounds": [np.array(b) for b in self.event_bounds],

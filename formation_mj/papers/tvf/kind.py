@@ -34,7 +34,9 @@ def build(law: TvfConfig, robots: Robots, period: float, rng: np.random.Generato
             epsilon_factor=law.epsilon_factor,
             leader=Quadrifolium(law.quadrifolium_amplitude, 2 * np.pi / law.quadrifolium_period),
             mu_amplitude=law.mu_amplitude,
-        )
+        ),
+        period,
+        rng,
     )
 
 

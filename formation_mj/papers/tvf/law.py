@@ -4,7 +4,11 @@ Aranda-Bricaire, IFAC 2017), laws (23)-(24) on the front points of differential-
 Information structure: the leader knows m(t) and its own state; follower i knows the front points and
 front-point velocities of its graph neighbours N_i, and the leader's heading theta_n and turn rate w_n
 (C_ji of eq. (7) rotates with the leader, so the paper assumes them broadcast); the repulsive field (21)
-uses the relative position of every robot closer than d (local sensing, not the graph).
+uses the relative position of every robot closer than d (local sensing, not the graph). What a robot
+knows of others travels through the communication layer (``network.Network``): each robot broadcasts
+its front point, front-point velocity, heading and turn rate every sample, to its graph followers and
+(the leader) to everyone; at t = 0 every robot knows its neighbours' initial state. Without faults a
+message arrives in the sample it is sent, and the law is the paper's.
 """
 
 import math
@@ -15,14 +19,8 @@ import numpy as np
 from formation_mj.graph import FormationGraph
 from formation_mj.kinds import Law
 from formation_mj.leaders import Quadrifolium
+from formation_mj.network import Network
 from formation_mj.observations import PoseObservation
-
-
-def rotation(theta: float) -> np.ndarray:
-    """(2, 2) R(theta), eq. (8)."""
-    c, s = np.cos(theta), np.sin(theta)
-    return np.array([[c, -s], [s, c]])
-
 
 # The unstable counter-clockwise focus of eq. (21): [[1, -1], [1, 1]] (alpha_i - alpha_j).
 FOCUS = np.array([[1.0, -1.0], [1.0, 1.0]])
@@ -112,8 +110,8 @@ class TvfLaw(Law):
 
     command = "unicycle"
 
-    def __init__(self, params: TvfParams) -> None:
-        self.p = params
+    def __init__(self, params: TvfParams, period: float, rng: np.random.Generator) -> None:
+        self.p, self.h = params, period
         bounds = eta_hat(params)
         self.eta = bounds
         # epsilon = factor * (2 eta_hat / d): Theorems 4-5 need epsilon > 2 eta_hat / d; §5 takes 4x.
@@ -122,6 +120,11 @@ class TvfLaw(Law):
         self.leader = params.graph.leader
         self.k = params.gains[:, None]
         self.constants = {"epsilon": self.epsilon, **bounds}
+        listens = self.averaging != 0  # i hears its graph neighbours j ...
+        listens[:, self.leader] = True  # ... and the leader's heading and turn rate
+        np.fill_diagonal(listens, False)
+        self.network = Network(listens, rng)
+        self._heard = listens[..., None]
 
     def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Command for every robot.
@@ -144,13 +147,24 @@ class TvfLaw(Law):
         lw = ell * w
         alpha_dot = np.empty_like(alpha)  # A_i(theta_i) [v, w] = v heading + l w normal, eq. (3)
         alpha_dot[:, 0], alpha_dot[:, 1] = v * c - lw * s, v * s + lw * c
-        rot = rotation(theta[n])
-        drot = np.array([[-rot[1, 0], -rot[0, 0]], [rot[0, 0], -rot[1, 0]]]) * float(w[n])  # (10)
+        # each robot's message: front point, its velocity, heading, turn rate
+        k, own = round(t / self.h), np.column_stack([alpha, alpha_dot, theta, w])
+        if k == 0:
+            self.network.prime(own)
+        self.network.broadcast(k, np.ones(len(own), dtype=bool), own)
+        heard = np.where(self._heard, self.network.receive(k), 0.0)  # (N, N, 6): i's view of j
+        # R(theta_n) as each follower heard it, and dR/dt = R(theta_n) [[0, -1], [1, 0]] w_n (10)
+        cn, sn, wn = np.cos(heard[:, n, 4]), np.sin(heard[:, n, 4]), heard[:, n, 5]
+        cn[n], sn[n], wn[n] = c[n], s[n], w[n]  # the leader knows its own
+        cb = p.c_bar
+        rc = np.column_stack([cn * cb[:, 0] - sn * cb[:, 1], sn * cb[:, 0] + cn * cb[:, 1]])
+        drc = np.column_stack([-rc[:, 1], rc[:, 0]]) * wn[:, None]
         mu, dmu = p.mu(t)
         # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
-        alpha_star = self.averaging @ alpha + mu * p.c_bar @ rot.T
+        alpha_star = np.einsum("ij,ijk->ik", self.averaging, heard[..., 0:2]) + mu * rc
         # d alpha_i*/dt = (1/g_i) sum_j (d alpha_j/dt + dC_ji/dt), dC_ji/dt of eq. (9).
-        alpha_star_dot = self.averaging @ alpha_dot + p.c_bar @ (dmu * rot + mu * drot).T
+        alpha_star_dot = np.einsum("ij,ijk->ik", self.averaging, heard[..., 2:4])
+        alpha_star_dot += dmu * rc + mu * drc
         m, dm, _ = p.leader(t)
         alpha_star[n], alpha_star_dot[n] = m, dm  # the leader tracks m(t), eq. (23)
         e = alpha - alpha_star  # eqs. (14)-(15)

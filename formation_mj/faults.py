@@ -1,0 +1,57 @@
+"""A scenario's robot faults between the plant and the law: a stopped robot's commands are zero,
+a faulty sensor's reading of its position is off. The law is never edited, and the recording keeps
+the truth; message faults (loss, delay, links down, silent robots) are the network's
+(:meth:`formation_mj.network.Network.configure`)."""
+
+import dataclasses
+
+import numpy as np
+
+from formation_mj.observations import PointObservation, PoseObservation
+from formation_mj.schema import Faults
+
+
+class Injector:
+    """The robot faults of one run, at the sampling period h [s].
+
+    Args:
+        faults: the scenario's ``[faults]``.
+        period: control period h [s].
+        rng: the seed's ``faults`` stream (sensor noise).
+    """
+
+    def __init__(self, faults: Faults, period: float, rng: np.random.Generator) -> None:
+        self.h, self.rng = period, rng
+        self.stopped = [f for f in faults.robots if f.fault == "stopped"]
+        self.sensors = [f for f in faults.robots if f.fault == "sensor"]
+
+    @staticmethod
+    def _on(fault, t: float) -> bool:
+        return fault.start <= t + 1e-12 < fault.end
+
+    def sense(self, t: float, obs):
+        """What the law reads at t: the observation with each faulty sensor's position offset by
+        its bias plus noise (every field holding that position: a point, or an axle's x, y)."""
+        active = [f for f in self.sensors if self._on(f, t)]
+        if not active:
+            return obs
+        changes = {}
+        for name in ("positions", "poses"):
+            if getattr(obs, name, None) is not None:
+                changes[name] = getattr(obs, name).copy()
+        for f in active:
+            offset = np.array(f.bias) + (self.rng.normal(0.0, f.noise, 2) if f.noise else 0.0)
+            for array in changes.values():
+                array[f.robot - 1, :2] += offset
+        assert isinstance(obs, PointObservation | PoseObservation)  # Faults.check: mobile only
+        return dataclasses.replace(obs, **changes)
+
+    def command(self, t: float, command: np.ndarray) -> np.ndarray:
+        """The commands the plant gets at t: zero for each stopped robot."""
+        active = [f for f in self.stopped if self._on(f, t)]
+        if not active:
+            return command
+        command = np.array(command, dtype=float)
+        for f in active:
+            command[f.robot - 1] = 0.0
+        return command
