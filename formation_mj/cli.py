@@ -299,7 +299,7 @@ def sweep_table(summary: list[dict]) -> str:
 
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a scenario over many seeds (and a grid), in parallel; print pass rates."""
-    from formation_mj import outputs, runner, spec, sweep
+    from formation_mj import degradation, outputs, runner, spec, sweep
     from formation_mj.evaluate import json_safe
     from formation_mj.registry import PAPERS
 
@@ -371,6 +371,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         (folder / "sweep.json").write_text(json.dumps(json_safe(record), indent=1) + "\n")
         paper = PAPERS[s.law.kind]
         section = paper.sweep_report(rows, plan, folder) if paper.sweep_report else []
+        section += degradation.section(rows, args.grid, folder)  # a one-axis grid: its curves
         (folder / "sweep.md").write_text(
             f"# Sweep of {s.name} on {args.plant}\n\n{len(rows)} runs, seeds "
             f"{seeds[0]}..{seeds[-1]}, {on}, {wall:.1f} s wall in the last "

@@ -107,3 +107,28 @@ def test_bad_fault_tables_exit_2_naming_the_key(name, override, key, capsys, tmp
     err = capsys.readouterr().err
     assert key in err and err.count("\n") == 1, err
     assert not out.exists()
+
+
+def _row(loss: float, seed: int, passed, margin, error=None) -> dict:
+    claims = [] if error else [{"id": "kept", "passed": passed, "margin": margin}]
+    return {"overrides": [f"faults.loss={loss}"], "seed": seed, "error": error, "claims": claims}
+
+
+def test_degradation_curves_count_errors_as_failures_and_find_the_break_points(tmp_path):
+    from formation_mj import degradation
+
+    rows = [
+        _row(0.0, 0, True, 0.3), _row(0.0, 1, True, 0.1),
+        _row(0.2, 0, True, 0.05), _row(0.2, 1, False, -0.1),
+        _row(0.4, 0, False, -0.2), _row(0.4, 1, None, None, error="diverged"),
+    ]  # fmt: skip
+    c = degradation.curves(rows, "faults.loss")["kept"]
+    assert c["x"].tolist() == [0.0, 0.2, 0.4]
+    assert c["pass_rate"].tolist() == [1.0, 0.5, 0.0]  # the diverged run fails
+    np.testing.assert_allclose(c["median"], [0.2, -0.025, -0.2])
+    assert c["worst"].tolist() == [0.1, -0.1, -0.2] and c["errors"].tolist() == [0, 0, 1]
+    assert degradation.break_point(c, 1.0) == 0.2 and degradation.break_point(c, 0.5) == 0.4
+    lines = degradation.section(rows, ["faults.loss=0,0.2,0.4"], tmp_path)
+    assert "| kept | 0.2 | 0.4 |" in lines
+    assert (tmp_path / "degradation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert degradation.section(rows, ["a=1", "b=2"], tmp_path) == []  # two axes: no curve
