@@ -203,7 +203,7 @@ def run(
         raise ScenarioError(*where, f"{duration:g} s is too long to record: {exc}") from None
     wall = time.perf_counter() - start
     raw = None
-    if baseline and loop is sampled and hasattr(sim, "raw_rate"):
+    if baseline and own is None and hasattr(sim, "raw_rate"):
         raw = sim.raw_rate(min(sim.physics_steps, BASELINE_STEPS))
     network = law.network
     if network is not None and "law" in rec.phases:  # the law's messages, timed by the network

@@ -133,9 +133,11 @@ def test_the_loop_times_its_phases_and_the_baseline_its_model():
     assert row["ratio"] == pytest.approx(r.physics_steps / r.wall_time_s / r.raw_steps_per_s)
     shares = [row[name] for name, _ in throughput.SHARES]
     assert sum(shares) == pytest.approx(1.0)
-    ideal = run(spec.load("tvf-quadrifolium"), "ideal", duration=0.5, baseline=True)
-    assert ideal.raw_steps_per_s is None and "network" not in ideal.phase_s
+    ideal = run(spec.load("observer-square-circle"), "ideal", duration=0.5, baseline=True)
+    assert ideal.raw_steps_per_s is None and "network" not in ideal.phase_s  # sends nothing
     assert throughput.row(judge(ideal))["network"] is None
+    sent = run(spec.load("tvf-quadrifolium"), "ideal", duration=0.5)  # messages, timed apart
+    assert sent.phase_s["network"] > 0
 
 
 def test_a_state_gone_bad_in_a_periods_last_step_stops_that_period(monkeypatch):
