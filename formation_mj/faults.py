@@ -29,7 +29,7 @@ class Injector:
     def _on(fault, t: float) -> bool:
         return fault.start <= t + 1e-12 < fault.end
 
-    def sense(self, t: float, obs):
+    def sense(self, t: float, obs: PointObservation | PoseObservation):
         """What the law reads at t: the observation with each faulty sensor's position offset by
         its bias plus noise (every field holding that position: a point, or an axle's x, y)."""
         active = [f for f in self.sensors if self._on(f, t)]
@@ -43,7 +43,6 @@ class Injector:
             offset = np.array(f.bias) + (self.rng.normal(0.0, f.noise, 2) if f.noise else 0.0)
             for array in changes.values():
                 array[f.robot - 1, :2] += offset
-        assert isinstance(obs, PointObservation | PoseObservation)  # Faults.check: mobile only
         return dataclasses.replace(obs, **changes)
 
     def command(self, t: float, command: np.ndarray) -> np.ndarray:
