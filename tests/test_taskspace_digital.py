@@ -251,3 +251,16 @@ def test_the_projection_fades_an_outward_rate_across_its_layer_and_keeps_the_box
                 rate[outward], fade * written[outward], rtol=1e-12, atol=1e-15
             )
             np.testing.assert_array_equal(rate[~outward], written[~outward])
+
+
+def test_an_oracle_that_grinds_is_stopped_and_named(tmp_path):
+    """law.rhs_limit: an arm's LSODA solve that spends its right-hand-side budget stops the run
+    with one line naming the robot and the time (the start-up alone takes about 1000)."""
+    from formation_mj.errors import DivergenceError
+
+    path = _write(tmp_path, TWO_ARMS)
+    with pytest.raises(
+        DivergenceError,
+        match=r"oracle stalled near t = [0-9.]+ s, robot R[12]: 5000 right-hand sides",
+    ):
+        run(spec.load(path, ["law.rhs_limit=1.0"]), "ideal", duration=5.0)  # ~7700 an arm

@@ -86,6 +86,9 @@ class TaskspaceConfig(LawConfig):
         jdot_adaptation: dJ-hat/dt in (13b) includes the rate of theta-hat_k.
         failure: a master that falls silent (beyond the paper).
         rtol, atol: error control of the continuous closed-loop integrator.
+        rhs_limit: right-hand sides per simulated second one arm's oracle solve may take before
+            the run stops as stalled (a robot whose J-hat nears a rank loss makes LSODA grind;
+            about 4,500 a second is typical): a flagged error, not hours of grinding.
     """
 
     kind: Literal["taskspace"]
@@ -127,6 +130,7 @@ class TaskspaceConfig(LawConfig):
     step_safety: Positive = 0.5
     rtol: Positive = 1e-6
     atol: Positive = 1e-8
+    rhs_limit: Positive = 100_000.0
 
     def adjacency(self, n: int) -> np.ndarray:
         """(N, N) w_ij, 0-based (row i hears column j)."""

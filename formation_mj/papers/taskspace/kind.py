@@ -65,6 +65,7 @@ def params(law: TaskspaceConfig, robots: Robots) -> TaskspaceParams:
         ),
         rtol=law.rtol,
         atol=law.atol,
+        rhs_limit=law.rhs_limit,
     )
 
 

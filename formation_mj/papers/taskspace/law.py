@@ -450,6 +450,7 @@ class TaskspaceParams:
             runs as each arm's digital controller.
         timing: how a digital controller picks its period.
         rtol, atol: error control of the closed-loop integrator.
+        rhs_limit: right-hand sides per simulated second an arm's solve may take.
     """
 
     arms: tuple["ArmModel", ...]
@@ -470,6 +471,7 @@ class TaskspaceParams:
     timing: Timing
     rtol: float
     atol: float
+    rhs_limit: float
 
 
 def without_master(adjacency: np.ndarray, master: int) -> np.ndarray:

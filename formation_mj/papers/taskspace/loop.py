@@ -31,6 +31,11 @@ class Tolerance:
 
     rtol: float = 1e-6
     atol: float = 1e-8
+    rhs_limit: float = 100_000.0  # right-hand sides per simulated second before a stall is flagged
+
+
+class StalledError(Exception):
+    """An arm's solve spent its right-hand-side budget."""
 
 
 def integrate_closed_loop(
@@ -58,14 +63,20 @@ def integrate_closed_loop(
         (K, 2 n + c) states at t_eval, and the number of right-hand-side evaluations.
 
     Raises:
-        DivergenceError: the integrator failed or the state became non-finite, with the time.
+        DivergenceError: the integrator failed, the state became non-finite, or the solve spent
+            ``tolerance.rhs_limit`` right-hand sides per simulated second (stalled), with the time.
     """
     n = len(arm.q)
     z0 = np.concatenate([arm.q, arm.dq, law.controller_state(robot)])
 
     reached = [t_eval[0]]  # the latest time the integrator evaluated, for the error message
+    budget = max(5000, int(tolerance.rhs_limit * (t_eval[-1] - t_eval[0])))  # start-up: ~1000
+    calls = [0]
 
     def rhs(tau: float, z: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] > budget:
+            raise StalledError
         reached[0] = max(reached[0], tau) if np.isfinite(z).all() else reached[0]
         qq, vv = z[:n], z[n : 2 * n]
         x, dx = arm.sense(qq, vv)
@@ -74,9 +85,16 @@ def integrate_closed_loop(
 
     if len(t_eval) < 2:  # nothing to integrate
         return z0[None, :].copy(), 0
-    with np.errstate(all="ignore"):
-        sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), z0, method="LSODA", t_eval=t_eval,
-                        rtol=tolerance.rtol, atol=tolerance.atol)  # fmt: skip
+    try:
+        with np.errstate(all="ignore"):
+            sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), z0, method="LSODA", t_eval=t_eval,
+                            rtol=tolerance.rtol, atol=tolerance.atol)  # fmt: skip
+    except StalledError:
+        raise DivergenceError(
+            f"the oracle stalled near t = {reached[0]:.6f} s, robot R{robot + 1}: {budget} "
+            f"right-hand sides by then (law.rhs_limit = {tolerance.rhs_limit:g} per simulated "
+            "second), LSODA grinding on a stiff state"
+        ) from None
     done = sol.y.shape[1] if sol.y.ndim == 2 else 0
     bad = ~np.isfinite(sol.y).all(axis=0) if done else np.array([True])
     if not sol.success or done < len(t_eval) or bad.any():
@@ -148,7 +166,7 @@ def continuous(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | No
         rec: the recording, one row per control instant.
         progress: called with the completed fraction.
     """
-    tol = Tolerance(law.p.rtol, law.p.atol)
+    tol = Tolerance(law.p.rtol, law.p.atol, law.p.rhs_limit)
 
     def solve(i: int, t_eval: np.ndarray) -> np.ndarray:
         z, evaluations = integrate_closed_loop(i, law, plant.dynamics(i), t_eval, tol)
