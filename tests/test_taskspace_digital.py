@@ -255,12 +255,13 @@ def test_the_projection_fades_an_outward_rate_across_its_layer_and_keeps_the_box
 
 def test_an_oracle_that_grinds_is_stopped_and_named(tmp_path):
     """law.rhs_limit: an arm's LSODA solve that spends its right-hand-side budget stops the run
-    with one line naming the robot and the time (the start-up alone takes about 1000)."""
+    with one line naming the robot and the time: 1000 a simulated second over 4.99 s is 4990, where
+    each arm takes about 7700."""
     from formation_mj.errors import DivergenceError
 
     path = _write(tmp_path, TWO_ARMS)
     with pytest.raises(
         DivergenceError,
-        match=r"oracle stalled near t = [0-9.]+ s, robot R[12]: 5000 right-hand sides",
+        match=r"oracle stalled near t = [0-9.]+ s, robot R[12]: 4990 right-hand sides by then",
     ):
-        run(spec.load(path, ["law.rhs_limit=1.0"]), "ideal", duration=5.0)  # ~7700 an arm
+        run(spec.load(path, ["law.rhs_limit=1000.0"]), "ideal", duration=5.0)

@@ -70,7 +70,8 @@ def integrate_closed_loop(
     z0 = np.concatenate([arm.q, arm.dq, law.controller_state(robot)])
 
     reached = [t_eval[0]]  # the latest time the integrator evaluated, for the error message
-    budget = max(5000, int(tolerance.rhs_limit * (t_eval[-1] - t_eval[0])))  # start-up: ~1000
+    # a run shorter than 1 s gets the budget of 1 s: the start-up transient alone takes thousands
+    budget = int(tolerance.rhs_limit * max(1.0, t_eval[-1] - t_eval[0]))
     calls = [0]
 
     def rhs(tau: float, z: np.ndarray) -> np.ndarray:
