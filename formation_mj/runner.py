@@ -147,7 +147,7 @@ def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
     except ConfigError as exc:
         raise ScenarioError(spec.source, exc.key, exc.message) from None
     if spec.faults.communication:  # message faults are the communication layer's
-        network = getattr(law, "network", None)
+        network = law.network
         if network is None:
             raise ScenarioError(
                 spec.source, "faults", f"law kind {spec.law.kind!r} sends no messages to lose"

@@ -160,13 +160,13 @@ def test_impossible_circle_parameters(override, key, words):
 def test_the_zeno_margin_is_the_measured_interval_plus_h_less_the_bound_at_its_event():
     from formation_mj.papers.circle.metrics import zeno_margin
 
-    times = [np.array([0.0, 0.01, 0.03]), np.array([0.0, 0.02])]
+    times = [np.array([0.01, 0.02]), np.array([0.02])]  # events at 0, 0.01, 0.03 and 0, 0.02
     bounds = [np.array([0.005, 0.05, 0.001]), np.array([0.0, 0.3])]  # 0: underflowed, skipped
     out = zeno_margin(times, bounds, 0.01)
     # intervals 0.01 (bound 0.005) and 0.02 (bound 0.05): 0.015 and -0.02
     assert out["zeno_margin_s"] == pytest.approx(-0.02, abs=1e-15)
     assert out["zeno_informative_events"] == 1  # only 0.05 exceeds h
-    assert math.isnan(zeno_margin([np.array([0.0])], [np.array([0.1])], 0.01)["zeno_margin_s"])
+    assert math.isnan(zeno_margin([np.array([])], [np.array([0.1])], 0.01)["zeno_margin_s"])
 
 
 def test_the_events_bound_is_the_one_the_law_states_at_each_event():
@@ -176,10 +176,10 @@ def test_the_events_bound_is_the_one_the_law_states_at_each_event():
         r = run(spec.load(name), "ideal", duration=2.0)
         c = r.counts
         assert [len(b) for b in c["event_bounds"]] == list(c["computations"])
-        assert [len(t) for t in c["event_times"]] == list(c["computations"])
+        assert [len(t) + 1 for t in c["inter_event_times"]] == list(c["computations"])
     from formation_mj.papers.circle.metrics import zeno_margin
 
-    m = zeno_margin(c["event_times"], c["event_bounds"], r.period)  # self-triggered
+    m = zeno_margin(c["inter_event_times"], c["event_bounds"], r.period)  # self-triggered
     assert m["zeno_margin_s"] >= r.period - 1e-12
 
 

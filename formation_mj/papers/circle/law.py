@@ -246,7 +246,6 @@ class CircleFormation(Law):
             "messages_lost": self.network.lost,
             "messages_cut": self.network.cut,
             "inter_event_times": self.events.inter_event_times(self.h),
-            "event_times": [np.array(s) * self.h for s in self.events.samples],
             "event_bounds": [np.array(b) for b in self.event_bounds],
             "max_events_per_sample": self.events.max_events_per_sample(),
             "threshold_underflow": self.underflow,

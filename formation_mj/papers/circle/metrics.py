@@ -62,11 +62,13 @@ def counts(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]
         "intervals_at_h_floor": float(np.mean(intervals <= 1.5 * result.period))
         if intervals.size
         else float("nan"),
-        **zeno_margin(counts["event_times"], counts["event_bounds"], result.period),
+        **zeno_margin(counts["inter_event_times"], counts["event_bounds"], result.period),
     }
 
 
-def zeno_margin(times: list[np.ndarray], bounds: list[np.ndarray], h: float) -> dict[str, float]:
+def zeno_margin(
+    intervals: list[np.ndarray], bounds: list[np.ndarray], h: float
+) -> dict[str, float]:
     """How the measured inter-event times sit against the paper's own lower bound on them.
 
     Each event opens an interval the law's bound ((33) event-triggered, (45) self-triggered, as
@@ -78,8 +80,8 @@ def zeno_margin(times: list[np.ndarray], bounds: list[np.ndarray], h: float) -> 
     ``zeno_informative_events``: the intervals whose bound exceeds h, where a measurement could
     refute it at all (on a grid coarser than the bound it cannot). NaN: no interval closed."""
     margins, informative = [], 0
-    for t, b in zip(times, bounds, strict=True):
-        measured, tau = np.diff(t), b[:-1]
+    for measured, b in zip(intervals, bounds, strict=True):
+        tau = b[:-1]  # each event's bound on the interval it opens (the last opens none)
         positive = tau > 0
         margins.append(measured[positive] + h - tau[positive])
         informative += int(np.count_nonzero(tau > h))

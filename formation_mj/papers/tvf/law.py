@@ -125,6 +125,7 @@ class TvfLaw(Law):
         np.fill_diagonal(listens, False)
         self.network = Network(listens, rng)
         self._heard = listens[..., None]
+        self._everyone = np.ones(len(listens), dtype=bool)  # every robot sends every sample
 
     def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Command for every robot.
@@ -151,7 +152,7 @@ class TvfLaw(Law):
         k, own = round(t / self.h), np.column_stack([alpha, alpha_dot, theta, w])
         if k == 0:
             self.network.prime(own)
-        self.network.broadcast(k, np.ones(len(own), dtype=bool), own)
+        self.network.broadcast(k, self._everyone, own)
         heard = np.where(self._heard, self.network.receive(k), 0.0)  # (N, N, 6): i's view of j
         # R(theta_n) as each follower heard it, and dR/dt = R(theta_n) [[0, -1], [1, 0]] w_n (10)
         cn, sn, wn = np.cos(heard[:, n, 4]), np.sin(heard[:, n, 4]), heard[:, n, 5]
