@@ -86,7 +86,9 @@ def events(outcomes: list[Outcome], path: Path) -> None:
         )
         gaps = np.concatenate(o.result.counts["inter_event_times"])
         if gaps.size:
-            grid[1, col].hist(gaps, bins=np.geomspace(max(gaps.min(), 1e-3), gaps.max() * 1.01, 40))
+            # from the shortest interval (one sample at the least): a fine grid's one-step
+            # intervals are the histogram's point, not below its range
+            grid[1, col].hist(gaps, bins=np.geomspace(gaps.min() * 0.99, gaps.max() * 1.01, 40))
             grid[1, col].set_xscale("log")
         mean = o.metrics["average_inter_event_period_s"]
         grid[1, col].axvline(mean, color="r", lw=1, label=f"mean {mean:.4g} s")
