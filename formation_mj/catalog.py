@@ -115,6 +115,13 @@ def fault_draws(faults: Mapping[str, Any]) -> tuple[str, ...]:
     return ("network",) * bool(faults.get("loss")) + ("faults",) * noisy
 
 
+def study_grid(degradation: Mapping[str, Any] | None) -> str:
+    """A ``[degradation]`` table's axis as ``--grid`` takes it (``Degradation.grid``); "" if none."""
+    if not isinstance(degradation, Mapping):
+        return ""
+    return f"{degradation.get('key', '?')}=" + ",".join(map(str, degradation.get("values", ())))
+
+
 @dataclass(frozen=True)
 class Entry:
     """One built-in scenario as its file states it."""
@@ -125,6 +132,7 @@ class Entry:
     plants: tuple[str, ...]
     tags: tuple[str, ...]
     seed_draws: tuple[str, ...]
+    study: str = ""  # a degradation study's axis (``Degradation.grid``), "" for a plain scenario
 
 
 def entries() -> list[Entry]:
@@ -146,6 +154,7 @@ def entries() -> list[Entry]:
                 plants=tuple(raw.get("plants", PLANTS)),
                 tags=tuple(raw.get("tags", ())),
                 seed_draws=in_order(draws),
+                study=study_grid(raw.get("degradation")),
             )
         )
     return out

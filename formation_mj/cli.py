@@ -102,6 +102,7 @@ def cmd_list(_: argparse.Namespace) -> int:
         print(
             f"{s.name:24s} seed {s.seed}  plants {','.join(s.plants):13s} "
             f"tags {','.join(s.tags)}\n{'':24s} {s.section}\n{'':24s} its seed draws {draws}"
+            + (f"\n{'':24s} a degradation study: {s.study}" if s.study else "")
         )
     return 0
 
@@ -196,7 +197,7 @@ def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
-    from formation_mj import catalog, outputs, report, runner, spec, sweep
+    from formation_mj import catalog, degradation, outputs, report, runner, spec, sweep
     from formation_mj.registry import PAPERS
 
     entries = catalog.entries()  # the tags as the files state them; the chosen ones validated
@@ -210,9 +211,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         raise ScenarioError(
             "--suite", args.suite, f"no built-in scenario carries this tag{skipped}"
         )
-    specs = [spec.load(n) for n in names]
-    for s in specs:
+    loaded = [spec.load(n) for n in names]
+    for s in loaded:
         _check_run_args(s, args)
+    # a scenario with a [degradation] table is its study: a sweep, planned (validated) now
+    studies = [degradation.Study.of(s, args.duration) for s in loaded if s.degradation]
+    specs = [s for s in loaded if not s.degradation]
     jobs = [
         (s.name, plant, args.duration, s.run.seed + trial)
         for s in specs
@@ -251,9 +255,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
             left[s.name] -= 1
             if not left[s.name] and not args.no_figures:  # drawn while the pool runs the rest
                 drawn[s.name] = report.figures_of(group(s), folder)
+        for k, study in enumerate(studies, 1):
+            print(f"[study {k}/{len(studies)}] {study.command}: {len(study.jobs)} runs", flush=True)
+            study.run(workers)
+            print(f"[study {k}/{len(studies)}] done in {study.wall_s:.0f} s wall", flush=True)
         groups = [group(s) for s in specs]
-        pool = min(workers, len(jobs))  # the processes the runs had (sweep.parallel)
-        passed = report.write(groups, folder, args.suite, not args.no_figures, drawn, start, pool)
+        pool = min(workers, max(len(jobs), *(len(s.jobs) for s in studies), 1))  # as it ran
+        passed = report.write(
+            groups, folder, args.suite, not args.no_figures, drawn, start, pool, studies
+        )
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
 
@@ -300,7 +310,6 @@ def sweep_table(summary: list[dict]) -> str:
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a scenario over many seeds (and a grid), in parallel; print pass rates."""
     from formation_mj import degradation, outputs, runner, spec, sweep
-    from formation_mj.evaluate import json_safe
     from formation_mj.registry import PAPERS
 
     s = spec.load(args.scenario, args.set)
@@ -360,15 +369,9 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(f"{s.name} on {args.plant}: {len(rows)} runs on {on} in {wall:.1f} s wall")
     print(table)
     if journal is not None:
-        # the results alone (no wall times, no pool size): a resumed sweep writes the same file
-        record = {
-            "scenario": s.name,
-            **plan,
-            "summary": summary,
-            "runs": [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows],
-        }
         folder = journal.folder
-        (folder / "sweep.json").write_text(json.dumps(json_safe(record), indent=1) + "\n")
+        record = sweep.record(s.name, plan, rows)
+        (folder / "sweep.json").write_text(json.dumps(record, indent=1) + "\n")
         paper = PAPERS[s.law.kind]
         section = paper.sweep_report(rows, plan, folder) if paper.sweep_report else []
         section += degradation.section(rows, args.grid, folder)  # a one-axis grid: its curves

@@ -7,6 +7,7 @@ from collections import Counter
 from pathlib import Path
 
 from formation_mj import __version__, throughput
+from formation_mj.degradation import Study
 from formation_mj.evaluate import summary
 from formation_mj.formatting import cell, fmt
 from formation_mj.outputs import write_figures
@@ -106,23 +107,29 @@ def scenario_section(
     return [*lines, ""]
 
 
-def timing(outcomes: list[Outcome], wall_s: float, workers: int, figures: bool) -> list[str]:
-    """The suite's wall time, and its runs' wall times summed per paper."""
+def timing(
+    outcomes: list[Outcome], wall_s: float, workers: int, figures: bool, studies: list[Study] = ()
+) -> list[str]:
+    """The suite's wall time, and its runs' wall times summed per paper (a study's, its own)."""
     per_paper: dict[str, float] = {}
     for o in outcomes:
         seed = o.result.spec.paper.seed
         per_paper[seed] = per_paper.get(seed, 0.0) + o.result.wall_time_s
     papers = ", ".join(f"seed {k} {v:.0f} s" for k, v in sorted(per_paper.items()))
+    swept = sum(len(s.jobs) for s in studies)
     return [
-        f"Wall time: {wall_s:.0f} s for {len(outcomes)} runs{' and their figures' * figures} on "
-        f"{workers} worker{'s' * (workers > 1)}; the runs' own wall times summed per paper: "
-        f"{papers}.",
+        f"Wall time: {wall_s:.0f} s for {len(outcomes)} runs"
+        f"{f' and {swept} runs of {len(studies)} degradation studies' * bool(studies)}"
+        f"{' and their figures' * figures} on {workers} worker{'s' * (workers > 1)}"
+        + (f"; the runs' own wall times summed per paper: {papers}." if papers else "."),
         "",
     ]
 
 
 def throughput_section(outcomes: list[Outcome]) -> list[str]:
     """Every run's throughput, MuJoCo runs beside bare mj_step on their own model."""
+    if not outcomes:  # a suite of studies alone
+        return []
     return [
         "## Throughput",
         "",
@@ -181,6 +188,7 @@ def write(
     drawn: dict[str, list[Path]] | None = None,
     started: float | None = None,
     workers: int = 1,
+    studies: list[Study] = (),
 ) -> bool:
     """report.md, report.json and (unless not ``figures``) the figures into ``out``; returns whether
     every claim passed.
@@ -190,6 +198,8 @@ def write(
             scenario's as soon as its runs are in); the others are drawn here.
         started: ``time.perf_counter()`` when the suite started: the report gives its wall time
             on ``workers`` processes (those the pool ran), to the last figure.
+        studies: degradation studies that have run: a section each after the scenarios'
+            (measurements: they leave the suite's verdict to the scenarios' claims).
     """
     drawn = drawn or {}
     pngs = {
@@ -201,7 +211,7 @@ def write(
     everything = [o for g in groups for o in g]
     wall_s = None if started is None else time.perf_counter() - started
     if wall_s is not None:
-        lines += timing(everything, wall_s, workers, figures)
+        lines += timing(everything, wall_s, workers, figures, studies)
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name
@@ -213,6 +223,11 @@ def write(
         tables = PAPERS[kind].report_tables
         if tables is not None:
             lines += tables([g for g in groups if g[0].result.spec.law.kind == kind])
+    for study in studies:
+        lines += study.section(out, figures, workers)
+        (out / f"{study.spec.name}-sweep.json").write_text(
+            json.dumps(study.record(), indent=1) + "\n"
+        )
     lines += throughput_section(everything)
     passed = all(o.passed for o in everything)
     lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
@@ -226,6 +241,7 @@ def write(
                 "wall_time_s": wall_s,
                 "workers": workers,
                 "scenarios": data,
+                "degradation": [study.summary() for study in studies],
                 "throughput": [throughput.row(o) for o in everything],
             },
             indent=2,

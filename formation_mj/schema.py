@@ -5,6 +5,7 @@ Validators raise :class:`~formation_mj.errors.ConfigError` to name a precise key
 every error into one line naming the file and the key.
 """
 
+import itertools
 import math
 import re
 from typing import Annotated, Any, ClassVar, Literal
@@ -20,7 +21,7 @@ from pydantic import (
     model_validator,
 )
 
-from formation_mj.catalog import PLANTS, fault_draws, team_draws
+from formation_mj.catalog import PLANTS, fault_draws, study_grid, team_draws
 from formation_mj.errors import ConfigError
 from formation_mj.resources import data_dir
 
@@ -510,6 +511,37 @@ class Faults(Frozen):
                 )
 
 
+class Degradation(Frozen):
+    """A degradation study: the scenario swept along one numeric key (a fault's loss probability,
+    a delay) on one plant over many seeds, as each claim's pass rate and margin against that key
+    (``degradation.py``). ``bench`` runs it in place of the scenario's own runs; it is the sweep
+    ``formation-mj sweep NAME --plant PLANT --seeds SEEDS --grid KEY=VALUES``.
+
+    Attributes:
+        key: a scenario key, as ``--set`` names it (``faults.loss``).
+        values: the points along it, increasing, as ``--set`` would read them (an integer stays one).
+        plant: the plant the study runs on.
+        seeds: seeds ``run.seed`` to ``run.seed + seeds - 1`` at every point.
+    """
+
+    key: Annotated[str, Field(min_length=1)]
+    values: tuple[Annotated[int, Strict()] | Finite, ...] = Field(min_length=2)
+    plant: PlantName
+    seeds: Annotated[int, Strict(), Field(ge=1, le=1000)] = 20
+
+    @field_validator("values")
+    @classmethod
+    def _increasing(cls, values: tuple[float, ...]) -> tuple[float, ...]:
+        if any(b <= a for a, b in itertools.pairwise(values)):
+            raise ConfigError("degradation.values", "must increase")
+        return values
+
+    @property
+    def grid(self) -> str:
+        """The study as one ``--grid`` axis (``catalog.study_grid`` reads the file alike)."""
+        return study_grid(self.model_dump())
+
+
 class Claim(Frozen):
     """A paper's promise as an executable check over a recorded signal.
 
@@ -560,6 +592,7 @@ class ScenarioSpec(Frozen):
     faults: Faults = Faults()
     claims: tuple[Claim, ...] = ()
     published: tuple[Published, ...] = ()
+    degradation: Degradation | None = None
     source: str = Field(default="", exclude=True)
 
     @field_validator("law", mode="wrap")
@@ -585,6 +618,10 @@ class ScenarioSpec(Frozen):
             raise ConfigError(key, f"law kind {self.law.kind!r} drives {what}")
         self.law.check(self.robots, self.run)
         self.faults.check(self.robots.n, self.robots.team)
+        if self.degradation is not None and self.degradation.plant not in self.plants:
+            raise ConfigError(
+                "degradation.plant", f"not one of the scenario's plants ({', '.join(self.plants)})"
+            )
         draws = {*self.robots.seed_draws, *self.law.seed_draws, *self.faults.seed_draws}
         if self.run.trials > 1 and not draws:
             raise ConfigError(

@@ -66,12 +66,16 @@ def _paper_of(raw: dict, source: str, overridden: dict[str, str]):
     return PAPERS.config(kind)
 
 
-def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> ScenarioSpec:
+def load(
+    name_or_path: str, overrides: tuple[str, ...] | list[str] = (), study: bool = True
+) -> ScenarioSpec:
     """Read, override and validate a scenario.
 
     Args:
         name_or_path: a built-in scenario name or a ``.toml`` path.
         overrides: ``KEY=VALUE`` strings applied before validation.
+        study: also validate every point of its ``[degradation]`` study (a point's own load
+            does not, or it would recurse).
 
     Raises:
         ScenarioError: naming the file (and ``--set`` when an override is at fault) and the key.
@@ -89,6 +93,16 @@ def load(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> Scen
         spec = ScenarioSpec.model_validate(raw, context={"config": config})
     except ValidationError as exc:
         raise _scenario_error(exc, source, overridden) from None
+    if study and spec.degradation is not None:
+        d = spec.degradation
+        for value in d.values:  # a key or value the scenario refuses is the table's fault
+            try:
+                load(name_or_path, (*overrides, f"{d.key}={value}"), study=False)
+            except ScenarioError as exc:
+                value_at_fault = exc.key == d.key and exc.message != "unknown key"
+                table = "degradation.values" if value_at_fault else "degradation.key"
+                error = ScenarioError(source, table, f"{d.key} = {value}: {exc.key}: {exc.message}")
+                raise _named(error, overridden) from None
     return spec.model_copy(update={"source": source})
 
 

@@ -330,6 +330,19 @@ def sweep(
     return execute(jobs, workers, progress=progress, backend=backend)
 
 
+def record(scenario: str, plan_record: dict, rows: list[dict]) -> dict:
+    """``sweep.json``: the plan, the summary and every row, results alone (no wall times, no
+    pool size), so that a resumed sweep, or bench's run of a study, writes the same file."""
+    return json_safe(
+        {
+            "scenario": scenario,
+            **plan_record,
+            "summary": summarize(rows),
+            "runs": [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows],
+        }
+    )
+
+
 def summarize(rows: list[dict]) -> list[dict]:
     """Per grid point and claim: pass rate, the worst run (smallest margin) with its seed, and the
     runs that ended in an error (they have no claims)."""

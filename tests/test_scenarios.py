@@ -175,6 +175,7 @@ def test_list_shows_each_scenario_as_validated():
         assert (entry.name, entry.seed, entry.section) == (s.name, s.paper.seed, s.paper.section)
         assert (entry.plants, entry.tags) == (s.plants, s.tags)
         assert entry.seed_draws == runner.seed_draws(s)
+        assert entry.study == (s.degradation.grid if s.degradation else "")
 
 
 def test_a_papers_seed_draws_reach_list_and_the_run_alike(monkeypatch):

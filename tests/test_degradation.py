@@ -1,0 +1,146 @@
+"""Degradation studies: a scenario's ``[degradation]`` table is a sweep that bench runs and reports,
+the same rows (to the bit) as the ``formation-mj sweep`` command its report names; a bad table is
+refused before anything runs."""
+
+import json
+import shlex
+
+import pytest
+
+from formation_mj import catalog, spec
+from formation_mj.cli import main
+
+LENGTH = "0.3"  # seconds: the law's first 30 samples, enough to send, lose and delay messages
+
+# A built-in suite of two scenarios on seed 000's circle: the study (loss 0 and 0.5, two seeds,
+# with a claim no run keeps: robots 100 km apart) and a plain scenario whose judged claims pass.
+STUDY = """extends = "{base}"
+name = "toy-loss"
+title = "The circle losing messages"
+tags = ["toy"]
+plants = ["ideal"]
+
+[degradation]
+key = "faults.loss"
+values = [0.0, 0.5]
+plant = "ideal"
+seeds = 2
+
+[[claims]]
+id = "far-apart"
+signal = "min_pair_distance"
+check = "min_at_least"
+bound = 1e5
+source = "none: a claim made to fail"
+
+[[claims]]
+id = "no-collision"
+signal = "min_pair_distance"
+check = "min_above"
+bound = 0.5
+source = "Definition 5"
+"""
+PLAIN = """extends = "{base}"
+name = "toy-plain"
+tags = ["toy"]
+plants = ["ideal"]
+
+[[claims]]
+id = "no-collision"
+signal = "min_pair_distance"
+check = "min_above"
+bound = 0.5
+source = "Definition 5"
+"""
+
+
+@pytest.fixture
+def toys(tmp_path, monkeypatch):
+    """The two scenarios as the built-in ones (catalog's folder replaced)."""
+    base = (catalog.scenario_dir() / "circle-et-uniform.toml").as_posix()
+    folder = tmp_path / "scenarios"
+    folder.mkdir()
+    for name, text in (("toy-loss", STUDY), ("toy-plain", PLAIN)):
+        (folder / f"{name}.toml").write_text(text.format(base=base))
+    monkeypatch.setattr(catalog, "scenario_dir", lambda: folder)
+    return tmp_path
+
+
+def test_bench_runs_a_study_as_the_sweep_its_report_names(toys, capsys):
+    """The study's four runs (2 points x 2 seeds) in the report, curve and break points, and its
+    failing claim does not fail the suite; the named sweep command writes the same sweep.json."""
+    out = toys / "bench"
+    argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--out", str(out)]
+    assert main(argv) == 0  # toy-plain's claims pass; the study measures
+    report = json.loads((out / "report.json").read_text())
+    assert [g["scenario"] for g in report["scenarios"]] == ["toy-plain"]  # the study is no run
+    (study,) = report["degradation"]
+    assert (study["scenario"], study["key"], study["runs"], study["seeds"]) == (
+        "toy-loss", "faults.loss", 4, 2
+    )  # fmt: skip
+    far = study["curves"]["far-apart"]
+    assert far["x"] == [0.0, 0.5] and far["pass_rate"] == [0.0, 0.0]
+    assert study["break_points"]["far-apart"] == {"first_failing": 0.0, "most_failing": 0.0}
+    assert study["curves"]["no-collision"]["pass_rate"] == [1.0, 1.0]
+    assert study["break_points"]["no-collision"] == {"first_failing": None, "most_failing": None}
+    md = (out / "report.md").read_text()
+    assert "## Degradation study `toy-loss`" in md and f"`{study['command']}`" in md
+    assert "![degradation](toy-loss-degradation.png)" in md
+    assert (out / "toy-loss-degradation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "| 0.5 | 0 (" in md  # far-apart's row at loss 0.5: pass rate 0
+
+    command = shlex.split(study["command"])
+    assert command[:3] == ["formation-mj", "sweep", "toy-loss"] and "--duration" in command
+    capsys.readouterr()
+    swept = toys / "sweep"
+    assert main([*command[1:], "--workers", "1", "--out", str(swept)]) == 1  # far-apart fails
+    assert (swept / "sweep.json").read_bytes() == (out / "toy-loss-sweep.json").read_bytes()
+
+
+def test_a_suite_of_studies_alone_writes_its_report(toys):
+    out = toys / "bench"
+    argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--no-figures"]
+    (toys / "scenarios" / "toy-plain.toml").unlink()
+    assert main([*argv, "--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["scenarios"] == [] and len(report["degradation"]) == 1
+    assert sorted(p.name for p in out.iterdir()) == [
+        ".formation-mj", "report.json", "report.md", "toy-loss-sweep.json"
+    ]  # fmt: skip
+
+
+BAD = [
+    ('key = "faults.loss"', 'key = "faults.los"', "degradation.key"),
+    ("values = [0.0, 0.5]", "values = [0.0, 1.5]", "degradation.values"),
+    ("values = [0.0, 0.5]", "values = [0.5, 0.0]", "degradation.values"),
+    ("values = [0.0, 0.5]", "values = [0.5]", "degradation.values"),
+    ("values = [0.0, 0.5]", 'values = ["none", "half"]', "degradation.values"),
+    ('plant = "ideal"', 'plant = "mujoco"', "degradation.plant"),
+    ("seeds = 2", "seeds = 0", "degradation.seeds"),
+    ("seeds = 2", "seeds = 2\nworkers = 4", "degradation.workers"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "key"), BAD)
+def test_a_bad_study_is_refused_by_run_and_bench_alike(toys, old, new, key, capsys):
+    path = toys / "scenarios" / "toy-loss.toml"
+    path.write_text(path.read_text().replace(old, new))
+    for argv in (
+        ["run", "toy-loss", "--plant", "ideal", "--duration", LENGTH, "--no-figures"],
+        ["bench", "--suite", "toy", "--duration", LENGTH, "--out", str(toys / "bench")],
+    ):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"{path}: {key}" in err[0], err
+    assert not (toys / "bench").exists()
+
+
+def test_every_shipped_study_sweeps_its_fault_from_zero():
+    """The shipped studies: loss 0 to 0.5 and delay 0 to 20 samples over 20 seeds (the
+    issue's degradation sweep), each starting at the fault-free scenario."""
+    studies = {n: spec.load(n).degradation for n in spec.builtin_names()}
+    studies = {n: d for n, d in studies.items() if d is not None}
+    assert {d.key for d in studies.values()} == {"faults.loss", "faults.delay"}
+    for d in studies.values():
+        assert d.seeds >= 20 and d.values[0] == 0
+        assert d.values[-1] == {"faults.loss": 0.5, "faults.delay": 20}[d.key]
