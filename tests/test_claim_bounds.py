@@ -12,21 +12,25 @@ from formation_mj.runner import run
 NAMES = spec.builtin_names()
 
 
-def _allowances(s) -> dict[str, float]:
-    """The metrics the claims' allowances name, from a short run on each plant (only seed 001's
+def _allowances(s, plant: str) -> dict[str, float]:
+    """The metrics the claims' allowances name, from a short run on the plant (only seed 001's
     no-collision has one); {} for a scenario without allowances."""
     if not any(c.allowance for c in s.claims):
         return {}
-    outcome = judge(run(s, "ideal", duration=0.05))
+    outcome = judge(run(s, plant, duration=0.05))
     return {c.allowance: outcome.metrics[c.allowance] for c in s.claims if c.allowance}
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_every_claim_can_fail_and_can_pass(name):
-    """Constant signals just past and just inside each claim's bound (less its allowance), over a
-    run that covers its window: the first fails, the second passes."""
+    """Constant signals just past and just inside each claim's bound (less its allowance, on
+    each plant), over a run that covers its window: the first fails, the second passes."""
     s = spec.load(name)
-    allowances = _allowances(s)
+    for plant in s.plants if any(c.allowance for c in s.claims) else s.plants[:1]:
+        _past_fails_inside_passes(s, _allowances(s, plant))
+
+
+def _past_fails_inside_passes(s, allowances: dict[str, float]) -> None:
     for claim in s.claims:
         bound = claim.bound - allowances.get(claim.allowance, 0.0)
         assert np.isfinite(bound), claim.id
