@@ -163,7 +163,13 @@ def plan(
     points = grid_points(grid or [])
     specs = []
     for point in points:  # validate every grid point up front: nothing runs on bad input
-        s = spec_mod.load(scenario, (*overrides, *point))
+        try:
+            s = spec_mod.load(scenario, (*overrides, *point))
+        except ScenarioError as exc:  # a grid point is --grid's value, not --set's
+            source = exc.source
+            for text in point:
+                source = source.replace(f"--set {text}", f"--grid {text}")
+            raise ScenarioError(source, exc.key, exc.message) from None
         check_names(s)
         if plant not in s.plants:
             raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")

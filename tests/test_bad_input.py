@@ -490,3 +490,11 @@ def test_bounds_follow_from_the_schema():
         for _, v in leaves
         if isinstance(v, int | float) and not isinstance(v, bool) and not _.endswith("seed")
     )
+
+
+def test_a_bad_grid_point_is_named_as_the_grid(tmp_path, capsys):
+    """A grid value the scenario refuses is --grid's, an override beside it --set's."""
+    argv = ["sweep", "circle-et-uniform", "--seeds", "2", "--grid", "faults.loss=0,1.5"]
+    assert "(--grid faults.loss=1.5): faults.loss:" in refused(argv, tmp_path, capsys)
+    argv = [*argv[:-1], "faults.loss=0,0.5", "--set", "faults.delay=-1"]
+    assert "(--set faults.delay=-1): faults.delay:" in refused(argv, tmp_path, capsys)
