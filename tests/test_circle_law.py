@@ -208,3 +208,67 @@ def test_the_reports_exponent_limit_and_sigma_bring_the_bound_to_h(name):
             np.testing.assert_allclose(law._zeno_bound(big), h, rtol=1e-9)
     lines = zeno([[o]])
     assert lines[0].startswith("## Zeno") and s.name in "\n".join(lines)
+
+
+# A state circle-et-uniform-zeno passes through (t = 16.1213 s, R3 has just triggered): the
+# spacing ratios delta_i, the values delta_hat_i held since each robot's last event, and l_i.
+ZENO_DELTA = [1.171686833868108, 1.1409713440572407, 0.8629342713993434,
+              0.5848567501990238, 0.831763272934246, 1.407787527542025]  # fmt: skip
+ZENO_DELTA_HAT = [1.171224282859977, 1.1419079174212228, 0.8629342713993434,
+                  0.5835518259225481, 0.830669405753849, 1.41008815483501]  # fmt: skip
+ZENO_L = [-0.274793664137178, 2.6450046696409117, 0.5351887135366269,
+          0.6393900728580775, 2.08745399489635, -1.4967067189791123]  # fmt: skip
+
+
+def _paper_model_events(delta, delta_hat, l, horizon, phi=0.4, sigma=0.5, rho=1.5):
+    """Seed 000's own model, exact: the spacing dynamics (22), delta' = -(phi / 2 pi) L_d^T
+    delta_hat, constant between events (delta, e and delta_bar affine in time), each robot's
+    next event the earliest root of |e_i(t)| = c_i |delta_bar_i(t)| of trigger (23), l_i frozen
+    as in (31)-(33). None of the project's law code but L_d^T and gamma. -> per robot, its
+    event times [s]."""
+    n = len(delta)
+    lt = spacing_laplacian(np.full(n, 2 * np.pi / n))
+    gamma = np.sqrt(left_null_vector(lt))
+    c = sigma * gamma / (np.linalg.norm(gamma[:, None] * lt, 2) * rho * np.exp(np.abs(l)))
+    delta, delta_hat = np.array(delta), np.array(delta_hat)
+    t, events = 0.0, [[] for _ in range(n)]
+    while True:
+        v = -phi / (2 * np.pi) * lt @ delta_hat
+        a, b = delta_hat - delta, -v  # e_i(s) = a + b s
+        d0, d1 = lt @ delta, lt @ v  # delta_bar_i(s) = d0 + d1 s
+        first = np.full(n, np.inf)
+        for i in range(n):
+            for sign in (1.0, -1.0):  # e_i = +- c_i delta_bar_i, a root where |e_i| overtakes
+                den, num = b[i] - sign * c[i] * d1[i], sign * c[i] * d0[i] - a[i]
+                s = num / den if den else -1.0
+                after = s * (1 + 1e-9) + 1e-300
+                if 0 < s < first[i] and abs(a[i] + b[i] * after) > c[i] * abs(d0[i] + d1[i] * after):
+                    first[i] = s
+        j = int(np.argmin(first))
+        if t + first[j] > horizon or first[j] < 1e-15:  # past the horizon, or at double's grain
+            return [np.array(e) for e in events]
+        t += first[j]
+        delta = delta + v * first[j]
+        delta_hat[j] = delta[j]  # robot j's event: e_j = 0
+        events[j].append(t)
+
+
+def test_the_papers_own_model_is_zeno_for_a_robot_other_than_m():
+    """Theorem 1 bounds the next interval of robot m = argmax_j |gamma_j delta_bar_j| by (33);
+    for another robot, whose delta_bar_i is crossing zero, trigger (23) fires ever faster: its
+    intervals shrink by a constant ratio, infinitely many events before a finite time, each far
+    below the bound (33) the scenario's no-zeno claim holds it to (the failure it reports)."""
+    lt = spacing_laplacian(np.full(6, np.pi / 3))
+    gamma = np.sqrt(left_null_vector(lt))
+    m = int(np.argmax(np.abs(gamma * (lt @ np.array(ZENO_DELTA)))))
+    assert m == 5  # R6 is m; R3 (index 2) is not
+    r3 = np.diff(np.concatenate([[0.0], _paper_model_events(ZENO_DELTA, ZENO_DELTA_HAT, ZENO_L,
+                                                             horizon=0.01)[2]]))  # fmt: skip
+    ratios = r3[1:7] / r3[:6]
+    assert len(r3) >= 8 and np.ptp(ratios) < 1e-3 and ratios.max() < 0.05, r3
+    accumulation = r3.sum() + r3[-1] * ratios[-1] / (1 - ratios[-1])  # the geometric tail
+    assert accumulation < 0.005  # every event before t + 5 ms
+    norm_upsilon_lt = np.linalg.norm(gamma[:, None] * lt, 2)
+    tau_33 = 2 * np.pi * 0.5 / (0.4 * (math.sqrt(6) * 1.5 * math.exp(abs(ZENO_L[2])) + 0.5)
+                                * norm_upsilon_lt / gamma.min())  # fmt: skip
+    assert tau_33 > 100 * accumulation  # (33) at R3's l_i: 0.58 s

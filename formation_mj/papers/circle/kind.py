@@ -52,8 +52,12 @@ KIND = PaperKind(
         ("longest self-triggered interval (45) at l_i = 0 [s]", ("tau_max_s",)),
         ("samples where e^|l_i| zeroed a threshold", ("threshold_underflow",)),
         (
-            "no-zeno margin [s]; intervals whose bound exceeds h",
-            ("zeno_margin_s", "zeno_informative_events"),
+            "no-zeno margin [s]; intervals whose bound exceeds h; below it",
+            ("zeno_margin_s", "zeno_informative_events", "zeno_violations"),
+        ),
+        (
+            "the same over robot m's intervals (Theorem 1's scope)",
+            ("zeno_margin_m_s", "zeno_informative_m_events", "zeno_violations_m"),
         ),
     ),
     report_tables=tables,

@@ -141,6 +141,9 @@ class CircleFormation(Law):
         self.underflow = 0
         self.tau_45 = np.full(n, h)  # the interval (45) predicted at each robot's last event
         self.event_bounds: list[list[float]] = [[] for _ in range(n)]  # (33)/(45) at each event
+        # whether the robot was m = argmax_j |gamma_j delta_bar_j| at its event: the one robot
+        # whose next interval Theorem 1's proof bounds by (33) (ineq. (29) holds for m alone)
+        self.event_is_m: list[list[bool]] = [[] for _ in range(n)]
         norm_upsilon_inv = float(1 / self.gamma.min())  # ||Upsilon^-1||
         # (33): tau_m = 2 pi sigma / (phi (sqrt(N) rho e^|l| + sigma) ||Upsilon L_d^T|| ||Upsilon^-1||)
         self._log_33 = math.log(
@@ -178,8 +181,11 @@ class CircleFormation(Law):
                 self.tau_45 = np.where(due, tau, self.tau_45)
                 self.schedule.schedule(k, due, tau, self.h)
         zeno = self._zeno_bound(l_now)
+        if due.any():  # delta_bar of the true deltas: an analysis quantity, no robot sees it
+            m = int(np.argmax(np.abs(self.gamma * (self.lt @ delta))))
         for i in np.flatnonzero(due):  # the bound on the interval that this event opens
             self.event_bounds[i].append(float(zeno[i]))
+            self.event_is_m[i].append(bool(i == m))
         kl = p.k_r * self.held_l
         gain = p.phi * self.held_g
         u = np.empty_like(p_hat)  # eq. (14)
@@ -247,6 +253,7 @@ class CircleFormation(Law):
             "messages_cut": self.network.cut,
             "inter_event_times": self.events.inter_event_times(self.h),
             "event_bounds": [np.array(b) for b in self.event_bounds],
+            "event_is_m": [np.array(b, dtype=bool) for b in self.event_is_m],
             "max_events_per_sample": self.events.max_events_per_sample(),
             "threshold_underflow": self.underflow,
         }

@@ -37,7 +37,8 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     "average_inter_event_period_s", "min_inter_event_s", "max_events_per_sample",
     "computations_per_robot", "transmissions_per_robot", "computation_ratio",
     "transmission_ratio", "samples", "threshold_underflow", "intervals_at_h_floor",
-    "zeno_margin_s", "zeno_informative_events",
+    "zeno_margin_s", "zeno_informative_events", "zeno_violations", "zeno_margin_m_s",
+    "zeno_informative_m_events", "zeno_violations_m",
 )  # fmt: skip
 def counts(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
     """Table 2's counts, per robot and averaged over the robots as Table 2 reports them (its
@@ -47,6 +48,9 @@ def counts(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]
     samples = len(result.recording.t)
     intervals = np.concatenate(counts["inter_event_times"])
     computations, transmissions = counts["computations"], counts["transmissions"]
+    times, bounds = counts["inter_event_times"], counts["event_bounds"]
+    all_robots = zeno_margin(times, bounds, result.period)
+    at_m = zeno_margin(times, bounds, result.period, counts["event_is_m"])
     return {
         "average_inter_event_period_s": float(intervals.mean()) if intervals.size else float("nan"),
         "min_inter_event_s": float(intervals.min()) if intervals.size else float("inf"),
@@ -62,12 +66,19 @@ def counts(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]
         "intervals_at_h_floor": float(np.mean(intervals <= 1.5 * result.period))
         if intervals.size
         else float("nan"),
-        **zeno_margin(counts["inter_event_times"], counts["event_bounds"], result.period),
+        **all_robots,
+        # the same over the intervals Theorem 1's proof bounds: those opened by robot m's events
+        "zeno_margin_m_s": at_m["zeno_margin_s"],
+        "zeno_informative_m_events": at_m["zeno_informative_events"],
+        "zeno_violations_m": at_m["zeno_violations"],
     }
 
 
 def zeno_margin(
-    intervals: list[np.ndarray], bounds: list[np.ndarray], h: float
+    intervals: list[np.ndarray],
+    bounds: list[np.ndarray],
+    h: float,
+    scope: list[np.ndarray] | None = None,
 ) -> dict[str, float]:
     """How the measured inter-event times sit against the paper's own lower bound on them.
 
@@ -78,17 +89,20 @@ def zeno_margin(
     (measured + h - tau_m) over every interval whose bound is positive (e^|l_i| underflows it to
     0 far from the circle): negative means events came faster than Theorem 1 (or 2) allows.
     ``zeno_informative_events``: the intervals whose bound exceeds h, where a measurement could
-    refute it at all (on a grid coarser than the bound it cannot). NaN: no interval closed."""
+    refute it at all (on a grid coarser than the bound it cannot); ``zeno_violations``: the
+    intervals of negative margin. ``scope`` (per robot, per event) keeps only the intervals
+    opened by the events it marks. NaN: no interval closed."""
     margins, informative = [], 0
-    for measured, b in zip(intervals, bounds, strict=True):
+    for k, (measured, b) in enumerate(zip(intervals, bounds, strict=True)):
         tau = b[:-1]  # each event's bound on the interval it opens (the last opens none)
-        positive = tau > 0
-        margins.append(measured[positive] + h - tau[positive])
-        informative += int(np.count_nonzero(tau > h))
+        kept = (tau > 0) & (scope[k][:-1] if scope is not None else True)
+        margins.append(measured[kept] + h - tau[kept])
+        informative += int(np.count_nonzero(kept & (tau > h)))
     margin = np.concatenate(margins) if margins else np.zeros(0)
     return {
         "zeno_margin_s": float(margin.min()) if margin.size else float("nan"),
         "zeno_informative_events": float(informative),
+        "zeno_violations": float(np.count_nonzero(margin < 0)),
     }
 
 

@@ -78,12 +78,17 @@ def zeno(groups: list[list[Outcome]]) -> list[str]:
             if spec.law.trigger == "periodic":
                 continue
             if any(c.id == "no-zeno" for c in o.claims):
-                claim = next(c for c in o.claims if c.id == "no-zeno")
+                verdict = {
+                    c.id: "n/a" if c.passed is None else "PASS" if c.passed else "FAIL"
+                    for c in o.claims
+                }
                 fine.append(
                     f"| {spec.name} | {o.result.plant} | {fmt(o.result.period)} | "
                     f"{fmt(m['zeno_margin_s'])} | {fmt(m['zeno_informative_events'])} | "
-                    f"{fmt(m['min_inter_event_s'])} | {fmt(m['intervals_at_h_floor'])} | "
-                    f"{'n/a' if claim.passed is None else 'PASS' if claim.passed else 'FAIL'} |"
+                    f"{fmt(m['zeno_violations'])} | {fmt(m['zeno_margin_m_s'])} | "
+                    f"{fmt(m['zeno_informative_m_events'])} | {fmt(m['min_inter_event_s'])} | "
+                    f"{fmt(m['intervals_at_h_floor'])} | {verdict['no-zeno']} | "
+                    f"{verdict.get('bound-holds-for-m', 'n/a')} |"
                 )
                 continue
             limit, have = _exponent_limit(o), m["l_scaled_max_after_settling"]
@@ -122,11 +127,20 @@ def zeno(groups: list[list[Outcome]]) -> list[str]:
             "event) over every interval whose bound is positive; informative intervals are those "
             "whose bound exceeds the grid step, the only ones a measurement could refute; the "
             "share at the grid floor counts intervals of one grid step, where the bound "
-            "underflowed to 0 (|l_i| > about 700) and every step triggers.",
+            "underflowed to 0 (|l_i| > about 700) and every step triggers. The columns at m "
+            "keep the intervals opened by the events of robot m = argmax_j |gamma_j "
+            "delta_bar_j|, the one robot whose next interval Theorem 1's proof bounds by (33) "
+            "(its inequality (29) holds for m alone). Where no-zeno fails and "
+            "bound-holds-for-m passes, the paper's proof stands and its conclusion does not: "
+            "another robot's delta_bar_i crosses zero, the threshold of (23) falls to zero with "
+            "it while e_i grows at a rate its neighbours' held errors set, and its events "
+            "accumulate geometrically before the crossing (Zeno behaviour; the paper's own model "
+            "solved exactly shows it, tests/test_circle_law.py).",
             "",
-            "| scenario | plant | grid [s] | margin [s] | informative intervals | shortest "
-            "interval [s] | share at the grid floor | no-zeno |",
-            "|---|---|---|---|---|---|---|---|",
+            "| scenario | plant | grid [s] | margin [s] | informative intervals | intervals "
+            "below the bound | margin at m [s] | informative at m | shortest interval [s] | "
+            "share at the grid floor | no-zeno | bound-holds-for-m |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|",
             *fine,
             "",
         ]
