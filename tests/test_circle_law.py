@@ -220,7 +220,7 @@ ZENO_L = [-0.274793664137178, 2.6450046696409117, 0.5351887135366269,
           0.6393900728580775, 2.08745399489635, -1.4967067189791123]  # fmt: skip
 
 
-def _paper_model_events(delta, delta_hat, l, horizon, phi=0.4, sigma=0.5, rho=1.5):
+def _paper_model_events(delta, delta_hat, l_frozen, horizon, phi=0.4, sigma=0.5, rho=1.5):
     """Seed 000's own model, exact: the spacing dynamics (22), delta' = -(phi / 2 pi) L_d^T
     delta_hat, constant between events (delta, e and delta_bar affine in time), each robot's
     next event the earliest root of |e_i(t)| = c_i |delta_bar_i(t)| of trigger (23), l_i frozen
@@ -229,7 +229,7 @@ def _paper_model_events(delta, delta_hat, l, horizon, phi=0.4, sigma=0.5, rho=1.
     n = len(delta)
     lt = spacing_laplacian(np.full(n, 2 * np.pi / n))
     gamma = np.sqrt(left_null_vector(lt))
-    c = sigma * gamma / (np.linalg.norm(gamma[:, None] * lt, 2) * rho * np.exp(np.abs(l)))
+    c = sigma * gamma / (np.linalg.norm(gamma[:, None] * lt, 2) * rho * np.exp(np.abs(l_frozen)))
     delta, delta_hat = np.array(delta), np.array(delta_hat)
     t, events = 0.0, [[] for _ in range(n)]
     while True:
@@ -242,7 +242,9 @@ def _paper_model_events(delta, delta_hat, l, horizon, phi=0.4, sigma=0.5, rho=1.
                 den, num = b[i] - sign * c[i] * d1[i], sign * c[i] * d0[i] - a[i]
                 s = num / den if den else -1.0
                 after = s * (1 + 1e-9) + 1e-300
-                if 0 < s < first[i] and abs(a[i] + b[i] * after) > c[i] * abs(d0[i] + d1[i] * after):
+                if 0 < s < first[i] and abs(a[i] + b[i] * after) > c[i] * abs(
+                    d0[i] + d1[i] * after
+                ):
                     first[i] = s
         j = int(np.argmin(first))
         if t + first[j] > horizon or first[j] < 1e-15:  # past the horizon, or at double's grain
