@@ -54,3 +54,21 @@ def write_scenario(tmp_path: Path):
         return path
 
     return write
+
+
+@pytest.fixture
+def builtins(tmp_path: Path, monkeypatch):
+    """Make scenario texts the built-in ones (catalog's folder replaced): ``{base}`` in a text is
+    the path of the built-in scenario ``base`` names. Returns the folder."""
+    from formation_mj import catalog
+
+    def install(texts: dict[str, str], base: str) -> Path:
+        path = (catalog.scenario_dir() / f"{base}.toml").as_posix()
+        folder = tmp_path / "scenarios"
+        folder.mkdir()
+        for name, text in texts.items():
+            (folder / f"{name}.toml").write_text(text.format(base=path))
+        monkeypatch.setattr(catalog, "scenario_dir", lambda: folder)
+        return folder
+
+    return install

@@ -7,7 +7,7 @@ import shlex
 
 import pytest
 
-from formation_mj import catalog, spec
+from formation_mj import spec
 from formation_mj.cli import main
 
 LENGTH = "0.3"  # seconds: the law's first 30 samples, enough to send, lose and delay messages
@@ -33,6 +33,8 @@ check = "min_at_least"
 bound = 1e5
 source = "none: a claim made to fail"
 
+{kept}"""
+KEPT = """
 [[claims]]
 id = "no-collision"
 signal = "min_pair_distance"
@@ -44,25 +46,14 @@ PLAIN = """extends = "{base}"
 name = "toy-plain"
 tags = ["toy"]
 plants = ["ideal"]
-
-[[claims]]
-id = "no-collision"
-signal = "min_pair_distance"
-check = "min_above"
-bound = 0.5
-source = "Definition 5"
-"""
+{kept}"""
 
 
 @pytest.fixture
-def toys(tmp_path, monkeypatch):
-    """The two scenarios as the built-in ones (catalog's folder replaced)."""
-    base = (catalog.scenario_dir() / "circle-et-uniform.toml").as_posix()
-    folder = tmp_path / "scenarios"
-    folder.mkdir()
-    for name, text in (("toy-loss", STUDY), ("toy-plain", PLAIN)):
-        (folder / f"{name}.toml").write_text(text.format(base=base))
-    monkeypatch.setattr(catalog, "scenario_dir", lambda: folder)
+def toys(tmp_path, builtins):
+    """The two scenarios as the built-in ones."""
+    texts = {"toy-loss": STUDY, "toy-plain": PLAIN}
+    builtins({k: t.replace("{kept}", KEPT) for k, t in texts.items()}, "circle-et-uniform")
     return tmp_path
 
 

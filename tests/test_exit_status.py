@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from formation_mj import catalog, runner, sweep
+from formation_mj import runner, sweep
 from formation_mj.cli import main
 from formation_mj.errors import DivergenceError
 
@@ -34,14 +34,9 @@ source = "none: a claim made to fail"
 
 
 @pytest.fixture
-def suite(tmp_path, monkeypatch):
-    """The two scenarios as the built-in ones (catalog's folder replaced)."""
-    base = catalog.scenario_dir() / "tvf-quadrifolium.toml"
-    folder = tmp_path / "scenarios"
-    folder.mkdir()
-    for name, text in (("exit-kept", KEPT), ("exit-broken", BROKEN)):
-        (folder / f"{name}.toml").write_text(text.format(base=base.as_posix()))
-    monkeypatch.setattr(catalog, "scenario_dir", lambda: folder)
+def suite(tmp_path, builtins):
+    """The two scenarios as the built-in ones."""
+    builtins({"exit-kept": KEPT, "exit-broken": BROKEN}, "tvf-quadrifolium")
     return tmp_path
 
 
