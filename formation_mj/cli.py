@@ -173,13 +173,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0 if outcome.passed else 1
 
 
-def _bench_one(job: tuple[str, str, float | None, int]) -> "Outcome":
+def _bench_one(job: tuple[str, str, float | None, int]) -> "Outcome | dict":
+    """One run of a suite, judged; a run that diverged is its stop record (the suite goes on)."""
     from formation_mj import spec
     from formation_mj.evaluate import judge
     from formation_mj.runner import run
 
     name, plant, duration, seed = job
-    return judge(run(spec.load(name), plant, seed=seed, duration=duration, baseline=True))
+    try:
+        return judge(run(spec.load(name), plant, seed=seed, duration=duration, baseline=True))
+    except DivergenceError as exc:  # a result: the report lists it, and it fails the suite
+        return {"scenario": name, "plant": plant, "seed": seed, "error": str(exc)}
 
 
 def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None:
@@ -248,21 +252,29 @@ def cmd_bench(args: argparse.Namespace) -> int:
         left = {s.name: len(s.plants) * s.run.trials for s in specs}
         drawn: dict[str, list[Path]] = {}
         # independent runs, seeded from the files: the same bits whatever the pool size
+        stopped: list[dict] = []
         for outcome in sweep.parallel(_bench_one, jobs, workers, ordered=False):
-            done.append(outcome)
-            _bench_line(outcome, len(done), len(jobs), start)
-            s = outcome.result.spec
-            left[s.name] -= 1
-            if not left[s.name] and not args.no_figures:  # drawn while the pool runs the rest
-                drawn[s.name] = report.figures_of(group(s), folder)
+            if isinstance(outcome, dict):
+                stopped.append(outcome)
+                name = outcome["scenario"]
+                print(f"formation-mj: {name} on {outcome['plant']} (seed {outcome['seed']}) "
+                      f"stopped: {outcome['error']}", file=sys.stderr, flush=True)  # fmt: skip
+            else:
+                done.append(outcome)
+                _bench_line(outcome, len(done) + len(stopped), len(jobs), start)
+                name = outcome.result.spec.name
+            left[name] -= 1
+            s = next(s for s in specs if s.name == name)
+            if not left[name] and not args.no_figures and group(s):  # drawn while the pool runs
+                drawn[name] = report.figures_of(group(s), folder)
         for k, study in enumerate(studies, 1):
             print(f"[study {k}/{len(studies)}] {study.command}: {len(study.jobs)} runs", flush=True)
             study.run(workers)
             print(f"[study {k}/{len(studies)}] done in {study.wall_s:.0f} s wall", flush=True)
-        groups = [group(s) for s in specs]
+        groups = [g for s in specs if (g := group(s))]  # a scenario whose every run stopped: none
         pool = min(workers, max(len(jobs), *(len(s.jobs) for s in studies), 1))  # as it ran
         passed = report.write(
-            groups, folder, args.suite, not args.no_figures, drawn, start, pool, studies
+            groups, folder, args.suite, not args.no_figures, drawn, start, pool, studies, stopped
         )
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1

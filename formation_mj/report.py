@@ -126,6 +126,27 @@ def timing(
     ]
 
 
+def stopped_section(stopped: list[dict]) -> list[str]:
+    """The runs that diverged: each broke its scenario's promises, and the suite fails."""
+    if not stopped:
+        return []
+    rows = [
+        f"| {r['scenario']} | {r['plant']} | {r['seed']} | {cell(r['error'])} |"
+        for r in sorted(stopped, key=lambda r: (r["scenario"], r["plant"], r["seed"]))
+    ]
+    return [
+        "## Runs that stopped",
+        "",
+        "These runs diverged (a MuJoCo warning, a non-finite state, a stalled oracle): they have "
+        "no claims to judge, broke their scenario's promises, and fail the suite.",
+        "",
+        "| scenario | plant | seed | where and why |",
+        "|---|---|---|---|",
+        *rows,
+        "",
+    ]
+
+
 def throughput_section(outcomes: list[Outcome]) -> list[str]:
     """Every run's throughput, MuJoCo runs beside bare mj_step on their own model."""
     if not outcomes:  # a suite of studies alone
@@ -189,6 +210,7 @@ def write(
     started: float | None = None,
     workers: int = 1,
     studies: list[Study] = (),
+    stopped: list[dict] = (),
 ) -> bool:
     """report.md, report.json and (unless not ``figures``) the figures into ``out``; returns whether
     every claim passed.
@@ -200,6 +222,7 @@ def write(
             on ``workers`` processes (those the pool ran), to the last figure.
         studies: degradation studies that have run: a section each after the scenarios'
             (measurements: they leave the suite's verdict to the scenarios' claims).
+        stopped: the runs that diverged (scenario, plant, seed, error): listed, and failing.
     """
     drawn = drawn or {}
     pngs = {
@@ -228,8 +251,9 @@ def write(
         (out / f"{study.spec.name}-sweep.json").write_text(
             json.dumps(study.record(), indent=1) + "\n"
         )
+    lines += stopped_section(stopped)
     lines += throughput_section(everything)
-    passed = all(o.passed for o in everything)
+    passed = all(o.passed for o in everything) and not stopped
     lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
     (out / "report.md").write_text("\n".join(lines))
     (out / "report.json").write_text(
@@ -242,6 +266,7 @@ def write(
                 "workers": workers,
                 "scenarios": data,
                 "degradation": [study.summary() for study in studies],
+                "stopped": list(stopped),
                 "throughput": [throughput.row(o) for o in everything],
             },
             indent=2,

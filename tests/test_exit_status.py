@@ -84,4 +84,12 @@ def test_a_diverging_run_exits_1_and_an_interrupted_one_130(suite, monkeypatch, 
             assert main(argv) == expected, (cmd, raised)
             if expected == 1 and cmd != "sweep":  # the sweep keeps the error in its row
                 assert "robot R1" in capsys.readouterr().err
+            if expected == 1 and cmd == "bench":  # the suite went on to its report
+                report = json.loads((suite / "bench-exit-kept" / "report.json").read_text())
+                assert report["passed"] is False and report["scenarios"] == []
+                (row,) = report["stopped"]
+                assert (row["scenario"], row["plant"]) == ("exit-kept", "ideal")
+                assert "robot R1" in row["error"]
+                md = (suite / "bench-exit-kept" / "report.md").read_text()
+                assert "## Runs that stopped" in md and "robot R1" in md
         monkeypatch.setattr(runner, "run", real)
