@@ -237,16 +237,20 @@ class Study:
 
     def summary(self) -> dict:
         """report.json's entry: the sweep, and each claim's curve and break points."""
+        from formation_mj.evaluate import json_safe
+
         d = self.spec.degradation
         by_claim = curves(self.rows, d.key)
-        return {
-            "scenario": self.spec.name,
-            "command": self.command,
-            "key": d.key,
-            "plant": d.plant,
-            "seeds": d.seeds,
-            "runs": len(self.rows),
-            "wall_time_s": self.wall_s,
-            "curves": {k: {n: v.tolist() for n, v in c.items()} for k, c in by_claim.items()},
-            "break_points": break_points(by_claim),
-        }
+        return json_safe(
+            {  # a claim never judged has NaN curves: null in JSON
+                "scenario": self.spec.name,
+                "command": self.command,
+                "key": d.key,
+                "plant": d.plant,
+                "seeds": d.seeds,
+                "runs": len(self.rows),
+                "wall_time_s": self.wall_s,
+                "curves": {k: {n: v.tolist() for n, v in c.items()} for k, c in by_claim.items()},
+                "break_points": break_points(by_claim),
+            }
+        )

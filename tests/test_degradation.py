@@ -33,6 +33,14 @@ check = "min_at_least"
 bound = 1e5
 source = "none: a claim made to fail"
 
+[[claims]]
+id = "radius-late"
+signal = "radius_error"
+check = "below_after"
+bound = 1.0
+after = 100.0
+source = "judged after 100 s: never in a run of 0.3 s"
+
 {kept}"""
 KEPT = """
 [[claims]]
@@ -88,13 +96,24 @@ def test_bench_runs_a_study_as_the_sweep_its_report_names(toys, capsys):
     assert (swept / "sweep.json").read_bytes() == (out / "toy-loss-sweep.json").read_bytes()
 
 
+def _refuse(constant: str):
+    raise AssertionError(f"{constant} is not JSON")
+
+
 def test_a_suite_of_studies_alone_writes_its_report(toys):
+    """Strict JSON: a claim no run judged has null curves."""
     out = toys / "bench"
     argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--no-figures"]
     (toys / "scenarios" / "toy-plain.toml").unlink()
     assert main([*argv, "--out", str(out)]) == 0
     report = json.loads((out / "report.json").read_text())
     assert report["scenarios"] == [] and len(report["degradation"]) == 1
+    strict = json.loads((out / "report.json").read_text(), parse_constant=_refuse)
+    late = strict["degradation"][0]["curves"]["radius-late"]
+    assert late["pass_rate"] == [None, None] and late["errors"] == [0, 0]
+    assert strict["degradation"][0]["break_points"]["radius-late"] == {
+        "first_failing": None, "most_failing": None
+    }  # fmt: skip
     assert sorted(p.name for p in out.iterdir()) == [
         ".formation-mj", "report.json", "report.md", "toy-loss-sweep.json"
     ]  # fmt: skip
