@@ -132,3 +132,26 @@ def test_degradation_curves_count_errors_as_failures_and_find_the_break_points(t
     assert "| kept | 0.2 | 0.4 |" in lines
     assert (tmp_path / "degradation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert degradation.section(rows, ["a=1", "b=2"], tmp_path) == []  # two axes: no curve
+
+
+def test_the_claims_judge_the_truth_and_the_law_acts_on_what_it_heard_or_sensed():
+    """Seed 000 under a sensor bias: the law's own alpha is off, the claims' spacing is the true
+    one. Seed 001 under a delay: the law's error (from stale neighbours) is not the formation's
+    true error. Without faults the two are the same numbers, to the bit."""
+    from formation_mj.evaluate import judge
+    from formation_mj.papers.circle.law import ccw_angles
+    from formation_mj.papers.circle.metrics import signals
+
+    bias = ["faults.robots=[{robot = 2, fault = 'sensor', bias = [3.0, 0.0]}]"]
+    for sets, same in (((), True), (bias, False)):
+        r = run(spec.load("circle-et-uniform", sets), "ideal", duration=0.5)
+        cols, law = r.recording.columns, r.spec.law
+        true_alpha = ccw_angles(cols["positions"] - np.array(law.target))
+        spacing = np.abs(true_alpha - np.array(law.desired_angles)).max(axis=1)
+        np.testing.assert_array_equal(signals(r)["spacing_error"], spacing)
+        assert np.array_equal(cols["alpha"], true_alpha) is same
+    for sets, same in (((), True), (["faults.delay=20"], False)):
+        o = judge(run(spec.load("tvf-quadrifolium", sets), "mujoco", duration=3.0))
+        cols = o.result.recording.columns
+        assert np.array_equal(cols["error"], cols["error_heard"]) is same
+    assert np.abs(cols["error"] - cols["error_heard"]).max() > 0.01  # stale by 0.2 s: centimetres

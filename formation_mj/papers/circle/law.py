@@ -31,11 +31,12 @@ def ccw_angles(p_hat: np.ndarray, plus: np.ndarray | None = None) -> np.ndarray:
     """(N,) alpha_i = angle p_i p_0 p_{i+}, counter-clockwise from p_hat_i to p_hat_{i+}, in [0, 2 pi).
 
     Args:
-        p_hat: (N, 2) positions relative to the target, in label order [m].
+        p_hat: (..., N, 2) positions relative to the target, in label order [m] (a recording's
+            (T, N, 2) too).
         plus: (N,) the index of each robot's i+ (default: the next label, i + 1 mod N).
     """
-    theta = np.arctan2(p_hat[:, 1], p_hat[:, 0])
-    following = np.roll(theta, -1) if plus is None else theta[plus]
+    theta = np.arctan2(p_hat[..., 1], p_hat[..., 0])
+    following = np.roll(theta, -1, axis=-1) if plus is None else theta[..., plus]
     return np.mod(following - theta, TWO_PI)
 
 

@@ -5,7 +5,17 @@ import numpy as np
 from formation_mj.geometry import pair_distances
 from formation_mj.kinds import produces
 from formation_mj.metrics import claim_on, max_or_nan, min_or_nan
+from formation_mj.papers.circle.law import ccw_angles
 from formation_mj.recording import RunResult
+
+
+def truth(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
+    """(T, N) alpha_i [rad] and ||p_hat_i|| [m] from the recorded positions, not the law's own
+    signals: a faulty sensor misleads the law, not the claims (without one they are the law's
+    numbers, to the bit)."""
+    p_hat = result.recording.columns["positions"] - np.array(result.spec.law.target)
+    radius = np.sqrt(p_hat[..., 0] * p_hat[..., 0] + p_hat[..., 1] * p_hat[..., 1])
+    return ccw_angles(p_hat), radius
 
 
 @produces(
@@ -19,10 +29,10 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     midpoints of wheeled robots, the pucks' centres otherwise) [m], ``zeno_bound`` the smallest
     lower bound (33)/(45) on the next inter-event time over the robots [s]."""
     cols, law = result.recording.columns, result.spec.law
-    alpha = cols["alpha"]
+    alpha, radius = truth(result)
     order = (alpha > 0).all(axis=1) & np.isclose(alpha.sum(axis=1), 2 * np.pi, rtol=0, atol=1e-9)
     return {
-        "radius_error": np.abs(cols["radius"] - law.radius).max(axis=1),
+        "radius_error": np.abs(radius - law.radius).max(axis=1),
         "spacing_error": np.abs(alpha - np.array(law.desired_angles)).max(axis=1),
         "ccw_order": order.astype(float),
         "min_pair_distance": pair_distances(cols["positions"]).min(axis=1),
@@ -120,7 +130,7 @@ def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, f
     return {
         "radius_error_final": float(series["radius_error"][-1]),
         "spacing_error_final_rad": float(series["spacing_error"][-1]),
-        "order_defect_max_rad": float(np.abs(cols["alpha"].sum(axis=1) - 2 * np.pi).max()),
+        "order_defect_max_rad": float(np.abs(truth(result)[0].sum(axis=1) - 2 * np.pi).max()),
         "min_pair_distance": float(series["min_pair_distance"].min()),
         "max_speed_m_s": float(np.linalg.norm(cols["commands"], axis=-1).max()),
         "zeno_bound_min_s": float(series["zeno_bound"].min()),

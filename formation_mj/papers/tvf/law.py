@@ -136,8 +136,10 @@ class TvfLaw(Law):
 
         Returns:
             (N, 2) commands [v m/s, w rad/s], and signals: ``front_points`` alpha_i and
-            ``front_points_desired`` alpha_i* (N, 2) [m],
-            ``error`` (N,) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m], ``field_active`` (N,).
+            ``front_points_desired`` alpha_i* (N, 2) [m] of the robots' true states, and
+            ``front_points_heard_desired`` of what each robot heard (the same without faults),
+            ``error`` (N,) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m] and
+            ``error_heard`` the same from what was heard, ``field_active`` (N,).
         """
         p, n, ell = self.p, self.leader, self.p.front_point
         theta, v, w = obs.poses[:, 2], obs.velocities[:, 0], obs.velocities[:, 1]
@@ -169,6 +171,14 @@ class TvfLaw(Law):
         m, dm, _ = p.leader(t)
         alpha_star[n], alpha_star_dot[n] = m, dm  # the leader tracks m(t), eq. (23)
         e = alpha - alpha_star  # eqs. (14)-(15)
+        # alpha_i* of every robot's true state, what Theorem 1's limit is about and the claims
+        # judge; the law acts on what it heard, the same without faults, stale under loss or delay
+        rc_true = np.column_stack(
+            [c[n] * cb[:, 0] - s[n] * cb[:, 1], s[n] * cb[:, 0] + c[n] * cb[:, 1]]
+        )
+        alpha_star_true = self.averaging @ alpha + mu * rc_true
+        alpha_star_true[n] = m
+        e_true = alpha - alpha_star_true
         beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
         u = -self.k * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
         command = np.empty_like(u)  # A_i^-1 u = [heading . u, normal . u / l]
@@ -176,8 +186,10 @@ class TvfLaw(Law):
         command[:, 1] = (c * u[:, 1] - s * u[:, 0]) / ell
         signals = {
             "front_points": alpha,
-            "front_points_desired": alpha_star,
-            "error": np.sqrt((e * e).sum(1)),
+            "front_points_desired": alpha_star_true,
+            "front_points_heard_desired": alpha_star,
+            "error": np.sqrt((e_true * e_true).sum(1)),
+            "error_heard": np.sqrt((e * e).sum(1)),
             "field_active": delta.any(axis=1),
         }
         return command, signals
