@@ -22,7 +22,8 @@ from formation_mj.errors import DivergenceError, FormationError, ScenarioError
 
 EXIT_STATUS = """exit status (run, bench, sweep):
   0    every claim that could be judged passed (n/a claims do not fail a run)
-  1    at least one claim failed, or a run diverged
+  1    at least one claim failed, or a run diverged (a degradation study's runs measure:
+       they do not count)
   2    bad input: one line naming the file and key; nothing is written
   130  interrupted (Ctrl-C); nothing half-written is left"""
 
@@ -271,6 +272,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(f"[study {k}/{len(studies)}] {study.command}: {len(study.jobs)} runs", flush=True)
             study.run(workers)
             print(f"[study {k}/{len(studies)}] done in {study.wall_s:.0f} s wall", flush=True)
+            raised = [r for r in study.rows if r["error"]]
+            if raised:  # a study measures, but a run that raised must not pass unseen
+                print(f"formation-mj: {study.spec.name}: {len(raised)} of {len(study.rows)} runs "
+                      f"raised; seed {raised[0]['seed']} at {' '.join(raised[0]['overrides'])}: "
+                      f"{raised[0]['error']}", file=sys.stderr, flush=True)  # fmt: skip
         groups = [g for s in specs if (g := group(s))]  # a scenario whose every run stopped: none
         pool = min(workers, max(len(jobs), *(len(s.jobs) for s in studies), 1))  # as it ran
         passed = report.write(

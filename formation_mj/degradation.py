@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from formation_mj.formatting import fmt
+from formation_mj.formatting import cell, fmt
 
 if TYPE_CHECKING:
     from formation_mj.spec import ScenarioSpec
@@ -35,7 +35,7 @@ def axis(grid: list[str]) -> tuple[str, list[float]] | None:
 def curves(rows: list[dict], key: str) -> dict[str, dict[str, np.ndarray]]:
     """Per claim, over the grid values in increasing order: ``x``, ``pass_rate`` (of the runs
     that judged it), ``median`` and ``worst`` margin, and ``errors`` (runs that raised, counted
-    as failing every claim)."""
+    as failing every claim). Where every run raised, one curve, ``(every run)``, of errors."""
     points: dict[float, list[dict]] = {}
     for r in rows:
         value = next(float(o.partition("=")[2]) for o in r["overrides"] if o.startswith(key + "="))
@@ -43,7 +43,12 @@ def curves(rows: list[dict], key: str) -> dict[str, dict[str, np.ndarray]]:
     xs = sorted(points)
     first = next((r for r in rows if r["claims"]), None)
     out = {}
-    for claim in [c["id"] for c in first["claims"]] if first else []:
+    if first is None:  # every run raised: the errors are the whole curve
+        errors = np.array([sum(bool(r["error"]) for r in points[x]) for x in xs])
+        nan = np.full(len(xs), np.nan)
+        return {"(every run)": {"x": np.array(xs), "pass_rate": np.zeros(len(xs)),
+                                "median": nan, "worst": nan, "errors": errors}}  # fmt: skip
+    for claim in [c["id"] for c in first["claims"]]:
         rate, median, worst, errors = [], [], [], []
         for x in xs:
             judged, failed = [], 0
@@ -118,6 +123,12 @@ def section(
         ]
         errors = int(next(iter(by_claim.values()))["errors"][k])
         lines.append(f"| {fmt(x)} | " + " | ".join(cells) + f" | {errors} |")
+    raised = [r for r in rows if r["error"]]
+    if raised:
+        first = raised[0]
+        lines += ["", f"{len(raised)} of {len(rows)} runs raised (counted as failing every "
+                  f"claim); the first, seed {first['seed']} at {' '.join(first['overrides'])}: "
+                  f"{cell(first['error'])}"]  # fmt: skip
     lines += ["", f"| claim | first {key} with a failing run | first {key} failing most runs |",
               "|---|---|---|"]  # fmt: skip
     for claim, b in break_points(by_claim).items():
@@ -229,8 +240,8 @@ class Study:
             f"from {s.run.seed} at each of {len(d.values)} points, {fmt(length)} s each, on the "
             f"{d.plant} plant; {self.wall_s:.0f} s wall on {min(workers, len(self.jobs))} "
             f"processes). Its rows: `{s.name}-sweep.json`, what that command writes as "
-            "`sweep.json`. A study measures: its failing runs are its result and do not fail "
-            "the suite.",
+            "`sweep.json` with `--out DIR`. A study measures: its failing runs are its result "
+            "and do not fail the suite.",
             "",
         )
         return section(self.rows, [d.grid], folder, png, f"Degradation study `{s.name}`", intro)

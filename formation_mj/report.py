@@ -168,8 +168,12 @@ def throughput_section(outcomes: list[Outcome]) -> list[str]:
 
 
 def first_trials(outcomes: list[Outcome]) -> list[Outcome]:
-    """A scenario's first trial (its file's seed) on each plant: what its section details."""
-    return [o for o in outcomes if o.result.first_trial]
+    """A scenario's first trial on each plant (its file's seed, or the next one where that run
+    stopped), from outcomes in plant-then-seed order: what its section details."""
+    firsts: dict[str, Outcome] = {}
+    for o in outcomes:
+        firsts.setdefault(o.result.plant, o)
+    return list(firsts.values())
 
 
 def trials_line(outcomes: list[Outcome]) -> list[str]:
@@ -185,13 +189,16 @@ def trials_line(outcomes: list[Outcome]) -> list[str]:
         which = (
             "; failing: " + ", ".join(f"`{k}` in {v}" for k, v in failed.items()) if failed else ""
         )
+        stopped = f" ({spec.run.trials - len(runs)} stopped)" * (len(runs) < spec.run.trials)
         parts.append(
-            f"{plant}: {sum(o.passed for o in runs)} of {len(runs)} pass every claim{which}"
+            f"{plant}: {sum(o.passed for o in runs)} of {spec.run.trials} pass every claim"
+            f"{stopped}{which}"
         )
     seeds = f"seeds {spec.run.seed} to {spec.run.seed + spec.run.trials - 1}"
+    shown = sorted({o.result.seed for o in first_trials(outcomes)})
     return [
         f"{spec.run.trials} trials per plant ({seeds}); the table above and those below are "
-        f"seed {spec.run.seed}'s. " + ". ".join(parts) + "."
+        f"seed {' and '.join(map(str, shown))}'s. " + ". ".join(parts) + "."
     ]
 
 

@@ -515,7 +515,8 @@ class Degradation(Frozen):
     """A degradation study: the scenario swept along one numeric key (a fault's loss probability,
     a delay) on one plant over many seeds, as each claim's pass rate and margin against that key
     (``degradation.py``). ``bench`` runs it in place of the scenario's own runs; it is the sweep
-    ``formation-mj sweep NAME --plant PLANT --seeds SEEDS --grid KEY=VALUES``.
+    ``formation-mj sweep NAME --plant PLANT --seeds SEEDS --seed-start RUN_SEED --grid
+    KEY=VALUES``; ``run.trials`` does not enter it.
 
     Attributes:
         key: a scenario key, as ``--set`` names it (``faults.loss``).
@@ -528,6 +529,13 @@ class Degradation(Frozen):
     values: tuple[Annotated[int, Strict()] | Finite, ...] = Field(min_length=2)
     plant: PlantName
     seeds: Annotated[int, Strict(), Field(ge=1, le=1000)] = 20
+
+    @field_validator("key")
+    @classmethod
+    def _swept(cls, key: str) -> str:
+        if key.strip() == "run.trials":  # as sweep --grid: a sweep's runs are its seeds
+            raise ConfigError("degradation.key", "run.trials is bench's; a study runs its seeds")
+        return key
 
     @field_validator("values")
     @classmethod

@@ -99,8 +99,9 @@ def load(
             try:
                 load(name_or_path, (*overrides, f"{d.key}={value}"), study=False)
             except ScenarioError as exc:
-                value_at_fault = exc.key == d.key and exc.message != "unknown key"
-                table = "degradation.values" if value_at_fault else "degradation.key"
+                # the key's fault where it names nothing there; else the value's
+                no_such = exc.message in ("unknown key", "is not a table", "index out of range")
+                table = "degradation.key" if no_such else "degradation.values"
                 error = ScenarioError(source, table, f"{d.key} = {value}: {exc.key}: {exc.message}")
                 raise _named(error, overridden) from None
     return spec.model_copy(update={"source": source})

@@ -86,7 +86,7 @@ def _one(job: Job) -> dict:
     return _row(
         job,
         lambda: run(
-            spec_mod.load(job.scenario, job.overrides),
+            spec_mod.load(job.scenario, job.overrides, study=False),
             job.plant,
             seed=job.seed,
             duration=job.duration,
@@ -98,7 +98,7 @@ def _batch_of(job: Job) -> Callable | None:
     """The batch hook of a job's paper, where it has one for the job's plant (the ideal one)."""
     if job.plant != "ideal":
         return None
-    return PAPERS[spec_mod.load(job.scenario, job.overrides).law.kind].batch
+    return PAPERS[spec_mod.load(job.scenario, job.overrides, study=False).law.kind].batch
 
 
 def _batched(jobs: list[Job]) -> "list[RunResult] | None":
@@ -108,7 +108,7 @@ def _batched(jobs: list[Job]) -> "list[RunResult] | None":
         batch = _batch_of(jobs[0])
         if batch is None:
             return None
-        specs = {j.overrides: spec_mod.load(j.scenario, j.overrides) for j in jobs}
+        specs = {j.overrides: spec_mod.load(j.scenario, j.overrides, study=False) for j in jobs}
         if len({s.law.kind for s in specs.values()}) > 1:  # a grid that changes the paper
             return None
         results = batch(
@@ -164,7 +164,7 @@ def plan(
     specs = []
     for point in points:  # validate every grid point up front: nothing runs on bad input
         try:
-            s = spec_mod.load(scenario, (*overrides, *point))
+            s = spec_mod.load(scenario, (*overrides, *point), study=False)
         except ScenarioError as exc:  # a grid point is --grid's value, not --set's
             source = exc.source
             for text in point:

@@ -274,3 +274,31 @@ def test_the_papers_own_model_is_zeno_for_a_robot_other_than_m():
     tau_33 = 2 * np.pi * 0.5 / (0.4 * (math.sqrt(6) * 1.5 * math.exp(abs(ZENO_L[2])) + 0.5)
                                 * norm_upsilon_lt / gamma.min())  # fmt: skip
     assert tau_33 > 100 * accumulation  # (33) at R3's l_i: 0.58 s
+
+
+def test_the_zeno_margin_at_m_keeps_the_intervals_its_events_open():
+    from formation_mj.papers.circle.metrics import zeno_margin
+
+    times = [np.array([0.01, 0.02]), np.array([0.02])]
+    bounds = [np.array([0.005, 0.05, 0.001]), np.array([0.0, 0.3])]
+    scope = [np.array([True, False, True]), np.array([True, True])]  # robot 1's second: not m
+    out = zeno_margin(times, bounds, 0.01, scope)
+    assert out["zeno_margin_s"] == pytest.approx(0.015, abs=1e-15)  # the -0.02 one is left out
+    assert out["zeno_informative_events"] == 0 and out["zeno_violations"] == 0
+    assert zeno_margin(times, bounds, 0.01)["zeno_violations"] == 1
+
+
+def test_each_event_knows_whether_its_robot_was_m():
+    """The law's flag at each event is m = argmax_j |gamma_j delta_bar_j| of the deltas recorded
+    at that sample (every sample recorded here)."""
+    s = spec.load("circle-et-uniform", ["run.record_period=0.01"])
+    r = run(s, "ideal", duration=3.0)
+    cols = r.recording.columns
+    lt = spacing_laplacian(np.array(s.law.desired_angles))
+    gamma = np.sqrt(left_null_vector(lt))
+    delta = cols["alpha"] / np.array(s.law.desired_angles)
+    m = np.argmax(np.abs(gamma * (delta @ lt.T)), axis=1)
+    flags = r.counts["event_is_m"]
+    for i in range(s.robots.n):
+        np.testing.assert_array_equal(flags[i], m[cols["event"][:, i]] == i)
+    assert sum(f.sum() for f in flags) > 0

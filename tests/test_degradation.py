@@ -127,6 +127,9 @@ BAD = [
     ("values = [0.0, 0.5]", 'values = ["none", "half"]', "degradation.values"),
     ('plant = "ideal"', 'plant = "mujoco"', "degradation.plant"),
     ("seeds = 2", "seeds = 0", "degradation.seeds"),
+    ('key = "faults.loss"', 'key = "run.trials"', "degradation.key"),
+    ('key = "faults.loss"', 'key = "law.desired_angles.9"', "degradation.key"),
+    ('key = "faults.loss"', 'key = "law.sigma"', "degradation.values"),  # sigma 0 is refused
     ("seeds = 2", "seeds = 2\nworkers = 4", "degradation.workers"),
 ]
 
@@ -154,3 +157,50 @@ def test_every_shipped_study_sweeps_its_fault_from_zero():
     for d in studies.values():
         assert d.seeds >= 20 and d.values[0] == 0
         assert d.values[-1] == {"faults.loss": 0.5, "faults.delay": 20}[d.key]
+
+
+def test_a_study_whose_every_run_raised_says_so(toys, monkeypatch, capsys):
+    """The curves are the errors, the report names the first, and stderr says it too."""
+    from formation_mj import sweep
+    from formation_mj.errors import DivergenceError
+
+    def broken(*args, **kwargs):
+        raise DivergenceError("ideal plant diverged at t = 0.1 s, robot R2")
+
+    monkeypatch.setattr(sweep, "run", broken)
+    (toys / "scenarios" / "toy-plain.toml").unlink()
+    out = toys / "bench"
+    argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--no-figures"]
+    assert main([*argv, "--out", str(out)]) == 0  # a study measures
+    assert "4 runs raised" in capsys.readouterr().err.replace("4 of 4", "4")
+    (study,) = json.loads((out / "report.json").read_text())["degradation"]
+    assert study["curves"]["(every run)"]["errors"] == [2, 2]
+    assert study["curves"]["(every run)"]["pass_rate"] == [0.0, 0.0]
+    md = (out / "report.md").read_text()
+    assert "4 of 4 runs raised" in md and "robot R2" in md
+
+
+def test_a_scenario_whose_first_trial_stopped_is_shown_by_its_next(builtins, tmp_path, monkeypatch):
+    """run.trials = 2 and seed 0 diverges: the section details seed 1, the trials line counts the
+    stopped run, and the suite fails."""
+    from formation_mj import runner
+    from formation_mj.errors import DivergenceError
+
+    text = PLAIN.replace("{kept}", KEPT).replace('"toy-plain"', '"toy-trials"')
+    builtins({"toy-trials": text + "\n[run]\ntrials = 2\n"}, "circle-et-uniform")
+    real = runner.run
+
+    def seed_0_diverges(s, plant, seed=None, **kwargs):
+        if seed == 0:
+            raise DivergenceError("ideal plant diverged at t = 0.1 s, robot R2")
+        return real(s, plant, seed=seed, **kwargs)
+
+    monkeypatch.setattr(runner, "run", seed_0_diverges)
+    out = tmp_path / "bench"
+    argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--out", str(out)]
+    assert main(argv) == 1
+    report = json.loads((out / "report.json").read_text())
+    assert [r["seed"] for g in report["scenarios"] for r in g["runs"]] == [1]
+    assert [(r["scenario"], r["seed"]) for r in report["stopped"]] == [("toy-trials", 0)]
+    md = (out / "report.md").read_text()
+    assert "are seed 1's" in md and "of 2 pass every claim (1 stopped)" in md

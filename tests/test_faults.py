@@ -136,8 +136,9 @@ def test_degradation_curves_count_errors_as_failures_and_find_the_break_points(t
 
 def test_the_claims_judge_the_truth_and_the_law_acts_on_what_it_heard_or_sensed():
     """Seed 000 under a sensor bias: the law's own alpha is off, the claims' spacing is the true
-    one. Seed 001 under a delay: the law's error (from stale neighbours) is not the formation's
-    true error. Without faults the two are the same numbers, to the bit."""
+    one. Seed 001 under a delay or a sensor bias: the law's error (from stale neighbours, or its
+    own wrong pose) is not the formation's true error. Without faults they are the same numbers,
+    to the bit."""
     from formation_mj.evaluate import judge
     from formation_mj.papers.circle.law import ccw_angles
     from formation_mj.papers.circle.metrics import signals
@@ -150,8 +151,16 @@ def test_the_claims_judge_the_truth_and_the_law_acts_on_what_it_heard_or_sensed(
         spacing = np.abs(true_alpha - np.array(law.desired_angles)).max(axis=1)
         np.testing.assert_array_equal(signals(r)["spacing_error"], spacing)
         assert np.array_equal(cols["alpha"], true_alpha) is same
-    for sets, same in (((), True), (["faults.delay=20"], False)):
+    from formation_mj.papers.tvf.metrics import true_errors
+
+    sensor = ["faults.robots=[{robot = 2, fault = 'sensor', bias = [0.2, 0.0]}]"]
+    for sets in ((), ["faults.delay=20"], sensor):
         o = judge(run(spec.load("tvf-quadrifolium", sets), "mujoco", duration=3.0))
         cols = o.result.recording.columns
-        assert np.array_equal(cols["error"], cols["error_heard"]) is same
-    assert np.abs(cols["error"] - cols["error_heard"]).max() > 0.01  # stale by 0.2 s: centimetres
+        truth = true_errors(o.result)  # from the recorded poses
+        np.testing.assert_array_equal(o.series["formation_error"], np.delete(truth, 4, 1).max(1))
+        # the law's error, from the poses it sensed: the truth unless the sensor lies
+        assert np.array_equal(cols["error"], truth) is (sets != sensor)
+        stale = np.abs(cols["error"] - cols["error_heard"]).max()  # from what it heard
+        late = sets == ["faults.delay=20"]
+        assert stale > 0.01 if late else stale < 1e-12  # stale by 0.2 s: centimetres

@@ -6,38 +6,15 @@ import numpy as np
 from formation_mj.errors import ConfigError
 from formation_mj.geometry import min_front_point_gap
 from formation_mj.kinds import PaperKind
-from formation_mj.leaders import Quadrifolium
 from formation_mj.papers.tvf import metrics
 from formation_mj.papers.tvf.config import TvfConfig
-from formation_mj.papers.tvf.law import TvfLaw, TvfParams
+from formation_mj.papers.tvf.law import TvfLaw, params
 from formation_mj.schema import Robots
 
 
 def build(law: TvfConfig, robots: Robots, period: float, rng: np.random.Generator) -> TvfLaw:
     """Laws (23)-(24) with the parameters of the file (1-based there, 0-based here)."""
-    n = robots.n
-    graph = law.graph(n)
-    c_sum = np.zeros((n, 2))
-    for e in law.edges:
-        c_sum[e.to - 1] += e.c
-    g = graph.in_degree
-    c_bar = np.divide(c_sum, g[:, None], out=np.zeros_like(c_sum), where=g[:, None] > 0)
-    return TvfLaw(
-        TvfParams(
-            graph=graph,
-            c_bar=c_bar,
-            c_max=max(float(np.hypot(*e.c)) for e in law.edges),
-            front_point=law.front_point,
-            k_m=law.k_m,
-            k_f=law.k_f,
-            d=law.d,
-            epsilon_factor=law.epsilon_factor,
-            leader=Quadrifolium(law.quadrifolium_amplitude, 2 * np.pi / law.quadrifolium_period),
-            mu_amplitude=law.mu_amplitude,
-        ),
-        period,
-        rng,
-    )
+    return TvfLaw(params(law, robots.n), period, rng)
 
 
 def arrange(law: TvfConfig, robots: Robots, poses: np.ndarray, rng: np.random.Generator):

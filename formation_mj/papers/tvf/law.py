@@ -13,6 +13,7 @@ message arrives in the sample it is sent, and the law is the paper's.
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from formation_mj.kinds import Law
 from formation_mj.leaders import Quadrifolium
 from formation_mj.network import Network
 from formation_mj.observations import PoseObservation
+
+if TYPE_CHECKING:
+    from formation_mj.papers.tvf.config import TvfConfig
 
 # The unstable counter-clockwise focus of eq. (21): [[1, -1], [1, 1]] (alpha_i - alpha_j).
 FOCUS = np.array([[1.0, -1.0], [1.0, 1.0]])
@@ -72,6 +76,40 @@ class TvfParams:
         k = np.full(self.graph.n, self.k_f)
         k[self.graph.leader] = self.k_m
         return k
+
+
+def params(law: "TvfConfig", n: int) -> TvfParams:
+    """The law's parameters from the file's ``[law]`` table (1-based there, 0-based here)."""
+    graph = law.graph(n)
+    c_sum = np.zeros((n, 2))
+    for e in law.edges:
+        c_sum[e.to - 1] += e.c
+    g = graph.in_degree
+    c_bar = np.divide(c_sum, g[:, None], out=np.zeros_like(c_sum), where=g[:, None] > 0)
+    return TvfParams(
+        graph=graph,
+        c_bar=c_bar,
+        c_max=max(float(np.hypot(*e.c)) for e in law.edges),
+        front_point=law.front_point,
+        k_m=law.k_m,
+        k_f=law.k_f,
+        d=law.d,
+        epsilon_factor=law.epsilon_factor,
+        leader=Quadrifolium(law.quadrifolium_amplitude, 2 * np.pi / law.quadrifolium_period),
+        mu_amplitude=law.mu_amplitude,
+    )
+
+
+def formation_targets(
+    p: TvfParams, t: float, alpha: np.ndarray, cn: float, sn: float
+) -> np.ndarray:
+    """(N, 2) alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji, eq. (7) and
+    §2.3, from front points ``alpha`` and the leader's heading (cos, sin); the leader's is m(t)."""
+    cb = p.c_bar
+    rc = np.column_stack([cn * cb[:, 0] - sn * cb[:, 1], sn * cb[:, 0] + cn * cb[:, 1]])
+    star = p.graph.averaging @ alpha + p.mu(t)[0] * rc
+    star[p.graph.leader] = p.leader(t)[0]
+    return star
 
 
 def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
@@ -136,8 +174,9 @@ class TvfLaw(Law):
 
         Returns:
             (N, 2) commands [v m/s, w rad/s], and signals: ``front_points`` alpha_i and
-            ``front_points_desired`` alpha_i* (N, 2) [m] of the robots' true states, and
-            ``front_points_heard_desired`` of what each robot heard (the same without faults),
+            ``front_points_desired`` alpha_i* (N, 2) [m] of every robot's state at the sample
+            (as sensed), and ``front_points_heard_desired`` of what each robot heard (the same
+            without faults),
             ``error`` (N,) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m] and
             ``error_heard`` the same from what was heard, ``field_active`` (N,).
         """
@@ -171,13 +210,10 @@ class TvfLaw(Law):
         m, dm, _ = p.leader(t)
         alpha_star[n], alpha_star_dot[n] = m, dm  # the leader tracks m(t), eq. (23)
         e = alpha - alpha_star  # eqs. (14)-(15)
-        # alpha_i* of every robot's true state, what Theorem 1's limit is about and the claims
-        # judge; the law acts on what it heard, the same without faults, stale under loss or delay
-        rc_true = np.column_stack(
-            [c[n] * cb[:, 0] - s[n] * cb[:, 1], s[n] * cb[:, 0] + c[n] * cb[:, 1]]
-        )
-        alpha_star_true = self.averaging @ alpha + mu * rc_true
-        alpha_star_true[n] = m
+        # alpha_i* of every robot's state at this sample, what Theorem 1's limit is about; the law
+        # acts on what it heard, the same without faults, stale under loss or delay (the claims
+        # judge the recorded truth: metrics.true_errors)
+        alpha_star_true = formation_targets(p, t, alpha, c[n], s[n])
         e_true = alpha - alpha_star_true
         beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
         u = -self.k * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1

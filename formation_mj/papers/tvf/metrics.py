@@ -5,6 +5,7 @@ import numpy as np
 from formation_mj.geometry import pair_distances
 from formation_mj.kinds import produces
 from formation_mj.metrics import max_or_nan
+from formation_mj.papers.tvf.law import formation_targets, params
 from formation_mj.recording import RunResult
 
 
@@ -15,7 +16,7 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
     bodies) [m]."""
     cols = result.recording.columns
     leader = result.spec.law.leader - 1
-    error = cols["error"]
+    error = true_errors(result)
     followers = np.delete(error, leader, axis=1)
     return {
         "leader_error": error[:, leader],
@@ -23,6 +24,23 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
         "min_pair_distance": pair_distances(cols["front_points"]).min(axis=1),
         "min_axle_distance": pair_distances(cols["poses"][..., :2]).min(axis=1),
     }
+
+
+def true_errors(result: RunResult) -> np.ndarray:
+    """(T, N) ||alpha_i - alpha_i*|| of the recorded poses (the leader's: ||alpha_n - m||) [m]:
+    the truth the claims judge, whatever a faulty sensor or a stale message made the law believe
+    (without faults, the law's ``error`` to the bit)."""
+    law, poses = result.spec.law, result.recording.columns["poses"]
+    p = params(law, result.spec.robots.n)
+    c, s = np.cos(poses[..., 2]), np.sin(poses[..., 2])
+    alpha = np.empty((*poses.shape[:2], 2))
+    alpha[..., 0] = poses[..., 0] + law.front_point * c  # eq. (2), as the law computes it
+    alpha[..., 1] = poses[..., 1] + law.front_point * s
+    n, errors = p.graph.leader, np.empty(poses.shape[:2])
+    for k, t in enumerate(result.recording.t):
+        e = alpha[k] - formation_targets(p, float(t), alpha[k], c[k, n], s[k, n])
+        errors[k] = np.sqrt((e * e).sum(1))
+    return errors
 
 
 def settling_time(result: RunResult) -> float:
