@@ -222,6 +222,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     # a scenario with a [degradation] table is its study: a sweep, planned (validated) now
     studies = [degradation.Study.of(s, args.duration) for s in loaded if s.degradation]
     specs = [s for s in loaded if not s.degradation]
+    by_name = {s.name: s for s in specs}
     jobs = [
         (s.name, plant, args.duration, s.run.seed + trial)
         for s in specs
@@ -265,9 +266,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 _bench_line(outcome, len(done) + len(stopped), len(jobs), start)
                 name = outcome.result.spec.name
             left[name] -= 1
-            s = next(s for s in specs if s.name == name)
-            if not left[name] and not args.no_figures and group(s):  # drawn while the pool runs
-                drawn[name] = report.figures_of(group(s), folder)
+            runs = group(by_name[name])
+            if not left[name] and not args.no_figures and runs:  # drawn while the pool runs
+                drawn[name] = report.figures_of(runs, folder)
         for k, study in enumerate(studies, 1):
             print(f"[study {k}/{len(studies)}] {study.command}: {len(study.jobs)} runs", flush=True)
             study.run(workers)

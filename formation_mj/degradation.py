@@ -42,13 +42,10 @@ def curves(rows: list[dict], key: str) -> dict[str, dict[str, np.ndarray]]:
         points.setdefault(value, []).append(r)
     xs = sorted(points)
     first = next((r for r in rows if r["claims"]), None)
+    # where every run raised, one curve of them: each run fails it, as it fails every claim
+    ids = [c["id"] for c in first["claims"]] if first else ["(every run)"]
     out = {}
-    if first is None:  # every run raised: the errors are the whole curve
-        errors = np.array([sum(bool(r["error"]) for r in points[x]) for x in xs])
-        nan = np.full(len(xs), np.nan)
-        return {"(every run)": {"x": np.array(xs), "pass_rate": np.zeros(len(xs)),
-                                "median": nan, "worst": nan, "errors": errors}}  # fmt: skip
-    for claim in [c["id"] for c in first["claims"]]:
+    for claim in ids:
         rate, median, worst, errors = [], [], [], []
         for x in xs:
             judged, failed = [], 0

@@ -100,14 +100,20 @@ def params(law: "TvfConfig", n: int) -> TvfParams:
     )
 
 
+def rotated(c_bar: np.ndarray, cn, sn) -> np.ndarray:
+    """(N, 2) R(theta_n) c_bar_i, eq. (8), for the leader's heading as each robot has it (cos and
+    sin, scalars or (N,))."""
+    return np.column_stack(
+        [cn * c_bar[:, 0] - sn * c_bar[:, 1], sn * c_bar[:, 0] + cn * c_bar[:, 1]]
+    )
+
+
 def formation_targets(
     p: TvfParams, t: float, alpha: np.ndarray, cn: float, sn: float
 ) -> np.ndarray:
     """(N, 2) alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji, eq. (7) and
     §2.3, from front points ``alpha`` and the leader's heading (cos, sin); the leader's is m(t)."""
-    cb = p.c_bar
-    rc = np.column_stack([cn * cb[:, 0] - sn * cb[:, 1], sn * cb[:, 0] + cn * cb[:, 1]])
-    star = p.graph.averaging @ alpha + p.mu(t)[0] * rc
+    star = p.graph.averaging @ alpha + p.mu(t)[0] * rotated(p.c_bar, cn, sn)
     star[p.graph.leader] = p.leader(t)[0]
     return star
 
@@ -198,8 +204,7 @@ class TvfLaw(Law):
         # R(theta_n) as each follower heard it, and dR/dt = R(theta_n) [[0, -1], [1, 0]] w_n (10)
         cn, sn, wn = np.cos(heard[:, n, 4]), np.sin(heard[:, n, 4]), heard[:, n, 5]
         cn[n], sn[n], wn[n] = c[n], s[n], w[n]  # the leader knows its own
-        cb = p.c_bar
-        rc = np.column_stack([cn * cb[:, 0] - sn * cb[:, 1], sn * cb[:, 0] + cn * cb[:, 1]])
+        rc = rotated(p.c_bar, cn, sn)
         drc = np.column_stack([-rc[:, 1], rc[:, 0]]) * wn[:, None]
         mu, dmu = p.mu(t)
         # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
