@@ -9,15 +9,12 @@ scenario's ``[law]`` table. NumPy and the standard library only.
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, Protocol
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
 from formation_mj.observations import Observation
 from formation_mj.recording import Outcome, Recording, RunResult
-
-if TYPE_CHECKING:  # the scenario's validated spec; this module never needs pydantic itself
-    from formation_mj.schema import ScenarioSpec
 
 Signals = dict[str, np.ndarray]
 Progress = Callable[[float], None]
@@ -141,15 +138,14 @@ class PaperKind:
         report_rows: (label, metric names) rows of the report's cost table.
         report_tables: ``(groups) -> markdown lines`` of extra report sections over this paper's
             scenarios (each group: one scenario's outcomes, one per plant).
-        batch: ``(specs, seeds, duration) -> results``: runs many scenarios (one per job: spec,
-            seed, duration [s] or None for each file's own) on the ideal plant at once, as one
-            vectorised integration; each RunResult must be bit for bit what
-            ``runner.run(spec, 'ideal', seed, duration)`` returns, apart from ``wall_time_s``.
-            A sweep gives it chunks of its jobs (``sweep.CHUNK``), and runs a chunk one by one
-            where it raises. None: runs one by one.
         sweep_report: ``(rows, plan, folder) -> markdown lines`` of the paper's own section of a
             sweep's report (``sweep.md``), from the sweep's rows and its plan (``sweep.plan``),
             drawing any figures it names into ``folder``; None for the generic table alone.
+        batched: whether its law is over a run axis: ``build`` gives a law of one run whose
+            class joins runs with ``stack(laws)`` (raising ValueError for runs it cannot join)
+            and reports each run's counts with ``summaries()``, its arrays (R, N, ...), and its
+            team's plants hold R runs (``plants.mobile``); then every run of it, single or many,
+            is ``batch.run``'s: R runs one law call per period, each run bit for bit its own.
     """
 
     name: str
@@ -165,8 +161,8 @@ class PaperKind:
     loop: Callable[[Any, str], Loop | None] = _sampled
     report_rows: tuple[tuple[str, tuple[str, ...]], ...] = ()
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
-    batch: Callable[[list["ScenarioSpec"], list[int], float | None], list[RunResult]] | None = None
     sweep_report: Callable[[list[dict], dict, Path], list[str]] | None = None
+    batched: bool = False
 
     @property
     def team(self) -> Literal["mobile", "arms", "track"]:

@@ -4,6 +4,7 @@ Seeds come from one tree: ``SeedSequence(seed)`` spawns a fixed list of named st
 stream never changes the bits of another, and the same seed gives the same bits.
 """
 
+import dataclasses
 import functools
 import math
 import os
@@ -81,17 +82,23 @@ def sampled(
     rec: Recording,
     progress: Progress | None,
     faults: Injector | None = None,
+    stopped: dict[int, DivergenceError] | None = None,
 ) -> None:
     """The digital loop: observe, command, hold over one period, record; every control period.
 
-    Robot faults sit between the plant and the law: the law reads what a faulty sensor says and a
-    stopped robot's plant gets zero; the recording keeps the true state and the applied command.
-    The wall time of each phase is summed into ``rec.phases`` (five clock reads a period)."""
+    The one loop of every sampled run, whatever the number of runs it holds: a batched plant's
+    arrays have the run axis first, and its ``advance`` returns the runs that diverged in the
+    period, which go into ``stopped`` (the loop ends once every run has stopped); a plant of one
+    run raises instead. Robot faults sit between the plant and the law: the law reads what a
+    faulty sensor says and a stopped robot's plant gets zero; the recording keeps the true state
+    and the applied command. The wall time of each phase is summed into ``rec.phases`` (five clock
+    reads a period)."""
     steps = len(rec.t)
     tick = max(1, steps // 100)
     times = rec.t.tolist()  # Python floats: the law's t
     clock = time.perf_counter
     observe = decide = actuate = record = physics = 0.0
+    runs = getattr(plant, "runs", 1)  # a plant of one run raises on divergence instead
     t0 = clock()
     for k in range(steps):
         obs = plant.observe()
@@ -112,7 +119,7 @@ def sampled(
             signals = {"commands": command, **signals}
         rec.write(k, {**columns(obs), "demand_ratio": ratio, **signals})
         t4 = clock()
-        plant.advance()
+        failed = plant.advance()
         t5 = clock()
         observe += t1 - t0
         decide += t2 - t1
@@ -120,6 +127,10 @@ def sampled(
         record += t4 - t3
         physics += t5 - t4
         t0 = t5
+        if failed:
+            stopped.update(failed)
+            if len(stopped) == runs:
+                break
         if progress is not None and k % tick == 0:
             progress(k / steps)
     rec.phases.update(
@@ -127,8 +138,34 @@ def sampled(
     )
 
 
-def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
-    """The law and the plant of one run, the robots at their initial state.
+class OneRun:
+    """A batched plant holding one run, as a law of one run sees it (the papers whose laws are
+    not over a run axis yet): the run axis dropped from what it observes, added to what it is
+    sent, and a divergence raised."""
+
+    def __init__(self, sim) -> None:
+        self.sim = sim
+
+    def __getattr__(self, attr: str):
+        return getattr(self.sim, attr)
+
+    def observe(self):
+        obs = self.sim.observe()
+        rows = {k: v[0] for k, v in vars(obs).items() if isinstance(v, np.ndarray)}
+        return dataclasses.replace(obs, **rows)
+
+    def actuate(self, command: np.ndarray) -> np.ndarray:
+        return self.sim.actuate(np.asarray(command)[None])[0]
+
+    def advance(self) -> None:
+        if failed := self.sim.advance():
+            raise failed[0]
+
+
+def prepare(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, np.ndarray, dict]:
+    """The law of one run (a batch of one, where its paper's law is batched), its robots'
+    initial state, in the law's order, with the run's message faults configured, and its seed
+    tree (``seed_streams``).
 
     Raises:
         ScenarioError: the robots or periods do not fit the law or the plant.
@@ -141,9 +178,6 @@ def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
         law = paper.build(spec.law, spec.robots, period, rngs["network"])
         state = team.initial_state(spec.robots, rngs)
         state = paper.arrange(spec.law, spec.robots, state, rngs["initial_poses"])
-        sim = team.build(
-            spec.robots, plant, period, spec.run.period_key(plant), state, law.command, rngs
-        )
     except ConfigError as exc:
         raise ScenarioError(spec.source, exc.key, exc.message) from None
     if spec.faults.communication:  # message faults are the communication layer's
@@ -153,6 +187,41 @@ def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
                 spec.source, "faults", f"law kind {spec.law.kind!r} sends no messages to lose"
             )
         network.configure(spec.faults, period)
+    return law, state, rngs
+
+
+def build_plant(specs: list[ScenarioSpec], plant: str, states: list, command: str,
+                rngs: list[dict], threads: int = 1) -> Plant:  # fmt: skip
+    """The plant of the runs ``specs`` (one, where its team is not batched), their robots at
+    ``states``, with their seed trees ``rngs`` (a plant's own noise).
+
+    Raises:
+        ScenarioError: the robots or periods do not fit the plant.
+    """
+    first = specs[0]
+    team = plants.team(PAPERS[first.law.kind].team)
+    period, key = first.run.period(plant), first.run.period_key(plant)
+    try:
+        if getattr(team, "BATCHED", False):
+            return team.build([s.robots for s in specs], plant, period, key, states, command,
+                              threads)  # fmt: skip
+        (state,), (own,) = states, rngs
+        return team.build(first.robots, plant, period, key, state, command, own)
+    except ConfigError as exc:
+        raise ScenarioError(first.source, exc.key, exc.message) from None
+
+
+def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
+    """The law and the plant of one run, the robots at their initial state, as a law of one run
+    sees them.
+
+    Raises:
+        ScenarioError: the robots or periods do not fit the law or the plant.
+    """
+    law, state, rngs = prepare(spec, plant, seed)
+    sim = build_plant([spec], plant, [state], law.command, [rngs])
+    if getattr(plants.team(PAPERS[spec.law.kind].team), "BATCHED", False):
+        sim = OneRun(sim)
     return law, sim
 
 
@@ -182,6 +251,13 @@ def run(
     if plant not in spec.plants:
         raise ScenarioError(spec.source, "plants", f"plant {plant!r} is not offered here")
     seed = spec.run.seed if seed is None else seed
+    if PAPERS[spec.law.kind].batched:  # a batch of one: the one loop of many runs
+        from formation_mj import batch
+
+        (outcome,) = batch.run([spec], plant, [seed], duration, progress, baseline)
+        if isinstance(outcome, Exception):
+            raise outcome
+        return outcome
     steps = control_steps(spec, plant, duration)
     asked, duration = duration, spec.run.duration if duration is None else duration
     period = spec.run.period(plant)
@@ -192,7 +268,7 @@ def run(
     if any(f.fault != "silent" for f in spec.faults.robots):
         if own is not None:
             raise ScenarioError(spec.source, "faults.robots", "this law runs its own loop")
-        injector = Injector(spec.faults, period, seed_streams(seed)["faults"])
+        injector = Injector([spec.faults], period, [seed_streams(seed)["faults"]])
     loop = own or functools.partial(sampled, faults=injector)
     start = time.perf_counter()
     try:

@@ -5,21 +5,26 @@ Each run is independent and seeded from its own root seed, so a sweep's rows are
 the number of workers, the backend, and the order in which they finish. Only claims and scalar
 metrics travel back from the workers. A run that diverges or raises is a row with its error; the
 sweep goes on. With a journal, every finished row is on disk as soon as it arrives, so an
-interrupted sweep resumes with nothing lost and nothing run twice. A paper with a ``batch`` hook
-runs the ideal plant's jobs in chunks of ``CHUNK``, each one vectorised integration.
+interrupted sweep resumes with nothing lost and nothing run twice. A paper whose law is over a run
+axis runs its jobs in chunks of at most ``CHUNK``, each chunk one batch (``batch.run``) per plant
+model and length.
 """
 
+import collections
 import contextlib
 import itertools
 import json
 import logging
 import multiprocessing
 import os
+import reprlib
 import signal
 import sys
 import threading
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from multiprocessing.pool import ExceptionWithTraceback, MaybeEncodingError
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -35,8 +40,8 @@ if TYPE_CHECKING:
 
 PLAN = "plan.json"  # what the sweep runs: resuming needs the same plan
 JOURNAL = "runs.jsonl"  # one finished row per line, in the order they finished
-# Jobs per chunk of a paper's batch hook. A chunk is jobs k // CHUNK (those still to do): the same
-# whatever the workers or the backend, so that a batch sees the same jobs in every sweep of a plan.
+# Most jobs in one work item of a paper that runs many runs as one: one batch (the engine splits a
+# batch whose recording would not fit).
 CHUNK = 64
 
 
@@ -94,52 +99,69 @@ def _one(job: Job) -> dict:
     )
 
 
-def _batch_of(job: Job) -> Callable | None:
-    """The batch hook of a job's paper, where it has one for the job's plant (the ideal one)."""
-    if job.plant != "ideal":
-        return None
-    return PAPERS[spec_mod.load(job.scenario, job.overrides, study=False).law.kind].batch
+def _batched_paper(job: Job) -> bool:
+    """Whether a job's paper runs many runs as one (``PaperKind.batched``)."""
+    return PAPERS[spec_mod.load(job.scenario, job.overrides, study=False).law.kind].batched
 
 
-def _batched(jobs: list[Job]) -> "list[RunResult] | None":
-    """The jobs' runs as one call of their paper's batch hook; None where it has none for them, or
-    where it raised (the jobs then run one by one, each failing run a row with its own error)."""
+def _batched(jobs: list[Job]) -> "list[RunResult | Exception | None]":
+    """The jobs' runs as batches (``batch.run``), one per ``batch.key`` among them: each job's
+    RunResult, or the error that stopped its run; None for the jobs of a batch that could not be
+    run as one (they then run one by one, each failing run a row with its own error)."""
+    from formation_mj import batch
+
+    out: list = [None] * len(jobs)
     try:
-        batch = _batch_of(jobs[0])
-        if batch is None:
-            return None
+        if not _batched_paper(jobs[0]):
+            return out
         specs = {j.overrides: spec_mod.load(j.scenario, j.overrides, study=False) for j in jobs}
-        if len({s.law.kind for s in specs.values()}) > 1:  # a grid that changes the paper
-            return None
-        results = batch(
-            [specs[j.overrides] for j in jobs], [j.seed for j in jobs], jobs[0].duration
-        )
     except Exception:
-        return None
-    return results if len(results) == len(jobs) else None
+        return out
+    first = jobs[0]
+    for group in batch.group(jobs, lambda j: batch.key(specs[j.overrides], j.plant, j.duration)):
+        members = [jobs[i] for i in group]
+        try:
+            results = batch.run(
+                [specs[j.overrides] for j in members], first.plant, [j.seed for j in members],
+                first.duration,
+            )  # fmt: skip
+        except Exception:
+            continue
+        for i, result in zip(group, results, strict=True):
+            out[i] = result
+    return out
 
 
 def _chunk(jobs: list[Job]) -> list[dict]:
     """The rows of consecutive jobs of one sweep (one scenario, plant and duration), in order: from
-    one batch where the paper has one, else one by one."""
+    batches where the paper runs many runs as one, else one by one."""
     results = _batched(jobs)
-    if results is None:
-        return [_one(job) for job in jobs]
-    return [_row(job, lambda r=r: r) for job, r in zip(jobs, results, strict=True)]
+    return [
+        _one(job) if r is None else _row(job, lambda r=r: _raise(r))
+        for job, r in zip(jobs, results, strict=True)
+    ]
 
 
-def chunks(jobs: list[Job]) -> list[list[Job]]:
-    """The jobs (in job order) as the work items of a sweep: chunks of the jobs ``k // CHUNK`` where
-    their paper has a batch hook for their plant, else one job each.
+def _raise(result: "RunResult | Exception") -> "RunResult":
+    if isinstance(result, Exception):
+        raise result
+    return result
 
-    One job each without a hook: a chunk's rows come back together, so chunks of slow runs (MuJoCo,
-    a second or more each) would balance the workers worse (the last chunk runs alone), reach the
-    journal in bursts and lose more work to a hard kill, for no saving (a run costs far more than
-    sending it).
+
+def chunks(jobs: list[Job], workers: int = 1) -> list[list[Job]]:
+    """The jobs (in job order) as the work items of a sweep: consecutive jobs in batches of at
+    most ``CHUNK``, and at least as many items as ``workers`` where there are jobs enough (so that
+    none idles), where their paper runs many runs as one; else one job each. A batch's runs have
+    the bits of their own runs, so how the jobs are cut changes no row.
+
+    One job each without batching: a chunk's rows come back together, so chunks of slow runs
+    would balance the workers worse, reach the journal in bursts and lose more work to a hard
+    kill, for no saving.
     """
-    if not jobs or _batch_of(jobs[0]) is None:
+    if not jobs or not _batched_paper(jobs[0]):
         return [[job] for job in jobs]
-    return [list(group) for _, group in itertools.groupby(jobs, key=lambda j: j.index // CHUNK)]
+    size = max(1, min(CHUNK, -(-len(jobs) // max(1, workers))))
+    return [jobs[k : k + size] for k in range(0, len(jobs), size)]
 
 
 def _quiet_worker() -> None:
@@ -234,10 +256,11 @@ class Journal:
         self._file = journal.open("a", encoding="utf-8")
 
     def add(self, row: dict) -> None:
-        """Append a finished row and flush it to disk."""
-        self.rows[row["job"]] = row
+        """Append a finished row and flush it to disk; counted as kept once it is there (a Ctrl-C
+        between the two, likelier while a batch's rows arrive together, must not count it)."""
         self._file.write(json.dumps(json_safe(row)) + "\n")
         self._file.flush()
+        self.rows[row["job"]] = row
 
     def close(self) -> None:
         """Close the journal file."""
@@ -264,7 +287,9 @@ def execute(
     todo = [j for j in jobs if j.index not in rows]
     if progress is not None:
         progress(len(rows), len(jobs))
-    with contextlib.closing(parallel(_chunk, chunks(todo), workers, False, backend)) as results:
+    with contextlib.closing(
+        parallel(_chunk, chunks(todo, workers), workers, False, backend, _died)
+    ) as results:
         for chunk in results:
             for row in chunk:
                 row = json.loads(json.dumps(json_safe(row)))  # as the journal has it: inf -> null
@@ -282,38 +307,183 @@ def parallel(
     workers: int,
     ordered: bool = True,
     backend: "RayRunner | None" = None,
+    on_death: Callable[[Any, str], Any] | None = None,
 ) -> Iterator:
-    """``fn`` over ``items`` as tasks of ``backend`` (a started :class:`RayRunner`), else on a
-    spawned process pool (in this process for one worker or item), each result as soon as it is
-    done (``ordered``: in the items' order).
+    """``fn`` over ``items`` as tasks of ``backend`` (a started :class:`RayRunner`), else on
+    spawned worker processes (in this process for one worker or item), each result as soon as it
+    is done (``ordered``: in the items' order).
 
-    The workers ignore Ctrl-C; the parent's KeyboardInterrupt stops them all (cancels the tasks)
-    before it goes up.
+    A worker process that dies (killed, out of memory, crashed) is noticed: the item it was
+    running is retried once in a fresh worker, and an item whose worker dies again is
+    ``on_death(item, why)`` (``why`` says how it died) while the other items go on. The workers
+    ignore Ctrl-C; the parent's KeyboardInterrupt stops them all (cancels the tasks) before it
+    goes up. An exception ``fn`` raises goes up too, in its item's place.
+
+    Raises:
+        FormationError: an item's worker died twice, and there is no ``on_death``.
     """
     if backend is not None:
-        yield from backend.map(fn, items, ordered)
+        yield from backend.map(fn, items, ordered, on_death)
         return
     if workers <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    # Workers are born ignoring Ctrl-C (an ignored signal stays ignored across exec, and Python
-    # then installs no KeyboardInterrupt handler), so that a worker still importing cannot print
-    # a traceback; the initializer keeps it so for workers the pool starts later.
-    main = threading.current_thread() is threading.main_thread()  # signals are the main thread's
-    parent = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    context = multiprocessing.get_context("spawn")
+    todo = collections.deque(enumerate(items))  # (index, item) not yet given to a worker
+    pool: list[_Worker] = []
+    died: dict[int, str] = {}  # item index -> how its first worker died
+    finished: dict[int, tuple[bool, Any]] = {}  # ordered: (ok, value) waiting for earlier items
+    first = 0
     try:
-        pool = multiprocessing.get_context("spawn").Pool(min(workers, len(items)), _quiet_worker)
-    finally:
-        if main:
-            signal.signal(signal.SIGINT, parent)
-    try:
-        yield from (pool.imap if ordered else pool.imap_unordered)(fn, items)
-        pool.close()
+        while todo and len(pool) < min(workers, len(items)):
+            pool.append(_Worker(context, fn, todo.popleft()))
+        while any(w.task is not None for w in pool):
+            ready = set(wait([w.conn for w in pool] + [w.process.sentinel for w in pool]))
+            for w in [w for w in pool if w.conn in ready or w.process.sentinel in ready]:
+                task, reply = w.task, w.reply()
+                if reply is not None and task is not None:  # a result (its worker may die next)
+                    w.task = None
+                    if todo and w.process.sentinel not in ready:  # fed before the result goes on
+                        w.give(todo.popleft())
+                elif reply is None:  # the worker died: its item goes to a fresh one, or is lost
+                    how = w.reap()
+                    pool.remove(w)
+                    if task is None:  # idle: a fresh one starts when there is work for it
+                        if todo:
+                            pool.append(_Worker(context, fn, todo.popleft()))
+                        continue
+                    k, item = task
+                    if k not in died:
+                        died[k] = how
+                        pool.append(_Worker(context, fn, task))
+                        continue
+                    why = (
+                        f"its worker process died ({died[k]}), and again on a retry in a fresh "
+                        f"one ({how})"
+                    )
+                    if on_death is None:
+                        raise FormationError(f"{reprlib.repr(item)}: {why}")
+                    reply = (True, on_death(item, why))
+                    if todo:
+                        pool.append(_Worker(context, fn, todo.popleft()))
+                if task is None:
+                    continue
+                if not ordered:
+                    yield _value(reply)
+                    continue
+                finished[task[0]] = reply
+                while first in finished:
+                    yield _value(finished.pop(first))
+                    first += 1
     except BaseException:
-        pool.terminate()
+        for w in pool:
+            w.process.terminate()
         raise
     finally:
-        pool.join()
+        for w in pool:
+            w.conn.close()  # a worker waiting for work exits
+        for w in pool:
+            w.reap()
+
+
+def _value(reply: tuple[bool, Any]) -> Any:
+    """A worker's result, or the exception it sent back raised here."""
+    ok, value = reply
+    if not ok:
+        raise value
+    return value
+
+
+class _Worker:
+    """A spawned worker process of :func:`parallel`, one task (index, item) at a time over a pipe;
+    started with its first task."""
+
+    def __init__(self, context: Any, fn: Callable, task: tuple[int, Any]) -> None:
+        # Workers are born ignoring Ctrl-C (an ignored signal stays ignored across exec, and
+        # Python then installs no KeyboardInterrupt handler), so that a worker still importing
+        # cannot print a traceback; _serve keeps it so.
+        main = threading.current_thread() is threading.main_thread()  # signals: the main thread's
+        parent = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        try:
+            self.conn, there = context.Pipe()
+            self.process = context.Process(target=_serve, args=(there, fn), daemon=True)
+            self.process.start()
+        finally:
+            if main:
+                signal.signal(signal.SIGINT, parent)
+        there.close()
+        self.task: tuple[int, Any] | None = None
+        self.give(task)
+
+    def give(self, task: tuple[int, Any]) -> None:
+        """Send the worker its next task."""
+        self.task = task
+        with contextlib.suppress(OSError):  # a worker that died: its sentinel says so
+            self.conn.send(task[1])
+
+    def reply(self) -> tuple[bool, Any] | None:
+        """What the worker sent back, or None where it died (its pipe closed)."""
+        try:
+            if self.conn.poll():
+                return self.conn.recv()
+        except (EOFError, OSError):
+            pass
+        return None
+
+    def reap(self) -> str:
+        """Wait for the worker's end (kill it after 10 s); how it ended."""
+        self.process.join(10)
+        if self.process.exitcode is None:
+            self.process.kill()
+            self.process.join()
+        self.conn.close()
+        code = self.process.exitcode
+        if code is not None and code < 0:
+            try:
+                name = signal.Signals(-code).name
+            except ValueError:
+                name = "unknown"
+            return f"killed by signal {-code}, {name}"
+        return f"exit code {code}"
+
+
+def _serve(conn: Connection, fn: Callable) -> None:
+    """A worker of :func:`parallel`: ``fn`` of each item the parent sends, (ok, result or
+    exception) sent back, until the parent closes the pipe."""
+    _quiet_worker()
+    while True:
+        try:
+            item = conn.recv()
+        except EOFError:
+            return
+        try:
+            reply = (True, fn(item))
+        except Exception as exc:  # raised in the parent, with this traceback as its cause
+            reply = (False, ExceptionWithTraceback(exc, exc.__traceback__))
+        try:
+            conn.send(reply)
+        except Exception as exc:  # a result that does not pickle
+            conn.send((False, MaybeEncodingError(exc, reply[1])))
+
+
+def _died(jobs: list[Job], why: str) -> list[dict]:
+    """The error rows of a work item of :func:`execute` whose worker process died twice."""
+    where = (
+        f" (running the {len(jobs)} runs of jobs {jobs[0].index}-{jobs[-1].index} as one batch)"
+        if len(jobs) > 1
+        else ""
+    )
+    return [
+        {
+            "job": job.index,
+            "seed": job.seed,
+            "overrides": list(job.overrides),
+            "error": f"{why}{where}",
+            "claims": [],
+            "metrics": {},
+        }
+        for job in jobs
+    ]
 
 
 def sweep(
@@ -497,35 +667,50 @@ class RayRunner:
     def __exit__(self, *exc: object) -> None:
         self._ray.shutdown()
 
-    def map(self, fn: Callable, items: Iterable, ordered: bool = True) -> Iterator:
+    def map(
+        self,
+        fn: Callable,
+        items: Iterable,
+        ordered: bool = True,
+        on_death: Callable[[Any, str], Any] | None = None,
+    ) -> Iterator:
         """``fn`` over ``items`` as Ray tasks, each result as soon as its task is done (``ordered``:
         in the items' order). At most two tasks per CPU are in flight: a Ctrl-C (any exception, or
-        closing the iterator) cancels them.
+        closing the iterator) cancels them. Ray retries a task whose worker process died once; an
+        item whose worker died again is ``on_death(item, why)``, where there is one.
 
         Raises:
-            FormationError: a task failed in Ray itself (its worker died, say).
+            FormationError: a task failed in Ray itself (its worker died twice, say).
         """
         ray = self._ray
         if fn not in self._remote:
-            self._remote[fn] = ray.remote(fn)
+            self._remote[fn] = ray.remote(max_retries=1)(fn)
         task = self._remote[fn]
+        died = (ray.exceptions.WorkerCrashedError, ray.exceptions.OutOfMemoryError)
         todo, pending, finished, first = enumerate(items), {}, {}, 0
         try:
             while True:
                 for k, item in itertools.islice(todo, max(0, 2 * self.cpus - len(pending))):
-                    pending[task.remote(item)] = k
+                    pending[task.remote(item)] = k, item
                 if not pending:
                     return
                 ready, _ = ray.wait(list(pending), num_returns=1)
                 for ref in ready:
-                    k = pending.pop(ref)
+                    k, item = pending.pop(ref)
                     try:
                         value = ray.get(ref)
                     except ray.exceptions.RayError as exc:
                         text = str(exc).strip().splitlines()
-                        raise FormationError(
-                            f"{self.flag}: a Ray task failed: {text[0] if text else exc}"
-                        ) from None
+                        first_line = text[0] if text else str(exc)
+                        if on_death is None or not isinstance(exc, died):
+                            raise FormationError(
+                                f"{self.flag}: a Ray task failed: {first_line}"
+                            ) from None
+                        value = on_death(
+                            item,
+                            "its worker process died, and again on Ray's retry "
+                            f"({type(exc).__name__}: {first_line})",
+                        )
                     if not ordered:
                         yield value
                         continue

@@ -7,7 +7,13 @@ import pytest
 
 from formation_mj import spec
 from formation_mj.errors import ScenarioError
-from formation_mj.network import Events, Network, SelfTriggered
+from formation_mj.network import (
+    Events,
+    Network,
+    SelfTriggered,
+    inter_event_times,
+    max_events_per_sample,
+)
 from formation_mj.papers.circle.law import (
     ccw_angles,
     label_anonymous,
@@ -63,33 +69,57 @@ def test_spacing_laplacian_is_the_papers_ld_transposed():
 def test_network_counts_loses_and_delays():
     listens = np.array([[0, 1, 1], [1, 0, 0], [1, 1, 0]], dtype=bool)
     net = Network(listens, np.random.default_rng(0), delay=2)
-    net.broadcast(0, np.array([True, True, False]), np.array([10.0, 20.0, 30.0]))
+    net.broadcast(0, np.array([[True, True, False]]), np.array([[10.0, 20.0, 30.0]]))
     assert np.isnan(net.receive(1)).all()  # not yet: two samples of delay
-    inbox = net.receive(2)
+    (inbox,) = net.receive(2)
     assert inbox[0, 1] == 20.0 and inbox[1, 0] == 10.0 and inbox[2, 0] == 10.0
     assert inbox[2, 1] == 20.0 and np.isnan(inbox[0, 2])
-    np.testing.assert_array_equal(net.transmissions, [1, 1, 0])
-    np.testing.assert_array_equal(net.delivered, [1, 1, 2])
+    np.testing.assert_array_equal(net.transmissions, [[1, 1, 0]])
+    np.testing.assert_array_equal(net.delivered, [[1, 1, 2]])
     deaf = Network(listens, np.random.default_rng(0), loss=1.0)
-    deaf.broadcast(0, np.ones(3, dtype=bool), np.ones(3))
+    deaf.broadcast(0, np.ones((1, 3), dtype=bool), np.ones((1, 3)))
     assert np.isnan(deaf.receive(5)).all() and deaf.lost.sum() == listens.sum()
 
 
+def test_stacked_networks_keep_each_runs_delay_loss_and_draws():
+    """Runs of one batch: each its own delay, loss and generator, as on its own."""
+    listens = np.array([[0, 1], [1, 0]], dtype=bool)
+
+    def net(delay, loss, seed):
+        return Network(listens, np.random.default_rng(seed), loss=loss, delay=delay)
+
+    alone = [net(0, 0.0, 1), net(2, 0.0, 2), net(1, 0.5, 3)]
+    both = Network.stack([net(0, 0.0, 1), net(2, 0.0, 2), net(1, 0.5, 3)])
+    for k in range(6):
+        values = np.arange(6.0).reshape(3, 2) + 10 * k
+        senders = np.array([[True, k % 2 == 0], [True, True], [k < 4, True]])
+        for r, one in enumerate(alone):
+            one.broadcast(k, senders[r : r + 1], values[r : r + 1])
+        both.broadcast(k, senders, values)
+        inbox = both.receive(k)
+        for r, one in enumerate(alone):
+            np.testing.assert_array_equal(inbox[r], one.receive(k)[0])
+    for r, one in enumerate(alone):
+        assert one.lost.tolist() == both.lost[r : r + 1].tolist()
+        assert one.delivered.tolist() == both.delivered[r : r + 1].tolist()
+
+
 def test_events_zeno_check_sees_two_events_in_one_sample():
-    events = Events(2)
-    events.record(3, np.array([True, False]))
-    events.record(7, np.array([True, True]))
-    assert events.max_events_per_sample() == 1
-    np.testing.assert_allclose(events.inter_event_times(0.01)[0], [0.04])
-    events.record(7, np.array([False, True]))
-    assert events.max_events_per_sample() == 2
+    events = Events(1, 2)
+    events.record(3, np.array([[True, False]]))
+    events.record(7, np.array([[True, True]]))
+    samples = events.of_run(0)
+    assert max_events_per_sample(samples) == 1
+    np.testing.assert_allclose(inter_event_times(samples, 0.01)[0], [0.04])
+    events.record(7, np.array([[False, True]]))
+    assert max_events_per_sample(events.of_run(0)) == 2
 
 
 def test_self_trigger_waits_for_the_first_sample_after_the_interval():
-    schedule = SelfTriggered(3)
+    schedule = SelfTriggered((1, 3))
     assert schedule.due(0).all()
-    schedule.schedule(0, np.array([True, True, True]), np.array([0.0, 0.025, 0.03]), h=0.01)
-    np.testing.assert_array_equal(schedule.next_sample, [1, 3, 3])
+    schedule.schedule(0, np.ones((1, 3), dtype=bool), np.array([[0.0, 0.025, 0.03]]), h=0.01)
+    np.testing.assert_array_equal(schedule.next_sample, [[1, 3, 3]])
 
 
 def test_periodic_sampled_loop_turns_each_robot_by_the_exact_zoh_angle():
@@ -132,12 +162,13 @@ def test_log_space_thresholds_equal_the_formulas_where_they_do_not_overflow():
 
     s = spec.load("circle-et-nonuniform", ["law.trigger_length_unit=1.0"])
     law = build(s.law, s.robots, 0.01, np.random.default_rng(0))
-    l_now = np.array([0.5, -1.0, 2.0, 0.0, -3.0, 1.5])
-    tau = law._interval_45(l_now)
-    p = law.p
-    direct = 2 * math.pi / (p.phi * (p.b + 1) * law.norm_lt * p.rho * np.exp(np.abs(l_now)))
+    l_now = np.array([[0.5, -1.0, 2.0, 0.0, -3.0, 1.5]])
+    tau = law._interval_45(l_now, np.ones(1, dtype=bool))
+    p, norm_lt = law.p, law.constants["norm_Ld"]
+    direct = 2 * math.pi / (p.phi * (p.b + 1) * norm_lt * p.rho * np.exp(np.abs(l_now)))
     np.testing.assert_allclose(tau, direct, rtol=1e-12)  # (45)
-    assert law._interval_45(np.array([1e4]))[0] == 0.0  # e^{1e4} overflows: zero, not NaN
+    overflow = law._interval_45(np.full((1, 6), 1e4), np.ones(1, dtype=bool))
+    assert (overflow == 0.0).all()  # e^{1e4} overflows: zero, not NaN
 
 
 @pytest.mark.parametrize(
@@ -196,15 +227,15 @@ def test_the_reports_exponent_limit_and_sigma_bring_the_bound_to_h(name):
     h, limit = o.result.period, _exponent_limit(o)
     law = build(s.law, s.robots, h, np.random.default_rng(0))
     if s.law.trigger == "self":
-        np.testing.assert_allclose(law._interval_45(np.full(6, limit)), h, rtol=1e-9)
+        np.testing.assert_allclose(law._interval_45(np.full((1, 6), limit), [True]), h, rtol=1e-9)
         assert math.isnan(_sigma_needed(o))
     else:
-        np.testing.assert_allclose(law._zeno_bound(np.full(6, limit)), h, rtol=1e-9)
+        np.testing.assert_allclose(law._zeno_bound(np.full((1, 6), limit)), h, rtol=1e-9)
         sigma = _sigma_needed(o)
         lifted = spec.load(name, ["law.trigger_length_unit=1.0", f"law.sigma={min(sigma, 0.99)}"])
         if sigma < 0.99:  # an admissible sigma: check it lifts the bound to h
             law = build(lifted.law, lifted.robots, h, np.random.default_rng(0))
-            big = np.full(6, o.metrics["l_scaled_max_after_settling"])
+            big = np.full((1, 6), o.metrics["l_scaled_max_after_settling"])
             np.testing.assert_allclose(law._zeno_bound(big), h, rtol=1e-9)
     lines = zeno([[o]])
     assert lines[0].startswith("## Zeno") and s.name in "\n".join(lines)

@@ -161,13 +161,14 @@ def test_every_shipped_study_sweeps_its_fault_from_zero():
 
 def test_a_study_whose_every_run_raised_says_so(toys, monkeypatch, capsys):
     """The curves are the errors, the report names the first, and stderr says it too."""
-    from formation_mj import sweep
+    from formation_mj import batch, sweep
     from formation_mj.errors import DivergenceError
 
     def broken(*args, **kwargs):
         raise DivergenceError("ideal plant diverged at t = 0.1 s, robot R2")
 
-    monkeypatch.setattr(sweep, "run", broken)
+    monkeypatch.setattr(sweep, "run", broken)  # each run alone, after its batch raised too
+    monkeypatch.setattr(batch, "run", broken)
     (toys / "scenarios" / "toy-plain.toml").unlink()
     out = toys / "bench"
     argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--no-figures"]

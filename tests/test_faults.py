@@ -24,22 +24,22 @@ def test_a_link_down_and_a_silent_robot_act_over_their_windows_only():
     net.configure(faults, 0.01)
     heard = []
     for k in range(6):  # t = 0 .. 0.05 s
-        net.broadcast(k, np.ones(3, dtype=bool), np.full(3, float(k)))
-        heard.append(net.receive(k).copy())
+        net.broadcast(k, np.ones((1, 3), dtype=bool), np.full((1, 3), float(k)))
+        heard.append(net.receive(k)[0].copy())
     assert [h[1, 0] for h in heard] == [0, 1, 1, 1, 4, 5]  # 2 hears nothing of 1 in [0.02, 0.04)
     assert [h[0, 2] for h in heard] == [0, 1, 2, 2, 2, 2]  # 3 silent from 0.03 s on
-    assert net.cut.tolist() == [0, 2, 0]
-    assert net.transmissions.tolist() == [6, 6, 3]  # a silent robot's sends are not counted
+    assert net.cut.tolist() == [[0, 2, 0]]
+    assert net.transmissions.tolist() == [[6, 6, 3]]  # a silent robot's sends are not counted
 
 
 def test_vector_messages_and_priming():
     net = Network(RING, np.random.default_rng(0), delay=2)
-    values = np.arange(6.0).reshape(3, 2)
+    values = np.arange(6.0).reshape(1, 3, 2)
     net.prime(values)
-    assert net.receive(0)[0, 1].tolist() == [2.0, 3.0] and net.delivered.sum() == 0
-    net.broadcast(0, np.ones(3, dtype=bool), values + 10)
-    assert net.receive(1)[0, 1].tolist() == [2.0, 3.0]  # still late
-    assert net.receive(2)[0, 1].tolist() == [12.0, 13.0]
+    assert net.receive(0)[0, 0, 1].tolist() == [2.0, 3.0] and net.delivered.sum() == 0
+    net.broadcast(0, np.ones((1, 3), dtype=bool), values + 10)
+    assert net.receive(1)[0, 0, 1].tolist() == [2.0, 3.0]  # still late
+    assert net.receive(2)[0, 0, 1].tolist() == [12.0, 13.0]
 
 
 def test_a_faulty_sensor_offsets_what_the_law_reads_and_a_stopped_robot_gets_zero():
@@ -47,13 +47,13 @@ def test_a_faulty_sensor_offsets_what_the_law_reads_and_a_stopped_robot_gets_zer
         {"robots": [{"robot": 2, "fault": "sensor", "bias": [0.5, -0.25], "start": 1.0},
                     {"robot": 1, "fault": "stopped", "end": 2.0}]}
     )  # fmt: skip
-    inj = Injector(faults, 0.01, np.random.default_rng(0))
-    obs = PointObservation(np.zeros((2, 2)), np.zeros((2, 2)))
+    inj = Injector([faults], 0.01, [np.random.default_rng(0)])
+    obs = PointObservation(np.zeros((1, 2, 2)), np.zeros((1, 2, 2)))
     assert inj.sense(0.5, obs) is obs
     seen = inj.sense(1.0, obs)
-    assert seen.positions.tolist() == [[0, 0], [0.5, -0.25]] and not obs.positions.any()
-    assert inj.command(1.99, np.ones((2, 2))).tolist() == [[0, 0], [1, 1]]
-    assert inj.command(2.0, np.ones((2, 2))).tolist() == [[1, 1], [1, 1]]
+    assert seen.positions.tolist() == [[[0, 0], [0.5, -0.25]]] and not obs.positions.any()
+    assert inj.command(1.99, np.ones((1, 2, 2))).tolist() == [[[0, 0], [1, 1]]]
+    assert inj.command(2.0, np.ones((1, 2, 2))).tolist() == [[[1, 1], [1, 1]]]
 
 
 def test_the_recording_keeps_the_truth_and_the_fault_acts_from_its_start():

@@ -10,7 +10,6 @@ import pytest
 from formation_mj import runner, spec
 from formation_mj.cli import main
 from formation_mj.evaluate import judge
-from formation_mj.papers.observer.batch import batch
 from formation_mj.papers.observer.law import chained, consensus, wrap
 from formation_mj.papers.observer.metrics import decay_rate
 from formation_mj.papers.observer.spectrum import eigenvalues, laplacian, predict, z23_roots
@@ -127,33 +126,6 @@ def test_doubling_the_eigenvalues_halves_the_settling_time_where_k1_dominates():
         assert m["rate_predicted"] == pytest.approx(0.2 * weight)  # k1 lambda_min / 2
         times.append(m["formation_settling_s"])
     assert 0.35 < times[1] / times[0] < 0.65, times
-
-
-def test_batch_is_bit_for_bit_the_single_runs():
-    """Runs of different graphs, gains, leaders and seeds integrated as one batch give every
-    recorded array, metric and claim of their own runner.run."""
-    specs = [
-        spec.load(CIRCLE, ['law.topology="chain"', "law.k1=2.0"]),
-        spec.load(CIRCLE, ['law.topology="complete"', "law.mu=3.0", "law.k_zeta=0.5"]),
-        spec.load("observer-square-line", ["run.duration=60.0"]),
-    ]
-    seeds = [3, 0, 7]
-    singles = [
-        runner.run(s, "ideal", seed=k, duration=8.0) for s, k in zip(specs, seeds, strict=True)
-    ]
-    for one, many in zip(
-        [*singles, singles[0]],
-        [*batch(specs, seeds, 8.0), *batch(specs[:1], seeds[:1], 8.0)],
-        strict=True,
-    ):  # a batch of one (a chunk with one job left) too
-        assert list(one.recording.columns) == list(many.recording.columns)
-        for name, col in one.recording.columns.items():
-            assert np.array_equal(col, many.recording.columns[name]), name
-        a, b = judge(one), judge(many)
-        assert json.dumps(a.metrics) == json.dumps(b.metrics)  # NaN for NaN, bit for bit
-        assert json.dumps([c.as_dict() for c in a.claims]) == json.dumps(
-            [c.as_dict() for c in b.claims]
-        )
 
 
 @pytest.mark.parametrize(

@@ -1,12 +1,14 @@
 """Runner: same seed same bits, seeds that matter, divergence stops with step, time and robot."""
 
+import re
+
 import numpy as np
 import pytest
 
 from formation_mj import spec
 from formation_mj.errors import DivergenceError
 from formation_mj.plants.mobile import IdealUnicycle
-from formation_mj.runner import run, seed_streams, setup
+from formation_mj.runner import build_plant, prepare, run, seed_streams
 
 
 @pytest.mark.parametrize("plant", ["ideal", "mujoco"])
@@ -37,31 +39,39 @@ def test_ideal_plant_moves_on_the_exact_arc():
 
 
 def test_ideal_divergence_names_step_time_and_robot():
-    plant = IdealUnicycle(np.zeros((3, 3)), period=0.01)
-    plant.actuate(np.array([[0.0, 0.0], [np.nan, 0.0], [0.0, 0.0]]))
-    with pytest.raises(DivergenceError, match=r"step 1, t = 0\.0100 s, robot R2"):
-        plant.advance()
+    plant = IdealUnicycle(np.zeros((2, 3, 3)), period=0.01)
+    plant.actuate(np.array([[[0.0, 0.0]] * 3, [[0.0, 0.0], [np.nan, 0.0], [0.0, 0.0]]]))
+    (error,) = plant.advance().values()  # run 1 leaves, run 0 goes on
+    assert re.search(r"step 1, t = 0\.0100 s, robot R2", str(error))
+    assert plant.alive.tolist() == [True, False] and not plant.advance()
+
+
+def _mujoco_runs(name: str, runs: int = 2):
+    """The batched MuJoCo plant of ``runs`` runs of a scenario (seeds 0, 1, ...)."""
+    s = spec.load(name)
+    prepared = [prepare(s, "mujoco", seed) for seed in range(runs)]
+    laws, states, rngs = zip(*prepared, strict=True)
+    return build_plant([s] * runs, "mujoco", list(states), laws[0].command, list(rngs))
 
 
 def test_mujoco_divergence_names_step_time_and_robot():
-    s = spec.load("tvf-quadrifolium")
-    _, plant = setup(s, "mujoco", 0)
-    plant.actuate(np.zeros((5, 2)))
+    plant = _mujoco_runs("tvf-quadrifolium")
+    plant.actuate(np.zeros((2, 5, 2)))
     plant.advance()
-    plant.data.qvel[plant._qvel[3, 0]] = np.inf  # robot R4 blows up
+    plant.qvel[1, plant._qvel[3, 0]] = np.inf  # run 1's robot R4 blows up
     # the period is replayed to its first failing step (no auto-reset: the clock is not put to 0)
-    with pytest.raises(DivergenceError, match=r"physics step 6, from t = 0\.0100 s, R4 .*QVEL"):
-        plant.advance()
+    (error,) = plant.advance().values()
+    assert re.search(r"physics step 6, from t = 0\.0100 s, R4 .*QVEL", str(error))
+    assert plant.alive.tolist() == [True, False]
 
 
 def test_mujoco_warning_on_a_bad_control_names_its_robot():
-    s = spec.load("tvf-quadrifolium")
-    _, plant = setup(s, "mujoco", 0)
-    plant.actuate(np.zeros((5, 2)))
-    plant.data.ctrl[plant._ctrl[2, 1]] = np.nan  # R3's right wheel motor
+    plant = _mujoco_runs("tvf-quadrifolium")
+    plant.actuate(np.zeros((2, 5, 2)))
+    plant.ctrl[0, plant._ctrl[2, 1]] = np.nan  # run 0's R3 right wheel motor
+    failed = plant.advance()
     match = r"step 1, .* R3 \(joint r3/right_wheel_joint\): MuJoCo warning mjWARN_BADCTRL \(Nan"
-    with pytest.raises(DivergenceError, match=match):
-        plant.advance()
+    assert list(failed) == [0] and re.search(match, str(failed[0]))
 
 
 def test_unknown_plant_for_scenario_is_a_scenario_error():
@@ -72,50 +82,45 @@ def test_unknown_plant_for_scenario_is_a_scenario_error():
         run(s, "mujoco", duration=0.1)
 
 
-def test_plant_views_read_and_write_mjdata_in_place():
-    """The plants' (N, k) views are MjData's own memory at the robots' addresses."""
+def test_plant_views_read_and_write_the_batch_in_place():
+    """The batched plants read and write the batch's own state rows (no copy held anywhere else);
+    the (N, k) views of the one-MjData plants are MjData's memory."""
     import mujoco
 
+    from formation_mj.errors import ConfigError
     from formation_mj.plants.base import rows
 
     for name in ("tvf-quadrifolium", "circle-et-uniform"):
-        _, plant = setup(spec.load(name), "mujoco", 0)
+        plant = _mujoco_runs(name)
         inner = getattr(plant, "inner", plant)
-        data = inner.data
-        for buffer, index in ((data.qpos, inner._qpos), (data.qvel, inner._qvel)):
-            view = rows(buffer, index)
-            np.testing.assert_array_equal(view, buffer[index])
-            assert np.shares_memory(view, buffer)
-        servo = rows(data.ctrl, inner._ctrl)
-        servo[:] = np.arange(servo.size).reshape(servo.shape)
-        np.testing.assert_array_equal(data.ctrl[inner._ctrl], servo)
-        mujoco.mj_step(inner.model, data)  # MuJoCo still owns the memory: no copy was made
-    from formation_mj.errors import ConfigError
-
+        inner.ctrl[1, inner._ctrl] = np.arange(inner._ctrl.size).reshape(inner._ctrl.shape)
+        data = inner.batch.get_data(1)
+        np.testing.assert_array_equal(data.ctrl[inner._ctrl], inner.ctrl[1, inner._ctrl])
+        np.testing.assert_array_equal(data.qpos, inner.qpos[1])
+        inner.advance()
+        mujoco.mj_step(inner.model, data, nstep=inner.substeps)  # the batch steps as MjData does
+        np.testing.assert_array_equal(data.qpos, inner.qpos[1])
     with pytest.raises(ConfigError, match="laid out alike"):
         rows(np.zeros(10), np.array([[0, 1], [3, 5]]))
 
 
-def test_another_models_warning_replays_to_a_sound_period():
-    """MuJoCo has one warning handler per process: a warning of another MjData replays the
-    period, which is sound, and the run goes on with the same bits as without it."""
+def test_another_models_warning_leaves_the_batch_alone():
+    """MuJoCo has one warning handler per process: a warning of another MjData is not a run's
+    (each simulation's own counters say), and the runs go on with the same bits."""
     import mujoco
 
     from formation_mj.plants.base import MUJOCO_SAYS
 
-    s = spec.load("tvf-quadrifolium")
-    (_, quiet), (_, noisy) = setup(s, "mujoco", 0), setup(s, "mujoco", 0)
+    quiet, noisy = _mujoco_runs("tvf-quadrifolium"), _mujoco_runs("tvf-quadrifolium")
     for plant in (quiet, noisy):
-        plant.actuate(np.tile([0.3, 0.5], (5, 1)))
-        plant.advance()
+        plant.actuate(np.tile([0.3, 0.5], (2, 5, 1)))
+        assert not plant.advance()
     other = mujoco.MjData(noisy.model)
     other.qvel[0] = np.inf
     mujoco.mj_step(noisy.model, other)  # warns through the shared handler
     assert MUJOCO_SAYS
-    quiet.advance()
-    noisy.advance()
-    assert not MUJOCO_SAYS
-    np.testing.assert_array_equal(quiet.data.qpos, noisy.data.qpos)
+    assert not quiet.advance() and not noisy.advance()
+    np.testing.assert_array_equal(quiet.qpos, noisy.qpos)
     assert quiet.physics_steps == noisy.physics_steps == 10
 
 
@@ -138,25 +143,3 @@ def test_the_loop_times_its_phases_and_the_baseline_its_model():
     assert throughput.row(judge(ideal))["network"] is None
     sent = run(spec.load("tvf-quadrifolium"), "ideal", duration=0.5)  # messages, timed apart
     assert sent.phase_s["network"] > 0
-
-
-def test_a_state_gone_bad_in_a_periods_last_step_stops_that_period(monkeypatch):
-    """MuJoCo checks qpos and qvel before it integrates: the state the last physics step of a
-    period makes is checked before the law sees it, and named by that step."""
-    import mujoco
-
-    s = spec.load("tvf-quadrifolium")
-    _, plant = setup(s, "mujoco", 0)
-    dof = plant._qvel[1, 0]
-    step = mujoco.mj_step
-
-    def step_then_blow_up(model, data, nstep=1):  # R2 goes bad in the 10th step, the last of two
-        step(model, data, nstep=nstep)
-        if data.time >= 0.02 - 1e-9:
-            data.qvel[dof] = np.nan
-
-    monkeypatch.setattr(mujoco, "mj_step", step_then_blow_up)
-    plant.actuate(np.zeros((5, 2)))
-    plant.advance()
-    with pytest.raises(DivergenceError, match=r"physics step 10, from t = 0\.0180 s, R2 .*QVEL"):
-        plant.advance()

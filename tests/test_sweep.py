@@ -91,13 +91,12 @@ def test_an_interrupted_sweep_resumes_to_the_same_sweep_json(tmp_path, monkeypat
         if len(self.rows) == 2:
             raise KeyboardInterrupt
 
-    def counted(job):
+    def counted(job, result):  # every row, of a batch or of a run alone
         ran.append(job.index)
-        return one(job)
+        return row(job, result)
 
-    one = sweep_mod._one
+    row = sweep_mod._row
     monkeypatch.setattr(sweep_mod.Journal, "add", add_then_interrupt)
-    monkeypatch.setattr(sweep_mod, "_one", counted)
     out = tmp_path / "cut"
     capsys.readouterr()
     assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 130
@@ -108,8 +107,9 @@ def test_an_interrupted_sweep_resumes_to_the_same_sweep_json(tmp_path, monkeypat
     assert main([*SWEEP, "--workers", "1", "--out", str(out)]) == 2
     assert main([*SWEEP, "--workers", "1", "--out", str(out), "--resume", "--seed-start", "1"]) == 2
     monkeypatch.setattr(sweep_mod.Journal, "add", add)
+    monkeypatch.setattr(sweep_mod, "_row", counted)
     assert main([*SWEEP, "--workers", "1", "--out", str(out), "--resume"]) == 0
-    assert ran == [0, 1, 2, 3]  # nothing run twice
+    assert ran == [2, 3]  # only the runs not kept
     assert (out / "sweep.json").read_bytes() == (tmp_path / "whole" / "sweep.json").read_bytes()
     assert not (tmp_path / ".cut.work").exists()
 
@@ -198,7 +198,7 @@ def test_a_journal_line_cut_by_a_hard_kill_is_dropped_and_its_run_redone(tmp_pat
     assert json.loads((folder / PLAN).read_text()) == plan
 
 
-# --------------------------------------------------------------------------- batch hook, chunks
+# --------------------------------------------------------------------------- batches, chunks
 
 TOY_SWEEP = {
     "overrides": ("robots.jitter=0.05",),
@@ -209,9 +209,9 @@ TOY_SWEEP = {
 
 @pytest.fixture
 def toy(tmp_path, monkeypatch):
-    """The toy paper (its batch hook a loop of runner.run) registered here, its jittered scenario
-    over two gains, the larger diverging, and chunks of two jobs: (0, 1) batched, (2, 3) falling
-    back to runs one by one at job 3's divergence, (4, 5) both diverging."""
+    """The toy paper registered here, its jittered scenario over two gains, the larger diverging,
+    and chunks of at most two jobs; ``use(batched)`` runs it over a run axis or one run at a
+    time."""
     import dataclasses
     import importlib
     from types import SimpleNamespace
@@ -226,24 +226,24 @@ def toy(tmp_path, monkeypatch):
     path.write_text(TOY)
     monkeypatch.setattr(sweep_mod, "CHUNK", 2)
 
-    def use(batch):
-        monkeypatch.setitem(PAPERS._kinds, kind.name, dataclasses.replace(kind, batch=batch))
+    def use(batched):
+        monkeypatch.setitem(PAPERS._kinds, kind.name, dataclasses.replace(kind, batched=batched))
 
     def rows(workers):
         return sweep(str(path), "ideal", [0, 1, 2], workers, **TOY_SWEEP)
 
-    use(kind.batch)
-    return SimpleNamespace(use=use, rows=rows, batch=kind.batch, path=str(path))
+    use(True)
+    return SimpleNamespace(use=use, rows=rows, path=str(path))
 
 
-def test_a_batch_hook_gives_the_rows_of_runs_one_by_one(toy, monkeypatch):
+def test_batched_rows_are_the_rows_of_runs_one_by_one(toy, monkeypatch):
     import importlib
 
     import formation_mj.sweep as sweep_mod
 
-    toy.use(None)
+    toy.use(False)
     alone = toy.rows(1)
-    toy.use(toy.batch)
+    toy.use(True)
     one = toy.rows(1)
     # a spawned worker's registry lacks the toy paper: its chunk function registers it first
     worker = importlib.import_module("toy_paper.sweep_worker")
@@ -252,36 +252,38 @@ def test_a_batch_hook_gives_the_rows_of_runs_one_by_one(toy, monkeypatch):
     assert len({json.dumps(r["metrics"]) for r in alone[:3]}) == 3  # the seeds draw
     assert json.dumps(_strip(one)) == json.dumps(_strip(alone)) == json.dumps(_strip(two))
     assert [r["error"] is None for r in alone] == [True] * 3 + [False] * 3
-    assert all("diverged" in r["error"] for r in alone[3:])
-    assert all(r["wall_time_s"] > 0 for r in alone[:3])
-    for batched in (one, two):  # chunk (0, 1) from the batch; job 2 run alone after it raised
-        assert [r["wall_time_s"] for r in batched[:2]] == [0.0, 0.0]
-        assert batched[2]["wall_time_s"] > 0
+    assert all("diverged" in r["error"] for r in alone[3:])  # a row each, in its batch too
+    assert all(r["wall_time_s"] > 0 for r in one[:3])
 
 
-def test_a_batch_that_fails_falls_back_to_runs_one_by_one(toy):
-    toy.use(None)
+def test_a_batch_that_fails_falls_back_to_runs_one_by_one(toy, monkeypatch):
+    import importlib
+
+    toy.use(False)
     alone = toy.rows(1)
+    toy.use(True)
+    law = importlib.import_module("toy_paper.law").Consensus
+    stack = law.stack
 
-    def raises(specs, seeds, duration):
-        raise RuntimeError("no batch today")
+    def one_only(laws):  # a batch of many cannot be joined; a run alone can
+        if len(laws) > 1:
+            raise RuntimeError("no batch today")
+        return stack(laws)
 
-    for batch in (raises, lambda specs, seeds, duration: []):  # raising, or results missing
-        toy.use(batch)
-        fallen = toy.rows(1)
-        assert json.dumps(_strip(fallen)) == json.dumps(_strip(alone))
-        assert all(r["wall_time_s"] > 0 for r in fallen[:3])
+    monkeypatch.setattr(law, "stack", one_only)
+    assert json.dumps(_strip(toy.rows(1))) == json.dumps(_strip(alone))
 
 
-def test_chunks_are_job_indices_over_chunk_and_hold_only_the_jobs_to_do(toy):
+def test_chunks_are_consecutive_jobs_to_do_and_feed_every_worker(toy):
     from formation_mj.sweep import chunks, plan
 
     jobs, _ = plan(toy.path, "ideal", [0, 1, 2], **TOY_SWEEP)
     todo = [j for j in jobs if j.index not in (1, 2)]  # a resumed sweep
-    assert [[j.index for j in c] for c in chunks(todo)] == [[0], [3], [4, 5]]
+    assert [[j.index for j in c] for c in chunks(todo)] == [[0, 3], [4, 5]]
+    assert [[j.index for j in c] for c in chunks(todo, workers=4)] == [[0], [3], [4], [5]]
     mujoco, _ = plan(toy.path, "mujoco", [0, 1, 2], **TOY_SWEEP)
-    assert [len(c) for c in chunks(mujoco)] == [1] * 6  # the hook is the ideal plant's
-    toy.use(None)  # no hook: a job a chunk
+    assert [len(c) for c in chunks(mujoco)] == [2] * 3  # MuJoCo runs batch too
+    toy.use(False)  # not batched: a job a chunk
     assert [[j.index for j in c] for c in chunks(todo)] == [[0], [3], [4], [5]]
 
 

@@ -50,9 +50,10 @@ def test_leader_command_moves_its_front_point_as_eq_23_asks():
     rng = np.random.default_rng(1)
     poses = np.array(s.robots.initial_poses) + rng.normal(0, 0.05, (5, 3))
     poses[4] += [0.4, 0.7, 2.0]  # the leader far from the others, turned
-    command, signals = law.step(t, PoseObservation(poses, rng.normal(size=(5, 2))))
-    assert not signals["field_active"][4]
-    v, w = command[4]
+    obs = PoseObservation(poses[None], rng.normal(size=(1, 5, 2)))  # a batch of one run
+    command, signals = law.step(t, obs)
+    assert not signals["field_active"][0, 4]
+    v, w = command[0, 4]
     moved = poses[4] + h * np.array([v * np.cos(poses[4, 2]), v * np.sin(poses[4, 2]), w])
     velocity = (_front(moved[None], ell) - _front(poses[4:5], ell))[0] / h
     m, dm, _ = quadrifolium(t, 4.0, 2 * np.pi / 80)

@@ -6,12 +6,16 @@ import time
 from collections import deque
 
 import mujoco
+import mujoco.batch
 import numpy as np
 
 from formation_mj.errors import ConfigError, DivergenceError
 
-# The state a period starts from, enough to replay it bit for bit (MuJoCo is deterministic).
+# The state a period starts from, enough to replay it bit for bit (MuJoCo is deterministic); a
+# mujoco.batch.Batch's state rows are this state.
 _STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+# What mj_checkPos and mj_checkVel call huge (mjMAXVAL).
+MAXVAL = 1e10
 
 # MuJoCo's own warning texts, collected instead of printed: a divergence quotes them in its one line.
 MUJOCO_SAYS: deque[str] = deque(maxlen=4)
@@ -77,8 +81,8 @@ def rows(buffer: np.ndarray, index: np.ndarray) -> np.ndarray:
 
 
 def planar_yaw(q: np.ndarray) -> np.ndarray:
-    """(N,) yaw [rad] of (N, 7) free-joint qpos rows (x y z qw qx qy qz): a robot's heading."""
-    qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
+    """(...) yaw [rad] of (..., 7) free-joint qpos rows (x y z qw qx qy qz): a robot's heading."""
+    qw, qx, qy, qz = q[..., 3], q[..., 4], q[..., 5], q[..., 6]
     return np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
 
 
@@ -90,6 +94,21 @@ def check_finite(state: np.ndarray, step: int, time: float, plant: str) -> None:
             f"{plant} plant diverged at step {step}, t = {time:.4f} s, robot R{bad + 1}: "
             "non-finite state"
         )
+
+
+def nonfinite_runs(state: np.ndarray, alive: np.ndarray, step: int, time: float,
+                   plant: str) -> dict[int, DivergenceError]:  # fmt: skip
+    """The runs of an (R, N, ...) state that ``alive`` (R,) still marks and that turned
+    non-finite, each with its error (as :func:`check_finite` names it); marks them dead."""
+    finite = np.isfinite(state).reshape(*state.shape[:2], -1).all(axis=2)  # (R, N)
+    failed = {}
+    for r in np.flatnonzero(alive & ~finite.all(axis=1)):
+        try:
+            check_finite(state[r], step, time, plant)
+        except DivergenceError as exc:
+            failed[int(r)] = exc
+        alive[r] = False
+    return failed
 
 
 class MujocoTeam:
@@ -173,46 +192,149 @@ class MujocoTeam:
 
         A warning of another MjData in this process (MUJOCO_SAYS is MuJoCo's one handler) replays
         to a sound period: then the run goes on."""
-        model, data = self.model, self.data
-        first = self.physics_steps - n
-        mujoco.mj_setState(model, data, self._start, _STATE)
-        data.warning.number[:] = 0
-        MUJOCO_SAYS.clear()
-        failed = 0  # steps replayed up to the one that fails
-        while failed < n:
-            failed += 1
-            began = data.time
-            mujoco.mj_step(model, data)
-            if not (data.warning.number > 0).any():  # its own warnings first, as they came
-                check_state(model, data)  # then the state it made, as advance checks it
-            if (fresh := np.flatnonzero(data.warning.number)).size:
-                break
-        else:  # nothing failed: the period stands as replayed (MuJoCo is deterministic)
-            MUJOCO_SAYS.clear()
-            return
-        self.physics_steps = first + failed
-        kind = int(fresh[0])
-        bad_dofs = self._warning_dofs(kind, int(data.warning.lastinfo[kind]))
-        said = mujoco_says(kind)
-        what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}" + (f" ({said})" * bool(said))
-        robots = sorted({int(self._dof_robot[d]) for d in bad_dofs if self._dof_robot[d] >= 0})
-        who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
-        joint = mujoco.mjtObj.mjOBJ_JOINT
-        joints = sorted({mujoco.mj_id2name(model, joint, model.dof_jntid[d]) for d in bad_dofs})
-        where = f" (joint {', '.join(j or '?' for j in joints)})" if joints else ""
-        raise DivergenceError(
-            f"mujoco plant diverged in physics step {self.physics_steps}, from "
-            f"t = {began:.4f} s, {who}{where}: {what}"
-        )
+        mujoco.mj_setState(self.model, self.data, self._start, _STATE)
+        error = replay(self.model, self.data, self.physics_steps - n, n, self._dof_robot)
+        if error is not None:
+            self.physics_steps = error.step
+            raise error
 
-    def _warning_dofs(self, kind: int, info: int) -> np.ndarray:
-        """Dofs a warning's ``lastinfo`` points at: its meaning depends on the warning."""
-        model, w = self.model, mujoco.mjtWarning
-        if kind == w.mjWARN_BADQPOS and 0 <= info < model.nq:  # a qpos address
-            joint = np.flatnonzero(model.jnt_qposadr <= info).max()
-            return np.array([model.jnt_dofadr[joint]])
-        if kind == w.mjWARN_BADCTRL and 0 <= info < model.nu:  # an actuator
-            return np.array([model.jnt_dofadr[model.actuator_trnid[info, 0]]])
-        if kind in (w.mjWARN_BADQVEL, w.mjWARN_BADQACC) and 0 <= info < model.nv:  # a dof
-            return np.array([info])
-        return np.array([], dtype=int)
+
+class MujocoBatch:
+    """R simulations of one MuJoCo team (a ``mujoco.batch.Batch``), stepped one control period at
+    a time: what the batched MuJoCo plants share. A run that warns or turns huge or non-finite
+    leaves the batch (named by :func:`replay` from its period's start) and the others go on.
+
+    Subclasses call :meth:`_open` and set ``period`` and ``substeps``.
+    """
+
+    name = "mujoco"
+    max_acceleration = float("inf")
+    max_speed = float("inf")  # subclasses with speed-limited motors say their limit
+    physics_steps = 0
+    limited = True  # motors with control and force ranges
+    disturbances = None
+
+    def _open(self, model: mujoco.MjModel, n: int, runs: int, threads: int) -> None:
+        """The batch of ``runs`` simulations of a team of n on ``threads`` threads, and its live
+        arrays (qpos, qvel, ctrl: (R, nq), (R, nv), (R, nu)). Island sleeping needs a persistent
+        batch; the batch copies the model, so MuJoCo's auto-reset is turned off first."""
+        self.model = model
+        self._dof_robot = MujocoTeam._robot_dofs(self, n)
+        sleeps = bool(model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP)
+        self.batch = mujoco.batch.Batch(model, runs, nthread=threads, persistent=sleeps)
+        self.qpos, self.qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
+        self.ctrl = self.batch.bind("ctrl")
+        self.alive = np.ones(runs, dtype=bool)
+
+    @property
+    def runs(self) -> int:
+        """Number of simulations."""
+        return self.batch.nsim
+
+    @property
+    def timestep(self) -> float:
+        """MuJoCo's integration step [s], from the MJCF."""
+        return float(self.model.opt.timestep)
+
+    def start(self) -> None:
+        """Forward every simulation from the state written into it (its initial poses)."""
+        listen_to_mujoco()
+        self.batch.forward()
+        if (said := np.flatnonzero(self.batch.warning[:, :, 1].any(axis=0))).size:
+            names = ", ".join(mujoco.mjtWarning(int(k)).name for k in said)
+            raise DivergenceError(f"mujoco plant warned before its first step: {names}")
+
+    def advance(self) -> dict[int, DivergenceError]:
+        """Step the live runs through one control period (``substeps``): the runs that failed in
+        it, with their errors."""
+        return self.steps(self.substeps)
+
+    def steps(self, n: int) -> dict[int, DivergenceError]:
+        """Step the live runs n steps with the controls held; returns the runs that warned or made
+        a huge or non-finite qpos or qvel (what mj_checkPos and mj_checkVel would say), each with
+        the error of its failing physics step (its period replayed step by step)."""
+        everyone = self.alive.all()
+        live = None if everyone else np.flatnonzero(self.alive)
+        if live is not None and not live.size:
+            return {}
+        start = self.batch.state.copy() if everyone else self.batch.state[live]
+        self.batch.step(ids=live, nstep=n)
+        first, self.physics_steps = self.physics_steps, self.physics_steps + n
+        ids = np.arange(self.runs) if everyone else live
+        # warning: (R, nwarning, 2) of mjWarningStat (lastinfo, number)
+        warned = self.batch.warning[ids, :, 1].any(axis=1)
+        huge = ~(np.abs(self.qpos[ids]) <= MAXVAL).all(axis=1)
+        huge |= ~(np.abs(self.qvel[ids]) <= MAXVAL).all(axis=1)
+        failed = {}
+        for j in np.flatnonzero(warned | huge):
+            r = int(ids[j])
+            self.alive[r] = False
+            data = mujoco.MjData(self.model)
+            mujoco.mj_setState(self.model, data, start[j], _STATE)
+            error = replay(self.model, data, first, n, self._dof_robot)
+            failed[r] = error or DivergenceError(
+                f"mujoco plant diverged in physics steps {first + 1}-{first + n}, run {r}: "
+                "its simulation warned"
+            )
+        return failed
+
+    def raw_rate(self, steps: int) -> float:
+        """Physics steps per wall second of bare ``mj_step`` on this plant's model, from a copy of
+        its first run's state with its commands held: what a closed loop on this model is
+        measured against."""
+        data = self.batch.get_data(0)
+        start = time.perf_counter()
+        mujoco.mj_step(self.model, data, nstep=steps)
+        return steps / (time.perf_counter() - start)
+
+
+def replay(
+    model: mujoco.MjModel, data: mujoco.MjData, first: int, n: int, dof_robot: np.ndarray
+) -> DivergenceError | None:
+    """Step ``data`` (at the start of a period whose first physics step is number ``first + 1``)
+    one step at a time through the period's n steps, up to the step that warns: its error, naming
+    the step, its time, the robots (``dof_robot``: robot of each dof, -1 for none) and joints, and
+    MuJoCo's own text; None where the period replays sound (a warning of another MjData in this
+    process)."""
+    data.warning.number[:] = 0
+    MUJOCO_SAYS.clear()
+    failed = 0  # steps replayed up to the one that fails
+    while failed < n:
+        failed += 1
+        began = data.time
+        mujoco.mj_step(model, data)
+        if not (data.warning.number > 0).any():  # its own warnings first, as they came
+            check_state(model, data)  # then the state it made, as advance checks it
+        if (fresh := np.flatnonzero(data.warning.number)).size:
+            break
+    else:  # nothing failed: the period stands as replayed (MuJoCo is deterministic)
+        MUJOCO_SAYS.clear()
+        return None
+    kind = int(fresh[0])
+    bad_dofs = warning_dofs(model, kind, int(data.warning.lastinfo[kind]))
+    said = mujoco_says(kind)
+    what = f"MuJoCo warning {mujoco.mjtWarning(kind).name}" + (f" ({said})" * bool(said))
+    robots = sorted({int(dof_robot[d]) for d in bad_dofs if dof_robot[d] >= 0})
+    who = ", ".join(f"R{i + 1}" for i in robots) or "unknown robot"
+    joint = mujoco.mjtObj.mjOBJ_JOINT
+    joints = sorted({mujoco.mj_id2name(model, joint, model.dof_jntid[d]) for d in bad_dofs})
+    where = f" (joint {', '.join(j or '?' for j in joints)})" if joints else ""
+    error = DivergenceError(
+        f"mujoco plant diverged in physics step {first + failed}, from "
+        f"t = {began:.4f} s, {who}{where}: {what}"
+    )
+    error.step = first + failed
+    return error
+
+
+def warning_dofs(model: mujoco.MjModel, kind: int, info: int) -> np.ndarray:
+    """Dofs a warning's ``lastinfo`` points at: its meaning depends on the warning."""
+    w = mujoco.mjtWarning
+    if kind == w.mjWARN_BADQPOS and 0 <= info < model.nq:  # a qpos address
+        joint = np.flatnonzero(model.jnt_qposadr <= info).max()
+        return np.array([model.jnt_dofadr[joint]])
+    if kind == w.mjWARN_BADCTRL and 0 <= info < model.nu:  # an actuator
+        return np.array([model.jnt_dofadr[model.actuator_trnid[info, 0]]])
+    if kind in (w.mjWARN_BADQVEL, w.mjWARN_BADQACC) and 0 <= info < model.nv:  # a dof
+        return np.array([info])
+    return np.array([], dtype=int)

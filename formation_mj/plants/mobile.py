@@ -1,26 +1,31 @@
 """Mobile teams: the papers' ideal models (unicycle (1) of seed 001, single integrator (4) of seed
 000) and differential-drive robots or pucks in MuJoCo, and the builder of either for a scenario.
 
-Every plant takes one command per robot per control period, held constant over the period (a
-digital controller), and returns the same observation; a MuJoCo plant here is the only code that
-touches its MjData.
+Every plant holds R runs of one team (the batch; a single run is a batch of one): every array has
+the run axis first, (R, N, ...). It takes one command per robot per control period, held constant
+over the period (a digital controller), and returns the same observation; a MuJoCo plant here is the
+only code that touches its simulations (a ``mujoco.batch.Batch``). ``advance`` returns the runs that
+diverged in the period; they leave the batch and the others go on.
 """
 
+import functools
 from abc import ABC, abstractmethod
 
 import mujoco
 import numpy as np
 
-from formation_mj.errors import ConfigError
+from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.observations import PointObservation, PoseObservation
-from formation_mj.plants.base import MujocoTeam, check_finite, period_ratio, planar_yaw, rows
+from formation_mj.plants.base import MujocoBatch, nonfinite_runs, period_ratio, planar_yaw
 from formation_mj.plants.scene import compile_scene, compose
+
+BATCHED = True  # this team's plants hold R runs (see plants.team)
 
 
 class _Kinematic(ABC):
     """What the paper's ideal models share: a command held over each period, integrated exactly.
 
-    Subclasses move ``state`` in ``_move`` and say what they observe.
+    Subclasses move ``state`` (R, N, d) in ``_move`` and say what they observe.
     """
 
     name = "ideal"
@@ -31,12 +36,18 @@ class _Kinematic(ABC):
 
     def __init__(self, state: np.ndarray, period: float) -> None:
         self.state = np.array(state, dtype=float)
-        self.velocities = np.zeros((len(self.state), 2))
+        self.velocities = np.zeros((*self.state.shape[:2], 2))
         self.period, self.time, self.physics_steps = period, 0.0, 0
+        self.alive = np.ones(len(self.state), dtype=bool)
 
     @property
     def n(self) -> int:
-        """Number of robots."""
+        """Number of robots of a run."""
+        return self.state.shape[1]
+
+    @property
+    def runs(self) -> int:
+        """Number of runs."""
         return len(self.state)
 
     @property
@@ -49,16 +60,16 @@ class _Kinematic(ABC):
         return self.observation(self.state.copy(), self.velocities.copy())
 
     def actuate(self, command: np.ndarray) -> np.ndarray:
-        """Hold (N, 2) commands over the next period; no limits: returns (N,) ones."""
+        """Hold (R, N, 2) commands over the next period; no limits: returns (R, N) ones."""
         self.velocities = np.array(command, dtype=float)
-        return np.ones(self.n)
+        return np.ones(self.state.shape[:2])
 
-    def advance(self) -> None:
-        """Integrate one control period; stop on a non-finite state."""
+    def advance(self) -> dict[int, DivergenceError]:
+        """Integrate one control period; returns the runs whose state turned non-finite."""
         self._move(self.period)
         self.time += self.period
         self.physics_steps += 1
-        check_finite(self.state, self.physics_steps, self.time, "ideal")
+        return nonfinite_runs(self.state, self.alive, self.physics_steps, self.time, "ideal")
 
     @abstractmethod
     def _move(self, h: float) -> None:
@@ -68,14 +79,14 @@ class _Kinematic(ABC):
 class IdealIntegrator(_Kinematic):
     """The single integrator p_i' = u_i (seed 000, eq. (4)): u [m/s] held over h moves u h."""
 
-    observation = PointObservation  # positions (N, 2), velocities (N, 2)
+    observation = PointObservation  # positions (R, N, 2), velocities (R, N, 2)
 
     def __init__(self, positions: np.ndarray, period: float) -> None:
-        super().__init__(np.asarray(positions, dtype=float)[:, :2], period)
+        super().__init__(np.asarray(positions, dtype=float)[..., :2], period)
 
     @property
     def positions(self) -> np.ndarray:
-        """(N, 2) positions [m]."""
+        """(R, N, 2) positions [m]."""
         return self.state
 
     def _move(self, h: float) -> None:
@@ -87,11 +98,16 @@ class FrontPointDrive:
 
     The controlled point is l ahead of the axle; its velocity u maps to (v, w) = A(theta)^-1 u,
     A = [[cos, -l sin], [sin, l cos]], which is never singular (det A = l).
+
+    Args:
+        unicycles: the wheeled plant.
+        front_point: (R,) l of each run [m].
     """
 
-    def __init__(self, unicycles: "IdealUnicycle | MujocoDiffDrive", front_point: float) -> None:
-        self.inner, self.ell = unicycles, front_point
-        theta = unicycles.observe().poses[:, 2]
+    def __init__(self, unicycles: "IdealUnicycle | MujocoDiffDrive", front_point) -> None:
+        self.inner = unicycles
+        self.ell = np.asarray(front_point, dtype=float).reshape(-1, 1)  # (R, 1)
+        theta = unicycles.observe().poses[..., 2]
         self._heading = np.cos(theta), np.sin(theta)
         self.name = unicycles.name
         self.max_acceleration = unicycles.max_acceleration
@@ -103,21 +119,26 @@ class FrontPointDrive:
     def observe(self) -> PointObservation:
         """Front points, their velocities, and the underlying poses."""
         obs = self.inner.observe()
-        theta = obs.poses[:, 2]
+        theta = obs.poses[..., 2]
         self._heading = c, s = np.cos(theta), np.sin(theta)  # actuate() follows observe()
-        v, lw = obs.velocities[:, 0], self.ell * obs.velocities[:, 1]
-        positions, velocities = np.empty((len(theta), 2)), np.empty((len(theta), 2))
-        positions[:, 0] = obs.poses[:, 0] + self.ell * c
-        positions[:, 1] = obs.poses[:, 1] + self.ell * s
-        velocities[:, 0], velocities[:, 1] = v * c - lw * s, v * s + lw * c
+        v, lw = obs.velocities[..., 0], self.ell * obs.velocities[..., 1]
+        positions, velocities = np.empty((*theta.shape, 2)), np.empty((*theta.shape, 2))
+        positions[..., 0] = obs.poses[..., 0] + self.ell * c
+        positions[..., 1] = obs.poses[..., 1] + self.ell * s
+        velocities[..., 0], velocities[..., 1] = v * c - lw * s, v * s + lw * c
         return PointObservation(positions, velocities, obs.poses)
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
-        """(N, 2) front-point velocities [m/s] -> wheel or unicycle commands; returns ratios."""
+        """(R, N, 2) front-point velocities [m/s] -> wheel or unicycle commands; returns ratios."""
         c, s = self._heading
         vw = np.empty(u.shape)
-        vw[:, 0], vw[:, 1] = c * u[:, 0] + s * u[:, 1], (c * u[:, 1] - s * u[:, 0]) / self.ell
+        vw[..., 0] = c * u[..., 0] + s * u[..., 1]
+        vw[..., 1] = (c * u[..., 1] - s * u[..., 0]) / self.ell
         return self.inner.actuate(vw)
+
+    def advance(self) -> dict[int, DivergenceError]:
+        """The wheeled plant's period."""
+        return self.inner.advance()
 
 
 class IdealUnicycle(_Kinematic):
@@ -127,40 +148,60 @@ class IdealUnicycle(_Kinematic):
     v h sinc(w h / 2) along theta + w h / 2, exact for every w (no integration error).
     """
 
-    observation = PoseObservation  # poses (N, 3), velocities (v, w) (N, 2)
+    observation = PoseObservation  # poses (R, N, 3), velocities (v, w) (R, N, 2)
 
     @property
     def poses(self) -> np.ndarray:
-        """(N, 3) poses x [m], y [m], theta [rad]."""
+        """(R, N, 3) poses x [m], y [m], theta [rad]."""
         return self.state
 
     def _move(self, h: float) -> None:
-        v, w = self.velocities[:, 0], self.velocities[:, 1]
-        half = self.state[:, 2] + 0.5 * w * h
+        v, w = self.velocities[..., 0], self.velocities[..., 1]
+        half = self.state[..., 2] + 0.5 * w * h
         chord = v * h * np.sinc(w * h / (2 * np.pi))  # np.sinc(x) = sin(pi x) / (pi x)
-        self.state[:, 0] += chord * np.cos(half)
-        self.state[:, 1] += chord * np.sin(half)
-        self.state[:, 2] += w * h
+        self.state[..., 0] += chord * np.cos(half)
+        self.state[..., 1] += chord * np.sin(half)
+        self.state[..., 2] += w * h
 
 
-class MujocoDiffDrive(MujocoTeam):
-    """N differential-drive robots of a composed scene, driven through their wheel motors.
+@functools.lru_cache(maxsize=8)
+def scene(robot: str, n: int, freejoint: bool) -> mujoco.MjModel:
+    """The compiled scene of n robots ``robot``, each robot's frame at the origin: a run's poses
+    are its state (free joints, or slides from the origin), never its model, so that runs of any
+    poses share one model and one batch.
+
+    Raises:
+        ConfigError: the scene does not compile.
+    """
+    try:
+        return compile_scene(compose(robot, np.zeros((n, 3)), freejoint=freejoint))
+    except ValueError as exc:  # MuJoCo's compiler and dm_control's parser raise ValueError
+        first = str(exc).strip().splitlines()[0]
+        raise ConfigError("robots.model", f"cannot build the scene: {first}") from None
+
+
+class MujocoDiffDrive(MujocoBatch):
+    """R runs of N differential-drive robots of a composed scene, driven through their wheel motors.
 
     (v, w) maps to wheel speeds w_R,L = (v +- w b / 2) / r. Where a wheel would exceed its motor's
     limit, both wheel speeds are scaled by the same factor: the robot keeps the commanded path
     curvature (and so the direction of its front point's velocity) and slows down, as a motor driver
     does. Wheel radius r, track b and limit come from the compiled model, not from constants.
+
+    Args:
+        model: the scene (:func:`scene`); poses: (R, N, 3) initial poses; period: control period
+        [s]; substeps: physics steps per period; threads: the batch's threads.
     """
 
-    def __init__(self, model: mujoco.MjModel, n: int, period: float, substeps: int) -> None:
-        self.model, self.data = model, mujoco.MjData(model)
+    def __init__(self, model: mujoco.MjModel, poses: np.ndarray, period: float, substeps: int,
+                 threads: int = 1) -> None:  # fmt: skip
+        runs, n = poses.shape[:2]
         self.period, self.substeps = period, substeps
         self.physics_steps = 0
         ids = mujoco.mjtObj
         self._qpos = np.zeros((n, 7), dtype=int)
         self._qvel = np.zeros((n, 6), dtype=int)
         self._ctrl = np.zeros((n, 2), dtype=int)  # left, right
-        self._dof_robot = self._robot_dofs(n)
         for i in range(n):
             prefix = f"r{i + 1}/"
             chassis = mujoco.mj_name2id(model, ids.mjOBJ_BODY, prefix + "chassis")
@@ -180,10 +221,13 @@ class MujocoDiffDrive(MujocoTeam):
                 self.wheel_radius = float(model.geom_size[geom][0])
                 self.track = float(np.linalg.norm(model.body_pos[left] - model.body_pos[right]))
                 self.wheel_limit = float(model.actuator_ctrlrange[self._ctrl[i, 0], 1])
-        # views into MjData, made once: x y z qw qx qy qz and world vx vy vz, body wx wy wz
-        self._pose, self._twist = rows(self.data.qpos, self._qpos), rows(self.data.qvel, self._qvel)
-        self._wheels = rows(self.data.ctrl, self._ctrl)
-        mujoco.mj_forward(model, self.data)
+        self._open(model, n, runs, threads)
+        # each robot's free joint at its pose, chassis origin at floor height: x y z qw qx qy qz
+        half = 0.5 * poses[..., 2]
+        root = np.zeros((runs, n, 7))
+        root[..., :2], root[..., 3], root[..., 6] = poses[..., :2], np.cos(half), np.sin(half)
+        self.qpos[:, self._qpos] = root
+        self.start()
         self.max_acceleration = self._max_acceleration(model)
         self.max_speed = self.wheel_radius * self.wheel_limit  # both wheels at their limit
 
@@ -193,8 +237,10 @@ class MujocoDiffDrive(MujocoTeam):
         2 tau_max / (r M_eff), M_eff = robot mass + sum over wheels of (wheel inertia about its axle
         + rotor armature) / r^2, read from the joint-space mass matrix.
         """
+        data = self.batch.get_data(0)
+        mujoco.mj_forward(model, data)
         full = np.zeros((model.nv, model.nv))
-        mujoco.mj_fullM(model, self.data, full)
+        mujoco.mj_fullM(model, data, full)
         root = model.body_rootid[model.dof_bodyid[self._qvel[0, 0]]]
         wheel_dofs = model.actuator_trnid[self._ctrl[0], 0]
         wheel_dofs = model.jnt_dofadr[wheel_dofs]
@@ -206,50 +252,53 @@ class MujocoDiffDrive(MujocoTeam):
 
     @property
     def n(self) -> int:
-        """Number of robots."""
+        """Number of robots of a run."""
         return len(self._qpos)
 
     def observe(self) -> PoseObservation:
-        """Poses and body velocities read from the free joints."""
-        q, v = self._pose, self._twist
-        qw, qx, qy, qz = q[:, 3], q[:, 4], q[:, 5], q[:, 6]
-        poses = np.empty((self.n, 3))
-        poses[:, :2] = q[:, :2]
-        poses[:, 2] = theta = planar_yaw(q)
-        velocities = np.empty((self.n, 2))
-        velocities[:, 0] = v[:, 0] * np.cos(theta) + v[:, 1] * np.sin(theta)
+        """Poses and body velocities read from the free joints, (R, N, 3) and (R, N, 2)."""
+        q, v = self.qpos[:, self._qpos], self.qvel[:, self._qvel]
+        qw, qx, qy, qz = q[..., 3], q[..., 4], q[..., 5], q[..., 6]
+        poses = np.empty((*q.shape[:2], 3))
+        poses[..., :2] = q[..., :2]
+        poses[..., 2] = theta = planar_yaw(q)
+        velocities = np.empty((*q.shape[:2], 2))
+        velocities[..., 0] = v[..., 0] * np.cos(theta) + v[..., 1] * np.sin(theta)
         # world yaw rate: third row of the body rotation applied to the body angular velocity
-        velocities[:, 1] = (
-            2 * (qx * qz - qw * qy) * v[:, 3]
-            + 2 * (qy * qz + qw * qx) * v[:, 4]
-            + (1 - 2 * (qx * qx + qy * qy)) * v[:, 5]
+        velocities[..., 1] = (
+            2 * (qx * qz - qw * qy) * v[..., 3]
+            + 2 * (qy * qz + qw * qx) * v[..., 4]
+            + (1 - 2 * (qx * qx + qy * qy)) * v[..., 5]
         )
         return PoseObservation(poses, velocities)
 
     def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(N, 2) [left, right] wheel speeds [rad/s] after scaling, and (N,) demand/limit ratio."""
-        half = 0.5 * self.track * vw[:, 1]
+        """(..., 2) [left, right] wheel speeds [rad/s] after scaling, and (...) demand/limit
+        ratios, of (..., 2) commands (v, w)."""
+        half = 0.5 * self.track * vw[..., 1]
         wheels = np.empty(vw.shape)  # [left, right] = (v -+ w b / 2) / r
-        wheels[:, 0], wheels[:, 1] = vw[:, 0] - half, vw[:, 0] + half
+        wheels[..., 0], wheels[..., 1] = vw[..., 0] - half, vw[..., 0] + half
         wheels /= self.wheel_radius
-        ratio = np.maximum(np.abs(wheels[:, 0]), np.abs(wheels[:, 1])) / self.wheel_limit
-        return wheels / np.maximum(ratio, 1.0)[:, None], ratio
+        ratio = np.maximum(np.abs(wheels[..., 0]), np.abs(wheels[..., 1])) / self.wheel_limit
+        return wheels / np.maximum(ratio, 1.0)[..., None], ratio
 
     def actuate(self, vw: np.ndarray) -> np.ndarray:
-        """Send (N, 2) commands [m/s, rad/s] to the wheel motors; returns (N,) demand/limit ratios."""
-        self._wheels[:], ratio = self.wheel_speeds(vw)
+        """Send (R, N, 2) commands [m/s, rad/s] to the wheel motors; returns (R, N) ratios."""
+        wheels, ratio = self.wheel_speeds(vw)
+        self.ctrl[:, self._ctrl] = wheels
         return ratio
 
 
-class MujocoPoint(MujocoTeam):
-    """N point robots (``mjcf/point.xml``): a puck on world-aligned slides x, y with velocity servos.
+class MujocoPoint(MujocoBatch):
+    """R runs of N point robots (``mjcf/point.xml``): a puck on world-aligned slides x, y with
+    velocity servos, its frame at the origin, so that its position is its slide displacements.
 
-    The paper's p_i' = u_i in physics: u_i is the servos' command; the position is the placement
-    of the robot's frame plus its slide displacements.
+    The paper's p_i' = u_i in physics: u_i is the servos' command.
     """
 
-    def __init__(self, model: mujoco.MjModel, n: int, period: float, substeps: int) -> None:
-        self.model, self.data = model, mujoco.MjData(model)
+    def __init__(self, model: mujoco.MjModel, poses: np.ndarray, period: float, substeps: int,
+                 threads: int = 1) -> None:  # fmt: skip
+        runs, n = poses.shape[:2]
         self.period, self.substeps = period, substeps
         self.physics_steps = 0
         ids = mujoco.mjtObj
@@ -265,30 +314,25 @@ class MujocoPoint(MujocoTeam):
                 for i in range(n)
             ]
         )
-        chassis = [mujoco.mj_name2id(model, ids.mjOBJ_BODY, f"r{i + 1}/chassis") for i in range(n)]
-        mujoco.mj_forward(model, self.data)
-        self._origin = self.data.xpos[chassis, :2].copy()  # where each frame was placed
-        self._dof_robot = self._robot_dofs(n)
+        self._open(model, n, runs, threads)
         self.limit = float(model.actuator_ctrlrange[self._ctrl[0, 0], 1])
         self.max_speed = self.limit * np.sqrt(2)  # both slide servos at their limit
-        # views into MjData, made once
-        self._slides = rows(self.data.qpos, self._qpos)
-        self._rates = rows(self.data.qvel, self._qvel)
-        self._servos = rows(self.data.ctrl, self._ctrl)
+        self.qpos[:, self._qpos] = poses[..., :2]
+        self.start()
 
     @property
     def n(self) -> int:
-        """Number of robots."""
+        """Number of robots of a run."""
         return len(self._qpos)
 
     def observe(self) -> PointObservation:
-        """Positions and world velocities of the pucks."""
-        return PointObservation(self._origin + self._slides, self._rates.copy())
+        """Positions and world velocities of the pucks, (R, N, 2) each."""
+        return PointObservation(self.qpos[:, self._qpos], self.qvel[:, self._qvel])
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
-        """Send (N, 2) velocity commands [m/s]; returns (N,) largest component / servo limit."""
-        self._servos[:] = u
-        return np.maximum(np.abs(u[:, 0]), np.abs(u[:, 1])) / self.limit
+        """Send (R, N, 2) velocity commands [m/s]; returns (R, N) largest component / servo limit."""
+        self.ctrl[:, self._ctrl] = u
+        return np.maximum(np.abs(u[..., 0]), np.abs(u[..., 1])) / self.limit
 
 
 def initial_state(robots, rngs: dict[str, np.random.Generator]) -> np.ndarray:
@@ -320,38 +364,40 @@ def _random_poses(r, rng: np.random.Generator, tries: int = 10_000) -> np.ndarra
     raise ConfigError("robots.random.min_separation", f"cannot place {r.count} robots so far apart")
 
 
-def build(robots, plant: str, period: float, period_key: str, poses: np.ndarray, command: str,
-          rngs: dict[str, np.random.Generator]):  # fmt: skip
-    """The named plant with the team at ``poses``, taking the law's kind of command.
+def build(robots: list, plant: str, period: float, period_key: str, poses: list[np.ndarray],
+          command: str, threads: int = 1):  # fmt: skip
+    """The named plant holding R runs, run r's team at ``poses[r]``, taking the law's kind of
+    command.
 
     Args:
-        robots: the validated ``[robots]`` table.
+        robots: each run's validated ``[robots]`` table (one robot model and team size for all).
         plant: ``ideal`` or ``mujoco``.
         period: control period [s]; period_key: the scenario key that set it.
-        poses: (N, 3) initial poses in the law's order.
+        poses: each run's (N, 3) initial poses in the law's order.
         command: ``unicycle`` for (v, w) laws, ``velocity`` for planar-velocity laws (on wheeled
             robots these drive the front point, ``robots.front_point`` ahead of the axle).
-        rngs: the seed tree (unused: these plants have no noise of their own yet).
+        threads: the MuJoCo batch's threads.
 
     Raises:
         ConfigError: the robots cannot take the command, the scene does not compile, or the period
             is not a whole number of MJCF steps.
+        ValueError: the runs differ in robot model or team size (one batch per model).
     """
-    point = robots.model == "point"
+    first = robots[0]
+    if any((r.model, r.n) != (first.model, first.n) for r in robots):
+        raise ValueError("a batch needs one robot model and team size")
+    point = first.model == "point"
     if point and command == "unicycle":
         raise ConfigError("robots.model", "this law commands (v, w): needs wheels")
-    if command == "velocity" and not point and robots.front_point is None:
+    if command == "velocity" and not point and any(r.front_point is None for r in robots):
         raise ConfigError("robots.front_point", "required to steer wheeled robots")
+    state = np.stack([np.asarray(p, dtype=float) for p in poses])  # (R, N, 3)
     if plant == "ideal":
-        sim = IdealIntegrator(poses, period) if point else IdealUnicycle(poses, period)
+        sim = IdealIntegrator(state, period) if point else IdealUnicycle(state, period)
     else:
-        try:
-            model = compile_scene(compose(robots.model, poses, freejoint=not point))
-        except ValueError as exc:  # MuJoCo's compiler and dm_control's parser raise ValueError
-            first = str(exc).strip().splitlines()[0]
-            raise ConfigError("robots.model", f"cannot build the scene: {first}") from None
+        model = scene(first.model, first.n, not point)
         substeps = period_ratio(period, model.opt.timestep, period_key)
-        sim = (MujocoPoint if point else MujocoDiffDrive)(model, robots.n, period, substeps)
+        sim = (MujocoPoint if point else MujocoDiffDrive)(model, state, period, substeps, threads)
     if command == "velocity" and not point:
-        sim = FrontPointDrive(sim, robots.front_point)
+        sim = FrontPointDrive(sim, [r.front_point for r in robots])
     return sim

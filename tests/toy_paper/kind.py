@@ -1,6 +1,5 @@
-"""The toy paper as a PaperKind, with its [law] table and a batch hook."""
+"""The toy paper as a PaperKind, with its [law] table; its law runs over a run axis or not."""
 
-import dataclasses
 from typing import Literal
 
 import numpy as np
@@ -33,18 +32,6 @@ def build(config, robots, period, rng):
     return law.Consensus(a, np.array(config.offsets), config.gain)
 
 
-def batch(specs, seeds, duration):
-    """The runs one after the other: a stand-in for one vectorised integration (the same bits by
-    construction), whose wall times are 0 so that a test tells its rows from those run one by one.
-    A diverging run raises, as a vectorised integration would."""
-    from formation_mj import runner
-
-    return [
-        dataclasses.replace(runner.run(s, "ideal", seed, duration), wall_time_s=0.0)
-        for s, seed in zip(specs, seeds, strict=True)
-    ]
-
-
 KIND = PaperKind(
     name="consensus",
     config=ConsensusConfig,
@@ -53,5 +40,4 @@ KIND = PaperKind(
     metrics=(metrics.final,),
     constants=("rate",),
     points="positions",
-    batch=batch,
 )

@@ -61,4 +61,5 @@ KIND = PaperKind(
         ),
     ),
     report_tables=tables,
+    batched=True,
 )

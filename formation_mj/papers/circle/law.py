@@ -21,7 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from formation_mj.kinds import Law
-from formation_mj.network import Events, EventTriggered, Network, Periodic, SelfTriggered
+from formation_mj.network import (
+    Events,
+    EventTriggered,
+    Network,
+    Periodic,
+    SelfTriggered,
+    inter_event_times,
+    max_events_per_sample,
+)
 from formation_mj.observations import PointObservation
 
 TWO_PI = 2 * math.pi
@@ -94,12 +102,17 @@ class CircleParams:
     length_unit: float = 1.0  # l_i / unit^2 is what enters e^{|l_i|}
 
 
+SCHEDULES = {"periodic": Periodic, "event": EventTriggered, "self": SelfTriggered}
+
+
 class CircleFormation(Law):
-    """Law (14) on a schedule: periodic (12), event-triggered (23) or self-triggered (34)/(45).
+    """Law (14) on a schedule: periodic (12), event-triggered (23) or self-triggered (34)/(45), for
+    R runs at once (built for one run; :meth:`stack` joins runs of one schedule and team size).
 
     Each call is one sample k = t / h: decide which robots compute (events), let them refresh the
     held l_i(t_k), g_i(t_k) (and send delta_i when the schedule says so), then command
     u_i(t) = phi [[k_r l_i(t_k), -1], [1, k_r l_i(t_k)]] p_hat_i(t) g_i(t_k) for every robot.
+    Every array has the run axis first; a run's own numbers are its (1, ...) rows.
     """
 
     command = "velocity"
@@ -115,83 +128,135 @@ class CircleFormation(Law):
     ) -> None:
         n = len(p.alpha_star)
         self.p, self.h, self.trigger = p, h, trigger
-        ring = np.zeros((n, n), dtype=bool)
+        listens = np.zeros((n, n), dtype=bool)
         for i in range(n):
-            ring[i, (i - 1) % n] = ring[i, (i + 1) % n] = True  # N_i = {i-, i+}, eqs. (2)-(3)
-        self.network = Network(ring, rng, loss, delay)
-        self.events = Events(n)
-        self.schedule = {"periodic": Periodic, "event": EventTriggered, "self": SelfTriggered}[
-            trigger
-        ](n)
-        self.lt = spacing_laplacian(p.alpha_star)  # L_d^T
-        self._ring = ring = np.arange(n)
-        self._prev, self._next = (ring - 1) % n, (ring + 1) % n  # i-, i+ of (2)-(3)
-        # L_d^T's three diagonals: delta_bar_i = own delta_i + minus delta_i- + plus delta_i+
-        self._lt_own, self._lt_minus = np.diag(self.lt).copy(), self.lt[ring, self._prev]
-        self._lt_plus = self.lt[ring, self._next]
-        self.xi = left_null_vector(self.lt)
-        self.gamma = np.sqrt(self.xi)  # Upsilon = diag(gamma_i), Lemma 2
-        self._sigma_gamma = p.sigma * self.gamma
-        self.norm_lt = float(np.linalg.norm(self.lt, 2))
-        self.norm_upsilon_lt = float(np.linalg.norm(self.gamma[:, None] * self.lt, 2))
+            listens[i, (i - 1) % n] = listens[i, (i + 1) % n] = True  # N_i = {i-, i+}, (2)-(3)
+        self.network = Network(listens, rng, loss, delay)
+        lt = spacing_laplacian(p.alpha_star)  # L_d^T
+        ring = np.arange(n)
+        prev, nxt = (ring - 1) % n, (ring + 1) % n  # i-, i+ of (2)-(3)
+        xi = left_null_vector(lt)
+        gamma = np.sqrt(xi)  # Upsilon = diag(gamma_i), Lemma 2
+        norm_lt = float(np.linalg.norm(lt, 2))
+        norm_upsilon_lt = float(np.linalg.norm(gamma[:, None] * lt, 2))
         a, a_minus = p.alpha_star, np.roll(p.alpha_star, 1)
-        self.w_own, self.w_minus = a_minus / (a + a_minus), a / (a + a_minus)  # weights of (13)
-        self.held_l = np.zeros(n)  # l_i(t_k)
-        self.held_g = np.zeros(n)  # g_i(t_k)
-        self.held_delta = np.zeros(n)  # delta_hat_i = delta_i(t_k)
-        self.underflow = 0
-        self.tau_45 = np.full(n, h)  # the interval (45) predicted at each robot's last event
-        self.event_bounds: list[list[float]] = [[] for _ in range(n)]  # (33)/(45) at each event
-        # whether the robot was m = argmax_j |gamma_j delta_bar_j| at its event: the one robot
-        # whose next interval Theorem 1's proof bounds by (33) (ineq. (29) holds for m alone)
-        self.event_is_m: list[list[bool]] = [[] for _ in range(n)]
-        norm_upsilon_inv = float(1 / self.gamma.min())  # ||Upsilon^-1||
-        # (33): tau_m = 2 pi sigma / (phi (sqrt(N) rho e^|l| + sigma) ||Upsilon L_d^T|| ||Upsilon^-1||)
-        self._log_33 = math.log(
-            TWO_PI * p.sigma / (p.phi * self.norm_upsilon_lt * norm_upsilon_inv)
-        )
-        self.constants = {
-            "norm_Ld": self.norm_lt,
-            "norm_Upsilon_Ld": self.norm_upsilon_lt,
-            "xi_min": float(self.xi.min()),
-            # (45) at |l_i| = 0: the longest interval self-triggering can predict [s]
-            "tau_max_s": TWO_PI / (p.phi * (p.b + 1) * self.norm_lt * p.rho),
+        norm_upsilon_inv = float(1 / gamma.min())  # ||Upsilon^-1||
+        unit2 = p.length_unit**2
+        self._prev, self._next = prev, nxt
+        # this run's numbers, each with a leading run axis of 1: stack() concatenates them
+        self.rows = {
+            "target": p.target[None, None, :],  # (R, 1, 2)
+            "radius2": np.array([[p.radius**2]]),
+            "phi": np.array([[p.phi]]),
+            "k_r": np.array([[p.k_r]]),
+            "alpha_star": p.alpha_star[None],
+            "lt": lt[None],
+            # L_d^T's three diagonals: delta_bar_i = own delta_i + minus delta_i- + plus delta_i+
+            "lt_own": np.diag(lt)[None].copy(),
+            "lt_minus": lt[ring, prev][None],
+            "lt_plus": lt[ring, nxt][None],
+            "gamma": gamma[None],
+            "sigma_gamma": (p.sigma * gamma)[None],
+            "w_own": (a_minus / (a + a_minus))[None],  # weights of (13)
+            "w_minus": (a / (a + a_minus))[None],
+            "unit2": np.array([[unit2]]),
+            "log_rho": np.array([[math.log(p.rho)]]),
+            "log_norm_upsilon_lt": np.array([[math.log(norm_upsilon_lt)]]),
+            # (33): tau_m = 2 pi sigma / (phi (sqrt(N) rho e^|l| + sigma) ||Upsilon L_d^T|| ||Upsilon^-1||)
+            "log_33": np.array(
+                [[math.log(TWO_PI * p.sigma / (p.phi * norm_upsilon_lt * norm_upsilon_inv))]]
+            ),
+            "log_sqrt_n_rho": np.array([[math.log(math.sqrt(n) * p.rho)]]),
+            "log_sigma": np.array([[math.log(p.sigma)]]),
+            # (45): log(2 pi / (phi (b + 1) ||L_d^T||))
+            "log_45": np.array([[math.log(TWO_PI / (p.phi * (p.b + 1) * norm_lt))]]),
         }
+        self.xi, self.lt = xi, lt
+        self.constants = {
+            "norm_Ld": norm_lt,
+            "norm_Upsilon_Ld": norm_upsilon_lt,
+            "xi_min": float(xi.min()),
+            # (45) at |l_i| = 0: the longest interval self-triggering can predict [s]
+            "tau_max_s": TWO_PI / (p.phi * (p.b + 1) * norm_lt * p.rho),
+        }
+        self._start(1, n)
+
+    def _start(self, runs: int, n: int) -> None:
+        """The state of R runs at t = 0."""
+        shape = (runs, n)
+        self.events = Events(runs, n)
+        self.schedule = SCHEDULES[self.trigger](shape)
+        self.held_l = np.zeros(shape)  # l_i(t_k)
+        self.held_g = np.zeros(shape)  # g_i(t_k)
+        self.held_delta = np.zeros(shape)  # delta_hat_i = delta_i(t_k)
+        self.underflow = np.zeros(runs, dtype=int)
+        self.tau_45 = np.full(
+            shape, self.h
+        )  # the interval (45) predicted at each robot's last event
+        # per event sample: the bound (33)/(45) each robot's event states, and m = argmax_j
+        # |gamma_j delta_bar_j| of each run, the one robot whose next interval Theorem 1's proof
+        # bounds by (33) (ineq. (29) holds for m alone)
+        self._bounds: list[np.ndarray] = []
+        self._m: list[np.ndarray] = []
+
+    @classmethod
+    def stack(cls, laws: "list[CircleFormation]") -> "CircleFormation":
+        """One law over the runs of ``laws`` (each of one run, unused), in their order.
+
+        Raises:
+            ValueError: they differ in schedule, team size or sampling period.
+        """
+        first = laws[0]
+        for law in laws:
+            if (law.trigger, len(law.p.alpha_star), law.h) != (
+                first.trigger, len(first.p.alpha_star), first.h
+            ):  # fmt: skip
+                raise ValueError("a batch of seed 000 needs one schedule, team size and period")
+        law = cls.__new__(cls)
+        law.p, law.h, law.trigger = first.p, first.h, first.trigger
+        law._prev, law._next = first._prev, first._next
+        law.rows = {k: np.concatenate([lw.rows[k] for lw in laws]) for k in first.rows}
+        law.network = Network.stack([lw.network for lw in laws])
+        law.constants = first.constants
+        law._start(len(laws), len(first.p.alpha_star))
+        return law
 
     def step(self, t: float, obs: PointObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Commands (N, 2) [m/s] and the signals of one sample."""
-        p, k = self.p, round(t / self.h)
-        p_hat = obs.positions - p.target  # eq. (5)
-        x, y = p_hat[:, 0], p_hat[:, 1]
+        """Commands (R, N, 2) [m/s] and the signals of one sample."""
+        a, k = self.rows, round(t / self.h)
+        p_hat = obs.positions - a["target"]  # eq. (5)
+        x, y = p_hat[..., 0], p_hat[..., 1]
         alpha = ccw_angles(p_hat, self._next)  # eq. (7), alpha_i; alpha_i- = alpha of i-, (9)
         squared = x * x + y * y  # ||p_hat_i||^2
-        l_now = p.radius**2 - squared  # l_i(t)
-        delta = alpha / p.alpha_star
+        l_now = a["radius2"] - squared  # l_i(t)
+        delta = alpha / a["alpha_star"]
         if self.schedule.sends_every_sample:  # neighbours monitor delta_j continuously
-            self.network.broadcast(k, np.ones(len(alpha), dtype=bool), delta)
+            self.network.broadcast(k, np.ones(delta.shape, dtype=bool), delta)
         due = self.schedule.due(k, self._trigger_23(k, delta, l_now))
+        zeno = self._zeno_bound(l_now)
         if due.any():
             self.events.record(k, due)
-            g_now = 1 + (self.w_own * alpha - self.w_minus * alpha[self._prev]) / TWO_PI  # (13)
+            g_now = (
+                1 + (a["w_own"] * alpha - a["w_minus"] * alpha[..., self._prev]) / TWO_PI
+            )  # (13)
             self.held_l = np.where(due, l_now, self.held_l)
             self.held_g = np.where(due, g_now, self.held_g)
             self.held_delta = np.where(due, delta, self.held_delta)
             if isinstance(self.schedule, SelfTriggered):
                 self.network.broadcast(k, due, delta)  # sent only at the sender's events
-                tau = self._interval_45(l_now)
+                tau = self._interval_45(l_now, due.any(axis=1))
                 self.tau_45 = np.where(due, tau, self.tau_45)
                 self.schedule.schedule(k, due, tau, self.h)
-        zeno = self._zeno_bound(l_now)
-        if due.any():  # delta_bar of the true deltas: an analysis quantity, no robot sees it
-            m = int(np.argmax(np.abs(self.gamma * (self.lt @ delta))))
-        for i in np.flatnonzero(due):  # the bound on the interval that this event opens
-            self.event_bounds[i].append(float(zeno[i]))
-            self.event_is_m[i].append(bool(i == m))
-        kl = p.k_r * self.held_l
-        gain = p.phi * self.held_g
+                zeno = self.tau_45.copy()
+            # delta_bar of the true deltas: an analysis quantity, no robot sees it
+            delta_bar = np.einsum("rij,rj->ri", a["lt"], delta)
+            self._m.append(np.argmax(np.abs(a["gamma"] * delta_bar), axis=1))
+            self._bounds.append(zeno)  # the bound on the interval that this event opens
+        kl = a["k_r"] * self.held_l
+        gain = a["phi"] * self.held_g
         u = np.empty_like(p_hat)  # eq. (14)
-        u[:, 0] = gain * (kl * x - y)
-        u[:, 1] = gain * (x + kl * y)
+        u[..., 0] = gain * (kl * x - y)
+        u[..., 1] = gain * (x + kl * y)
         signals = {
             "alpha": alpha,
             "radius": np.sqrt(squared),
@@ -201,60 +266,65 @@ class CircleFormation(Law):
         return u, signals
 
     def _zeno_bound(self, l_now: np.ndarray) -> np.ndarray:
-        """(N,) the paper's own lower bound on the next inter-event time [s]: tau_m of (33) at the
+        """(R, N) the paper's own lower bound on the next inter-event time [s]: tau_m of (33) at the
         current |l_i| (event-triggered), the interval (45) last predicted (self-triggered), h
         (periodic). The sampled run never triggers faster than h; this says how fast the law asks."""
         if isinstance(self.schedule, SelfTriggered):
             return self.tau_45.copy()
         if isinstance(self.schedule, EventTriggered):
-            n = len(l_now)
-            scale = np.abs(l_now) / self.p.length_unit**2
-            log_den = np.logaddexp(
-                math.log(math.sqrt(n) * self.p.rho) + scale, math.log(self.p.sigma)
-            )
-            return np.exp(self._log_33 - log_den)
-        return np.full(len(l_now), self.h)
+            a = self.rows
+            scale = np.abs(l_now) / a["unit2"]
+            log_den = np.logaddexp(a["log_sqrt_n_rho"] + scale, a["log_sigma"])
+            return np.exp(a["log_33"] - log_den)
+        return np.full(l_now.shape, self.h)
 
     def _log_scale(self, l_now: np.ndarray) -> np.ndarray:
         """log(rho e^{|l_i|}), which never overflows; l_i in the trigger's length unit."""
-        return math.log(self.p.rho) + np.abs(l_now) / self.p.length_unit**2
+        return self.rows["log_rho"] + np.abs(l_now) / self.rows["unit2"]
 
     def _trigger_23(self, k: int, delta: np.ndarray, l_now: np.ndarray) -> np.ndarray | None:
         """f_i(t) of (23): |e_i| - sigma |gamma_i delta_bar_i| / (||Upsilon L_d^T|| rho e^|l_i|)."""
         if not isinstance(self.schedule, EventTriggered):
             return None
-        received = self.network.receive(k)
-        ring = self._ring
-        minus, plus = received[ring, self._prev], received[ring, self._next]
+        a, received = self.rows, self.network.receive(k)
+        ring = np.arange(delta.shape[1])
+        minus, plus = received[:, ring, self._prev], received[:, ring, self._next]
         # delta_bar = L_d^T delta, from own delta and the neighbours' received ones
-        delta_bar = self._lt_own * delta + self._lt_minus * minus
-        delta_bar += self._lt_plus * plus
+        delta_bar = a["lt_own"] * delta + a["lt_minus"] * minus
+        delta_bar += a["lt_plus"] * plus
         e = self.held_delta - delta
         with np.errstate(divide="ignore"):
-            log_thr = np.log(self._sigma_gamma * np.abs(delta_bar))
-        log_thr -= math.log(self.norm_upsilon_lt) + self._log_scale(l_now)
+            log_thr = np.log(a["sigma_gamma"] * np.abs(delta_bar))
+        log_thr -= a["log_norm_upsilon_lt"] + self._log_scale(l_now)
         threshold = np.exp(log_thr)  # 0 where e^{|l_i|} would overflow
-        self.underflow += len(threshold) - np.count_nonzero(threshold)
+        self.underflow += threshold.shape[1] - np.count_nonzero(threshold, axis=1)
         return np.abs(e) - threshold
 
-    def _interval_45(self, l_now: np.ndarray) -> np.ndarray:
-        """tau_i = 2 pi / (phi (b + 1) ||L_d^T|| rho e^{|l_i|}) of (45) [s]."""
-        p = self.p
-        log_tau = math.log(TWO_PI / (p.phi * (p.b + 1) * self.norm_lt)) - self._log_scale(l_now)
-        tau = np.exp(log_tau)
-        self.underflow += len(tau) - np.count_nonzero(tau)
+    def _interval_45(self, l_now: np.ndarray, computing: np.ndarray) -> np.ndarray:
+        """tau_i = 2 pi / (phi (b + 1) ||L_d^T|| rho e^{|l_i|}) of (45) [s], (R, N); the
+        underflows counted in the runs ``computing`` (R,)."""
+        tau = np.exp(self.rows["log_45"] - self._log_scale(l_now))
+        self.underflow += computing * (tau.shape[1] - np.count_nonzero(tau, axis=1))
         return tau
 
-    def summary(self) -> dict[str, object]:
-        """Counts of the communication layer after a run."""
-        return {
-            "computations": self.events.computations,
-            "transmissions": self.network.transmissions,
-            "messages_lost": self.network.lost,
-            "messages_cut": self.network.cut,
-            "inter_event_times": self.events.inter_event_times(self.h),
-            "event_bounds": [np.array(b) for b in self.event_bounds],
-            "event_is_m": [np.array(b, dtype=bool) for b in self.event_is_m],
-            "max_events_per_sample": self.events.max_events_per_sample(),
-            "threshold_underflow": self.underflow,
-        }
+    def summaries(self) -> list[dict[str, object]]:
+        """Each run's counts of the communication layer after the runs."""
+        ks, due = self.events.mask()
+        bounds = np.stack(self._bounds) if self._bounds else np.zeros(due.shape)
+        m = np.stack(self._m) if self._m else np.zeros(due.shape[:2], dtype=int)
+        out = []
+        for r in range(due.shape[1]):
+            robots = range(due.shape[2])
+            samples = [ks[due[:, r, i]] for i in robots]
+            out.append(
+                {
+                    "computations": due[:, r].sum(axis=0),
+                    **self.network.counts(r),
+                    "inter_event_times": inter_event_times(samples, self.h),
+                    "event_bounds": [bounds[due[:, r, i], r, i] for i in robots],
+                    "event_is_m": [m[due[:, r, i], r] == i for i in robots],
+                    "max_events_per_sample": max_events_per_sample(samples),
+                    "threshold_underflow": int(self.underflow[r]),
+                }
+            )
+        return out

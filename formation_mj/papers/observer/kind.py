@@ -1,11 +1,10 @@
-"""Seed 002 as a PaperKind: the reconstructed law built from the ``[law]`` table, the linearised
-prediction as its constants, and a batched ideal plant for sweeps."""
+"""Seed 002 as a PaperKind: the reconstructed law built from the ``[law]`` table (over a run axis),
+and the linearised prediction as its constants."""
 
 import numpy as np
 
 from formation_mj.kinds import PaperKind
 from formation_mj.papers.observer import metrics
-from formation_mj.papers.observer.batch import batch
 from formation_mj.papers.observer.characterisation import report
 from formation_mj.papers.observer.config import ObserverConfig
 from formation_mj.papers.observer.law import Gains, ObserverLaw
@@ -72,6 +71,6 @@ KIND = PaperKind(
         ),
     ),
     report_tables=objectives,
-    batch=batch,
+    batched=True,
     sweep_report=report,
 )

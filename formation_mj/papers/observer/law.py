@@ -104,18 +104,18 @@ class Gains:
 
 
 class ObserverLaw(Law):
-    """The reconstructed law over R runs of N robots at once (R = 1 for a single run): each
-    sample computes every robot's (v_i, omega_i) from zeta at the sample, then moves the
-    observers one period on (a digital observer: Euler over the control period h).
+    """The reconstructed law over R runs of N robots at once (built for one run; :meth:`stack`
+    joins runs of one team size): each sample computes every robot's (v_i, omega_i) from zeta at
+    the sample, then moves the observers one period on (a digital observer: Euler over the
+    control period h).
 
-    The observers start at zeta = 0: no robot knows the leader's velocities. ``batched``: the
-    signals keep their run axis (a batch of one included); otherwise they are the one run's.
+    The observers start at zeta = 0: no robot knows the leader's velocities.
     """
 
     command = "unicycle"
 
-    def __init__(self, gains: Gains, period: float, batched: bool = False) -> None:
-        self.g, self.h, self.batched = gains, period, batched
+    def __init__(self, gains: Gains, period: float) -> None:
+        self.g, self.h = gains, period
         r, n = gains.b.shape
         self.runs, self.n = r, n
         # s = (z_1, z_2, z_3, zeta_1, zeta_2) of every robot; each row's leader pinning
@@ -123,32 +123,44 @@ class ObserverLaw(Law):
         self.pinning = np.stack([gains.b] * 3 + [gains.mu * gains.b] * 2, axis=1)
         self.constants = {}
 
+    @classmethod
+    def stack(cls, laws: "list[ObserverLaw]") -> "ObserverLaw":
+        """One law over the runs of ``laws`` (unused), in their order.
+
+        Raises:
+            ValueError: they differ in team size or control period.
+        """
+        first = laws[0]
+        if any((lw.n, lw.h) != (first.n, first.h) for lw in laws):
+            raise ValueError("a batch of seed 002 needs one team size and control period")
+        law = cls(Gains.stack([lw.g for lw in laws]), first.h)
+        law.constants = first.constants
+        return law
+
     def leader(self, t: float) -> np.ndarray:
         """(R, 10) the leader's s_0 = (z_10, z_20, z_30, omega_0, v_0), then its x_0, y_0,
-        theta_0, v_0, omega_0 at t (one row for all runs when they share a leader)."""
+        theta_0, v_0, omega_0 at t, each distinct leader evaluated once."""
         rows = []
         for lead in self.g.leaders:
             x, y, th, v, w = reference(lead, t)
             c, s = math.cos(th), math.sin(th)
             rows.append((th, x * c + y * s, x * s - y * c, w, v, x, y, th, v, w))  # chained(q_0)
-        q0 = np.array(rows)
-        return q0[self.g.leader_of] if len(rows) > 1 else q0
+        return np.array(rows)[self.g.leader_of]
 
     def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Commands for every robot of every run.
 
         Args:
             t: time [s].
-            obs: poses (R N, 3) [m, m, rad], run by run.
+            obs: poses (R, N, 3) [m, m, rad].
 
         Returns:
-            (R N, 2) commands [v m/s, omega rad/s] and the signals, each (R, ...) when batched
-            (``leader`` has one row when the runs share a leader), else the one run's: ``positions`` (N, 2)
-            axle midpoints [m], ``zeta`` (2, N) zeta_1 [rad/s], zeta_2 [m/s], ``z_error`` (3, N)
-            z_i - z_0 (z_1 wrapped), ``leader`` (5,) x_0, y_0, theta_0, v_0, omega_0.
+            (R, N, 2) commands [v m/s, omega rad/s] and the signals, each (R, ...):
+            ``positions`` (N, 2) axle midpoints [m], ``zeta`` (2, N) zeta_1 [rad/s], zeta_2 [m/s],
+            ``z_error`` (3, N) z_i - z_0 (z_1 wrapped), ``leader`` (5,) x_0, y_0, theta_0, v_0,
+            omega_0.
         """
-        g, r, n, s = self.g, self.runs, self.n, self.s
-        poses = obs.poses.reshape(r, n, 3)
+        g, s, poses = self.g, self.s, obs.poses
         q0 = self.leader(t)
         s0 = q0[:, :5, None]
         s[:, 0], s[:, 1], s[:, 2] = chained(
@@ -165,8 +177,10 @@ class ObserverLaw(Law):
             "leader": q0[:, 5:],
         }
         s[:, 3:] -= self.h * g.k_zeta[..., None] * e[:, 3:]  # the observers, Euler over h
-        command = np.empty((r * n, 2))
-        command[:, 0], command[:, 1] = v.reshape(-1), omega.reshape(-1)
-        if not self.batched:
-            signals = {k: x[0] for k, x in signals.items()}
+        command = np.empty((*poses.shape[:2], 2))
+        command[..., 0], command[..., 1] = v, omega
         return command, signals
+
+    def summaries(self) -> list[dict[str, object]]:
+        """Each run's counts: none."""
+        return [{} for _ in range(self.runs)]

@@ -50,4 +50,5 @@ KIND = PaperKind(
         ("no-collision allowance [m]", ("entry_allowance_m",)),
         ("time inside a repulsive field [s]", ("field_active_time_s",)),
     ),
+    batched=True,
 )

@@ -30,23 +30,24 @@ if TYPE_CHECKING:
 FOCUS = np.array([[1.0, -1.0], [1.0, 1.0]])
 
 
-def repulsion(alpha: np.ndarray, d: float, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+def repulsion(alpha: np.ndarray, d: float | np.ndarray, epsilon: float | np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """beta_i of eqs. (20)-(22) for every robot.
 
     Args:
-        alpha: (N, 2) front points [m].
-        d: minimum allowed distance [m].
-        epsilon: field gain [1/s].
+        alpha: (..., N, 2) front points [m] (leading axes: runs).
+        d: minimum allowed distance [m], a number or one per run (..., 1, 1).
+        epsilon: field gain [1/s], likewise.
 
     Returns:
-        beta (N, 2) [m/s] and the (N, N) boolean matrix delta_ij (pairs inside the field).
+        beta (..., N, 2) [m/s] and the (..., N, N) boolean matrix delta_ij (pairs inside the field).
     """
-    diff = alpha[:, None, :] - alpha[None, :, :]  # alpha_i - alpha_j
+    diff = alpha[..., :, None, :] - alpha[..., None, :, :]  # alpha_i - alpha_j
     dist2 = (diff * diff).sum(-1)
     delta = (dist2 <= d * d) & (dist2 > 0)  # eq. (22), j != i (the pair i, i adds 0 anyway)
     if not delta.any():  # the usual case: nobody within d, no field
         return np.zeros_like(alpha), delta
-    beta = epsilon * (diff * delta[..., None]).sum(1) @ FOCUS.T
+    beta = epsilon * (diff * delta[..., None]).sum(-2) @ FOCUS.T
     return beta, delta
 
 
@@ -101,21 +102,21 @@ def params(law: "TvfConfig", n: int) -> TvfParams:
 
 
 def rotated(c_bar: np.ndarray, cn, sn) -> np.ndarray:
-    """(N, 2) R(theta_n) c_bar_i, eq. (8), for the leader's heading as each robot has it (cos and
-    sin, scalars or (N,))."""
-    return np.column_stack(
-        [cn * c_bar[:, 0] - sn * c_bar[:, 1], sn * c_bar[:, 0] + cn * c_bar[:, 1]]
-    )
+    """(..., N, 2) R(theta_n) c_bar_i, eq. (8), for the leader's heading as each robot has it (cos
+    and sin, (..., N) or broadcasting to it)."""
+    out = np.empty(np.broadcast_shapes(c_bar.shape, (*np.shape(cn), 1)))
+    out[..., 0] = cn * c_bar[..., 0] - sn * c_bar[..., 1]
+    out[..., 1] = sn * c_bar[..., 0] + cn * c_bar[..., 1]
+    return out
 
 
-def formation_targets(
-    p: TvfParams, t: float, alpha: np.ndarray, cn: float, sn: float
-) -> np.ndarray:
-    """(N, 2) alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji, eq. (7) and
-    §2.3, from front points ``alpha`` and the leader's heading (cos, sin); the leader's is m(t)."""
-    star = p.graph.averaging @ alpha + p.mu(t)[0] * rotated(p.c_bar, cn, sn)
-    star[p.graph.leader] = p.leader(t)[0]
-    return star
+def formation_targets(averaging: np.ndarray, c_bar: np.ndarray, mu: np.ndarray, alpha: np.ndarray,
+                      cn: np.ndarray, sn: np.ndarray) -> np.ndarray:  # fmt: skip
+    """(R, N, 2) (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji, eq. (7) and §2.3, of R
+    runs: their (R, N, N) averaging matrices, (R, N, 2) c_bar, (R, 1, 1) mu, front points alpha
+    (R, N, 2) and the leader's heading (cos, sin), (R, 1) or (R, N). The leader's row is the
+    caller's (m(t))."""
+    return np.einsum("rij,rjk->rik", averaging, alpha) + mu * rotated(c_bar, cn, sn)
 
 
 def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
@@ -147,9 +148,11 @@ def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
 
 
 class TvfLaw(Law):
-    """Laws (23)-(24) with the repulsive fields (21)-(22), vectorised over robots.
+    """Laws (23)-(24) with the repulsive fields (21)-(22), for R runs at once (built for one run;
+    :meth:`stack` joins runs of one team size and leader).
 
-    Each call maps one observation to (v_i, w_i) for every robot, and the signals the metrics use.
+    Each call maps one observation to (v_i, w_i) for every robot of every run, and the signals the
+    metrics use. Every array has the run axis first.
     """
 
     command = "unicycle"
@@ -160,77 +163,126 @@ class TvfLaw(Law):
         self.eta = bounds
         # epsilon = factor * (2 eta_hat / d): Theorems 4-5 need epsilon > 2 eta_hat / d; §5 takes 4x.
         self.epsilon = params.epsilon_factor * 2 * bounds["eta_hat"] / params.d
-        self.averaging = params.graph.averaging
         self.leader = params.graph.leader
-        self.k = params.gains[:, None]
         self.constants = {"epsilon": self.epsilon, **bounds}
-        listens = self.averaging != 0  # i hears its graph neighbours j ...
+        averaging = params.graph.averaging
+        listens = averaging != 0  # i hears its graph neighbours j ...
         listens[:, self.leader] = True  # ... and the leader's heading and turn rate
         np.fill_diagonal(listens, False)
         self.network = Network(listens, rng)
-        self._heard = listens[..., None]
-        self._everyone = np.ones(len(listens), dtype=bool)  # every robot sends every sample
+        self._heard = listens[None, ..., None]
+        # this run's numbers, each with a leading run axis of 1: stack() concatenates them
+        self.rows = {
+            "averaging": averaging[None],
+            "c_bar": params.c_bar[None],
+            "k": params.gains[None, :, None],
+            "ell": np.array([[params.front_point]]),
+            "d": np.array([[[params.d]]]),
+            "epsilon": np.array([[[self.epsilon]]]),
+        }
+        self.references = [(params.leader, params.mu_amplitude)]  # m(t) and mu(t) of each run
+
+    @classmethod
+    def stack(cls, laws: "list[TvfLaw]") -> "TvfLaw":
+        """One law over the runs of ``laws`` (each of one run, unused), in their order.
+
+        Raises:
+            ValueError: they differ in team size, leader or sampling period.
+        """
+        first = laws[0]
+        for law in laws:
+            if (law.p.graph.n, law.leader, law.h) != (first.p.graph.n, first.leader, first.h):
+                raise ValueError("a batch of seed 001 needs one team size, leader and period")
+        law = cls.__new__(cls)
+        law.p, law.h, law.eta, law.epsilon = first.p, first.h, first.eta, first.epsilon
+        law.leader, law.constants = first.leader, first.constants
+        law.rows = {k: np.concatenate([lw.rows[k] for lw in laws]) for k in first.rows}
+        law._heard = np.concatenate([lw._heard for lw in laws])
+        law.network = Network.stack([lw.network for lw in laws])
+        law.references = [ref for lw in laws for ref in lw.references]
+        return law
+
+    def _references(self, t: float) -> tuple[np.ndarray, ...]:
+        """m(t), dm/dt (R, 2) and mu(t), dmu/dt (R, 1, 1) of every run, each distinct reference
+        evaluated once (in Python floats, as a run on its own does)."""
+        values = {}
+        for ref in self.references:
+            if ref not in values:
+                leader, a = ref
+                m, dm, _ = leader(t)
+                w = leader.rate
+                values[ref] = (m, dm, 1 + a * math.sin(w * t), a * w * math.cos(w * t))
+        m, dm, mu, dmu = zip(*(values[ref] for ref in self.references), strict=True)
+        return np.array(m), np.array(dm), np.array(mu)[:, None, None], np.array(dmu)[:, None, None]
 
     def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Command for every robot.
+        """Command for every robot of every run.
 
         Args:
             t: time [s].
-            obs: poses (N, 3) and body velocities (N, 2) [v m/s, w rad/s].
+            obs: poses (R, N, 3) and body velocities (R, N, 2) [v m/s, w rad/s].
 
         Returns:
-            (N, 2) commands [v m/s, w rad/s], and signals: ``front_points`` alpha_i and
-            ``front_points_desired`` alpha_i* (N, 2) [m] of every robot's state at the sample
+            (R, N, 2) commands [v m/s, w rad/s], and signals: ``front_points`` alpha_i and
+            ``front_points_desired`` alpha_i* (R, N, 2) [m] of every robot's state at the sample
             (as sensed), and ``front_points_heard_desired`` of what each robot heard (the same
             without faults),
-            ``error`` (N,) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m] and
-            ``error_heard`` the same from what was heard, ``field_active`` (N,).
+            ``error`` (R, N) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m] and
+            ``error_heard`` the same from what was heard, ``field_active`` (R, N).
         """
-        p, n, ell = self.p, self.leader, self.p.front_point
-        theta, v, w = obs.poses[:, 2], obs.velocities[:, 0], obs.velocities[:, 1]
+        a, n = self.rows, self.leader
+        theta, v, w = obs.poses[..., 2], obs.velocities[..., 0], obs.velocities[..., 1]
         c, s = np.cos(theta), np.sin(theta)
         heading = np.empty_like(obs.velocities)
-        heading[:, 0], heading[:, 1] = c, s
-        alpha = obs.poses[:, :2] + ell * heading  # eq. (2)
-        lw = ell * w
+        heading[..., 0], heading[..., 1] = c, s
+        alpha = obs.poses[..., :2] + a["ell"][..., None] * heading  # eq. (2)
+        lw = a["ell"] * w
         alpha_dot = np.empty_like(alpha)  # A_i(theta_i) [v, w] = v heading + l w normal, eq. (3)
-        alpha_dot[:, 0], alpha_dot[:, 1] = v * c - lw * s, v * s + lw * c
+        alpha_dot[..., 0], alpha_dot[..., 1] = v * c - lw * s, v * s + lw * c
         # each robot's message: front point, its velocity, heading, turn rate
-        k, own = round(t / self.h), np.column_stack([alpha, alpha_dot, theta, w])
+        k = round(t / self.h)
+        own = np.concatenate([alpha, alpha_dot, theta[..., None], w[..., None]], axis=-1)
         if k == 0:
             self.network.prime(own)
-        self.network.broadcast(k, self._everyone, own)
-        heard = np.where(self._heard, self.network.receive(k), 0.0)  # (N, N, 6): i's view of j
+        self.network.broadcast(k, np.ones(theta.shape, dtype=bool), own)
+        heard = np.where(self._heard, self.network.receive(k), 0.0)  # (R, N, N, 6): i's view of j
         # R(theta_n) as each follower heard it, and dR/dt = R(theta_n) [[0, -1], [1, 0]] w_n (10)
-        cn, sn, wn = np.cos(heard[:, n, 4]), np.sin(heard[:, n, 4]), heard[:, n, 5]
-        cn[n], sn[n], wn[n] = c[n], s[n], w[n]  # the leader knows its own
-        rc = rotated(p.c_bar, cn, sn)
-        drc = np.column_stack([-rc[:, 1], rc[:, 0]]) * wn[:, None]
-        mu, dmu = p.mu(t)
+        cn, sn, wn = np.cos(heard[:, :, n, 4]), np.sin(heard[:, :, n, 4]), heard[:, :, n, 5]
+        cn[:, n], sn[:, n], wn[:, n] = c[:, n], s[:, n], w[:, n]  # the leader knows its own
+        rc = rotated(a["c_bar"], cn, sn)
+        drc = np.empty_like(rc)
+        drc[..., 0], drc[..., 1] = -rc[..., 1] * wn, rc[..., 0] * wn
+        m, dm, mu, dmu = self._references(t)
         # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
-        alpha_star = np.einsum("ij,ijk->ik", self.averaging, heard[..., 0:2]) + mu * rc
+        alpha_star = np.einsum("rij,rijk->rik", a["averaging"], heard[..., 0:2]) + mu * rc
         # d alpha_i*/dt = (1/g_i) sum_j (d alpha_j/dt + dC_ji/dt), dC_ji/dt of eq. (9).
-        alpha_star_dot = np.einsum("ij,ijk->ik", self.averaging, heard[..., 2:4])
+        alpha_star_dot = np.einsum("rij,rijk->rik", a["averaging"], heard[..., 2:4])
         alpha_star_dot += dmu * rc + mu * drc
-        m, dm, _ = p.leader(t)
-        alpha_star[n], alpha_star_dot[n] = m, dm  # the leader tracks m(t), eq. (23)
+        alpha_star[:, n], alpha_star_dot[:, n] = m, dm  # the leader tracks m(t), eq. (23)
         e = alpha - alpha_star  # eqs. (14)-(15)
         # alpha_i* of every robot's state at this sample, what Theorem 1's limit is about; the law
         # acts on what it heard, the same without faults, stale under loss or delay (the claims
         # judge the recorded truth: metrics.true_errors)
-        alpha_star_true = formation_targets(p, t, alpha, c[n], s[n])
+        alpha_star_true = formation_targets(
+            a["averaging"], a["c_bar"], mu, alpha, c[:, n, None], s[:, n, None]
+        )
+        alpha_star_true[:, n] = m
         e_true = alpha - alpha_star_true
-        beta, delta = repulsion(alpha, p.d, self.epsilon)  # eqs. (20)-(22)
-        u = -self.k * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
+        beta, delta = repulsion(alpha, a["d"], a["epsilon"])  # eqs. (20)-(22)
+        u = -a["k"] * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
         command = np.empty_like(u)  # A_i^-1 u = [heading . u, normal . u / l]
-        command[:, 0] = c * u[:, 0] + s * u[:, 1]
-        command[:, 1] = (c * u[:, 1] - s * u[:, 0]) / ell
+        command[..., 0] = c * u[..., 0] + s * u[..., 1]
+        command[..., 1] = (c * u[..., 1] - s * u[..., 0]) / a["ell"]
         signals = {
             "front_points": alpha,
             "front_points_desired": alpha_star_true,
             "front_points_heard_desired": alpha_star,
-            "error": np.sqrt((e_true * e_true).sum(1)),
-            "error_heard": np.sqrt((e * e).sum(1)),
-            "field_active": delta.any(axis=1),
+            "error": np.sqrt((e_true * e_true).sum(-1)),
+            "error_heard": np.sqrt((e * e).sum(-1)),
+            "field_active": delta.any(axis=-1),
         }
         return command, signals
+
+    def summaries(self) -> list[dict[str, object]]:
+        """Each run's counts: none (its messages are timed, not counted, as before)."""
+        return [{} for _ in self.references]

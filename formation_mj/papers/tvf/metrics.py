@@ -36,11 +36,18 @@ def true_errors(result: RunResult) -> np.ndarray:
     alpha = np.empty((*poses.shape[:2], 2))
     alpha[..., 0] = poses[..., 0] + law.front_point * c  # eq. (2), as the law computes it
     alpha[..., 1] = poses[..., 1] + law.front_point * s
-    n, errors = p.graph.leader, np.empty(poses.shape[:2])
-    for k, t in enumerate(result.recording.t):
-        e = alpha[k] - formation_targets(p, float(t), alpha[k], c[k, n], s[k, n])
-        errors[k] = np.sqrt((e * e).sum(1))
-    return errors
+    n, t = p.graph.leader, result.recording.t
+    # every recorded sample as a run of one, the law's own arithmetic (to the bit)
+    mu = np.array([p.mu(float(tk))[0] for tk in t])[:, None, None]
+    rows = len(t)
+    star = formation_targets(
+        np.repeat(p.graph.averaging[None], rows, axis=0),
+        np.repeat(p.c_bar[None], rows, axis=0),
+        mu, alpha, c[:, n, None], s[:, n, None],
+    )  # fmt: skip
+    star[:, n] = np.array([p.leader(float(tk))[0] for tk in t])
+    e = alpha - star
+    return np.sqrt((e * e).sum(-1))
 
 
 def settling_time(result: RunResult) -> float:

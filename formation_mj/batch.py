@@ -1,0 +1,136 @@
+"""Many runs as one: R runs of one scene stepped together, one law call per control period.
+
+A sweep's chunk, a bench scenario's trials and a single ``run`` (a batch of one) all run here for a
+paper whose law is over a run axis (``PaperKind.batched``): each run's law is built and its robots
+placed as on its own, the laws are joined (``stack``) and the plant holds every run (ideal plants
+as arrays, MuJoCo through ``mujoco.batch.Batch``), and the generic sampled loop steps them all.
+Every operation is elementwise or within one run, so each run's recording, counts and claims are
+bit for bit those of the run on its own. A run that diverges leaves the batch as its error; the
+others finish. A batch whose recording would not fit in memory is split in halves.
+"""
+
+import time
+
+import numpy as np
+
+from formation_mj import runner
+from formation_mj.errors import DivergenceError, FormationError, ScenarioError
+from formation_mj.faults import Injector
+from formation_mj.kinds import Progress
+from formation_mj.recording import Recording, RecordingSizeError, RunResult
+from formation_mj.schema import ScenarioSpec
+
+
+def key(spec: ScenarioSpec, plant: str, duration: float | None) -> tuple:
+    """What runs of one batch share: the paper, the plant, the control period and length, the
+    robot model and team size (MuJoCo's compiled scene)."""
+    return (
+        spec.law.kind,
+        plant,
+        spec.run.period(plant),
+        runner.control_steps(spec, plant, duration),
+        spec.robots.model,
+        spec.robots.n,
+    )
+
+
+def run(
+    specs: list[ScenarioSpec],
+    plant: str,
+    seeds: list[int],
+    duration: float | None = None,
+    progress: Progress | None = None,
+    baseline: bool = False,
+    threads: int = 1,
+) -> list[RunResult | FormationError]:
+    """Run ``specs[r]`` with ``seeds[r]`` on ``plant``, all at once: each run's RunResult, or the
+    error that stopped it (a DivergenceError naming its step, time and robot).
+
+    Args:
+        specs, seeds: the runs (of one ``key``).
+        duration: simulated time [s]; None: the files' ``run.duration``.
+        progress: called with the completed fraction.
+        baseline: time bare ``mj_step`` on the first run's model after the runs
+            (``raw_steps_per_s``).
+        threads: the MuJoCo batch's threads.
+
+    Raises:
+        ScenarioError: a run's scenario does not fit its law or plant (as ``runner.run``).
+        ValueError: the runs differ in ``key``, or their laws cannot be joined.
+    """
+    first = specs[0]
+    for s in specs:
+        if plant not in s.plants:
+            raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
+        if key(s, plant, duration) != key(first, plant, duration):
+            raise ValueError(f"{s.name}: a batch needs one paper, period, length and team")
+    try:
+        return _run(specs, plant, seeds, duration, progress, baseline, threads)
+    except RecordingSizeError as exc:  # at the first row, before anything is allocated
+        if len(specs) > 1:  # a batch too large: halves, each its own batch
+            half = len(specs) // 2
+            return [
+                *run(specs[:half], plant, seeds[:half], duration, None, baseline, threads),
+                *run(specs[half:], plant, seeds[half:], duration, progress, baseline, threads),
+            ]
+        asked = duration
+        length = first.run.duration if duration is None else duration
+        where = (first.source, exc.key) if exc.key else runner._length_key(first, asked)
+        raise ScenarioError(*where, f"{length:g} s is too long to record: {exc}") from None
+
+
+def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
+    first = specs[0]
+    period = first.run.period(plant)
+    steps = runner.control_steps(first, plant, duration)
+    prepared = [runner.prepare(s, plant, seed) for s, seed in zip(specs, seeds, strict=True)]
+    laws, states, rngs = zip(*prepared, strict=True)
+    law = type(laws[0]).stack(list(laws))
+    sim = runner.build_plant(specs, plant, list(states), law.command, list(rngs), threads)
+    injector = None
+    if any(f.fault != "silent" for s in specs for f in s.faults.robots):
+        injector = Injector([s.faults for s in specs], period, [g["faults"] for g in rngs])
+    # a batch takes a quarter of what one run may (half the machine): room for its runs' own
+    # copies at the end and for a second worker's batch
+    budget = runner.memory_budget() // (1 if len(specs) == 1 else 4)
+    rec = Recording(t=np.arange(steps) * period, budget=budget)
+    stopped: dict[int, DivergenceError] = {}
+    start = time.perf_counter()
+    with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks
+        runner.sampled(law, sim, rec, progress, injector, stopped)
+    runs = len(specs)
+    wall = (time.perf_counter() - start) / runs
+    raw = sim.raw_rate(min(sim.physics_steps, runner.BASELINE_STEPS)) if (
+        baseline and hasattr(sim, "raw_rate")
+    ) else None  # fmt: skip
+    phases = {k: v / runs for k, v in rec.phases.items()}
+    network = law.network
+    if network is not None and "law" in phases:  # the law's messages, timed by the network
+        phases["network"] = network.wall_s / runs
+        phases["law"] -= phases["network"]
+    counts = law.summaries()
+    out: list[RunResult | FormationError] = []
+    for r, (s, seed, lw) in enumerate(zip(specs, seeds, laws, strict=True)):
+        if r in stopped:
+            out.append(stopped[r])
+            continue
+        own = Recording(
+            t=rec.t.copy(),
+            columns={name: np.ascontiguousarray(c[:, r]) for name, c in rec.columns.items()},
+            phases=dict(phases),
+        )  # each run's columns its own contiguous arrays, as a run on its own records them
+        result = runner.result(s, plant, seed, own, wall, lw, sim, raw)
+        result.counts = counts[r]
+        out.append(result)
+    if progress is not None:
+        progress(1.0)
+    return out
+
+
+def group(items: list, key_of) -> list[list[int]]:
+    """Indices of ``items`` grouped by ``key_of(item)``, each group in order, groups in the order
+    of their first item."""
+    groups: dict = {}
+    for i, item in enumerate(items):
+        groups.setdefault(key_of(item), []).append(i)
+    return list(groups.values())
