@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from formation_mj import spec
-from formation_mj.errors import DivergenceError
 from formation_mj.plants.mobile import IdealUnicycle
 from formation_mj.runner import build_plant, prepare, run, seed_streams
 

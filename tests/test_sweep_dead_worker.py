@@ -52,7 +52,8 @@ def test_a_sweep_whose_run_kills_its_worker_has_an_error_row_and_exits_1(tmp_pat
     monkeypatch.setenv("DYING_SEED", "1")
     out = tmp_path / "mc"
     args = ["sweep", "circle-et-uniform", "--plant", "ideal", "--seeds", "3", "--duration", "1"]
-    assert main([*args, "--workers", "2", "--out", str(out)]) == 1
+    # three workers: one job an item (a batch dies whole: the rows of its runs are its error)
+    assert main([*args, "--workers", "3", "--out", str(out)]) == 1
     runs = json.loads((out / "sweep.json").read_text())["runs"]
     assert [r["seed"] for r in runs] == [0, 1, 2]
     assert runs[0]["error"] is None and runs[2]["error"] is None and runs[0]["claims"]
