@@ -9,6 +9,7 @@ bit for bit those of the run on its own. A run that diverges leaves the batch as
 others finish. A batch whose recording would not fit in memory is split in halves.
 """
 
+import gc
 import time
 
 import numpy as np
@@ -90,14 +91,20 @@ def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
     injector = None
     if any(f.fault != "silent" for s in specs for f in s.faults.robots):
         injector = Injector([s.faults for s in specs], period, [g["faults"] for g in rngs])
-    # a batch takes a quarter of what one run may (half the machine): room for its runs' own
-    # copies at the end and for a second worker's batch
+    # a batch takes a quarter of what one run may (half the machine): room for the judging of its
+    # runs and for a second worker's batch
     budget = runner.memory_budget() // (1 if len(specs) == 1 else 4)
-    rec = Recording(t=np.arange(steps) * period, budget=budget)
+    rec = Recording(t=np.arange(steps) * period, budget=budget, runs=len(specs))
     stopped: dict[int, DivergenceError] = {}
     start = time.perf_counter()
-    with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks
-        runner.sampled(law, sim, rec, progress, injector, stopped)
+    collecting = gc.isenabled()
+    gc.disable()  # the loop makes no cycles; Python's collector, woken by its dicts, costs more
+    try:  # than the recording itself (measured: a third of a 250-run batch's loop)
+        with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks
+            runner.sampled(law, sim, rec, progress, injector, stopped)
+    finally:
+        if collecting:
+            gc.enable()
     runs = len(specs)
     wall = (time.perf_counter() - start) / runs
     raw = sim.raw_rate(min(sim.physics_steps, runner.BASELINE_STEPS)) if (
@@ -114,12 +121,7 @@ def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
         if r in stopped:
             out.append(stopped[r])
             continue
-        own = Recording(
-            t=rec.t.copy(),
-            columns={name: np.ascontiguousarray(c[:, r]) for name, c in rec.columns.items()},
-            phases=dict(phases),
-        )  # each run's columns its own contiguous arrays, as a run on its own records them
-        result = runner.result(s, plant, seed, own, wall, lw, sim, raw)
+        result = runner.result(s, plant, seed, rec.run(r, phases), wall, lw, sim, raw)
         result.counts = counts[r]
         out.append(result)
     if progress is not None:

@@ -15,7 +15,12 @@ def front_points(poses: np.ndarray, ell: float) -> np.ndarray:
 def pair_distances(points: np.ndarray) -> np.ndarray:
     """(K, N(N-1)/2) distance of every unordered pair, from (K, N, 2) points [m]."""
     i, j = np.triu_indices(points.shape[1], 1)
-    return np.linalg.norm(points[:, i] - points[:, j], axis=-1)
+    out = np.empty((len(points), len(i)))
+    x, y = points[..., 0], points[..., 1]
+    for p, (a, b) in enumerate(zip(i, j, strict=True)):  # a pair at a time: no (K, P, 2) gather
+        dx, dy = x[:, a] - x[:, b], y[:, a] - y[:, b]
+        np.sqrt(dx * dx + dy * dy, out=out[:, p])
+    return out
 
 
 def min_front_point_gap(poses: np.ndarray, ell: float) -> float:

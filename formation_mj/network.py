@@ -12,6 +12,7 @@ faults and counts, and every operation is elementwise or within one run, so a ru
 depend on the batch it is in.
 """
 
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -107,6 +108,11 @@ class Network:
         sample k."""
         start = time.perf_counter()
         senders = np.asarray(senders, dtype=bool)
+        if self._clean and senders.all():  # everyone sends, nothing lost, late or cut
+            self.transmissions += 1
+            self._put(self.listens, values, self._fanin)
+            self.wall_s += time.perf_counter() - start
+            return
         if self._silent:
             senders = senders.copy()
             for r, i, first, last in self._silent:
@@ -165,8 +171,21 @@ class Network:
                 kept.append((int(due[due >= 0].min()), due, links, values))
         self._pending = kept
 
-    def _put(self, links: np.ndarray, values: np.ndarray) -> None:
-        """Deliver values[r, j] to every i with links[r, i, j], in place."""
+    @property
+    def _clean(self) -> bool:
+        """No message of any run can be lost, delayed or cut, and no robot falls silent."""
+        return not (
+            self._silent or self._down or self._pending or self.loss.any() or self.delay.any()
+        )
+
+    @functools.cached_property
+    def _fanin(self) -> np.ndarray:
+        """(R, N) links into each receiver."""
+        return np.count_nonzero(self.listens, axis=2)
+
+    def _put(self, links: np.ndarray, values: np.ndarray, fanin: np.ndarray | None = None) -> None:
+        """Deliver values[r, j] to every i with links[r, i, j], in place (``fanin``: the links'
+        count per receiver, where known)."""
         values = np.asarray(values, dtype=float)
         if values.ndim == 3:  # a vector per sender: inbox (R, N, N, d)
             if self.inbox.ndim == 3:
@@ -174,7 +193,7 @@ class Network:
             np.copyto(self.inbox, values[:, None], where=links[..., None])
         else:
             np.copyto(self.inbox, values[:, None, :], where=links)
-        self.delivered += np.count_nonzero(links, axis=2)
+        self.delivered += np.count_nonzero(links, axis=2) if fanin is None else fanin
 
     def counts(self, r: int) -> dict[str, np.ndarray]:
         """Run r's counts: (N,) transmissions, messages lost and cut."""

@@ -24,12 +24,16 @@ class Recording:
         budget: bytes the columns may take (None: no check).
         phases: wall seconds the loop spent in each of its phases (``observe``, ``law``,
             ``network``, ``actuate``, ``recording``, ``physics``), where the loop times them.
+        runs: R where the rows are those of R runs (a batch), each row's arrays (R, ...): the
+            columns are then (R, K, ...), run by run, so that a run's columns are contiguous
+            views (:meth:`run`); None: one run.
     """
 
     t: np.ndarray
     columns: dict[str, np.ndarray] = field(default_factory=dict)
     budget: int | None = None
     phases: dict[str, float] = field(default_factory=dict)
+    runs: int | None = None
     _targets: list[tuple[str, np.ndarray]] = field(default_factory=list, repr=False)
 
     def reserve(self, size: float, key: str = "") -> None:
@@ -54,15 +58,28 @@ class Recording:
             self._allocate(row)
         if len(row) != len(self._targets):
             raise ValueError(f"row {k} has {sorted(row)}, not {sorted(self.columns)}")
-        for name, col in self._targets:
-            col[k] = row[name]
+        if self.runs is None:
+            for name, col in self._targets:
+                col[k] = row[name]
+        else:
+            for name, col in self._targets:
+                col[:, k] = row[name]
 
     def _allocate(self, row: dict[str, np.ndarray]) -> None:
         self.reserve(sum(np.asarray(v).nbytes for v in row.values()) * len(self.t))
         for name, value in row.items():
             value = np.asarray(value)
-            col = self.columns[name] = np.zeros((len(self.t), *value.shape), value.dtype)
+            if self.runs is None:
+                shape = (len(self.t), *value.shape)
+            else:
+                shape = (self.runs, len(self.t), *value.shape[1:])
+            col = self.columns[name] = np.zeros(shape, value.dtype)
             self._targets.append((name, col))
+
+    def run(self, r: int, phases: dict[str, float]) -> "Recording":
+        """Run r's recording of a batch's: its columns (K, ...) are views, C-contiguous."""
+        own = {name: col[r] for name, col in self.columns.items()}
+        return Recording(t=self.t.copy(), columns=own, phases=dict(phases))
 
 
 class RecordingSizeError(MemoryError):

@@ -42,7 +42,7 @@ PLAN = "plan.json"  # what the sweep runs: resuming needs the same plan
 JOURNAL = "runs.jsonl"  # one finished row per line, in the order they finished
 # Most jobs in one work item of a paper that runs many runs as one: one batch (the engine splits a
 # batch whose recording would not fit).
-CHUNK = 64
+CHUNK = 256
 
 
 @dataclass(frozen=True)

@@ -185,6 +185,8 @@ class CircleFormation(Law):
         """The state of R runs at t = 0."""
         shape = (runs, n)
         self.events = Events(runs, n)
+        self._everyone = np.ones(shape, dtype=bool)
+        self._ring = np.arange(n)
         self.schedule = SCHEDULES[self.trigger](shape)
         self.held_l = np.zeros(shape)  # l_i(t_k)
         self.held_g = np.zeros(shape)  # g_i(t_k)
@@ -231,7 +233,7 @@ class CircleFormation(Law):
         l_now = a["radius2"] - squared  # l_i(t)
         delta = alpha / a["alpha_star"]
         if self.schedule.sends_every_sample:  # neighbours monitor delta_j continuously
-            self.network.broadcast(k, np.ones(delta.shape, dtype=bool), delta)
+            self.network.broadcast(k, self._everyone, delta)
         due = self.schedule.due(k, self._trigger_23(k, delta, l_now))
         zeno = self._zeno_bound(l_now)
         if due.any():
@@ -251,7 +253,7 @@ class CircleFormation(Law):
             # delta_bar of the true deltas: an analysis quantity, no robot sees it
             delta_bar = np.einsum("rij,rj->ri", a["lt"], delta)
             self._m.append(np.argmax(np.abs(a["gamma"] * delta_bar), axis=1))
-            self._bounds.append(zeno)  # the bound on the interval that this event opens
+            self._bounds.append(zeno[due])  # the bound on the interval each event opens
         kl = a["k_r"] * self.held_l
         gain = a["phi"] * self.held_g
         u = np.empty_like(p_hat)  # eq. (14)
@@ -286,8 +288,7 @@ class CircleFormation(Law):
         """f_i(t) of (23): |e_i| - sigma |gamma_i delta_bar_i| / (||Upsilon L_d^T|| rho e^|l_i|)."""
         if not isinstance(self.schedule, EventTriggered):
             return None
-        a, received = self.rows, self.network.receive(k)
-        ring = np.arange(delta.shape[1])
+        a, received, ring = self.rows, self.network.receive(k), self._ring
         minus, plus = received[:, ring, self._prev], received[:, ring, self._next]
         # delta_bar = L_d^T delta, from own delta and the neighbours' received ones
         delta_bar = a["lt_own"] * delta + a["lt_minus"] * minus
@@ -310,21 +311,26 @@ class CircleFormation(Law):
     def summaries(self) -> list[dict[str, object]]:
         """Each run's counts of the communication layer after the runs."""
         ks, due = self.events.mask()
-        bounds = np.stack(self._bounds) if self._bounds else np.zeros(due.shape)
-        m = np.stack(self._m) if self._m else np.zeros(due.shape[:2], dtype=int)
+        runs, n = self.events.shape
+        e, r, i = np.nonzero(due)  # every event, in the order of the samples, runs and robots
+        bounds = np.concatenate(self._bounds) if self._bounds else np.zeros(0)
+        is_m = np.stack(self._m)[e, r] == i if self._m else np.zeros(0, dtype=bool)
+        robot = r * n + i  # each event's (run, robot), its events kept in sample order
+        order = np.argsort(robot, kind="stable")
+        cut = np.cumsum(np.bincount(robot, minlength=runs * n))[:-1]
+        samples, bounds, is_m = (np.split(x[order], cut) for x in (ks[e], bounds, is_m))
         out = []
-        for r in range(due.shape[1]):
-            robots = range(due.shape[2])
-            samples = [ks[due[:, r, i]] for i in robots]
+        for run in range(runs):
+            own = slice(run * n, (run + 1) * n)
             out.append(
                 {
-                    "computations": due[:, r].sum(axis=0),
-                    **self.network.counts(r),
-                    "inter_event_times": inter_event_times(samples, self.h),
-                    "event_bounds": [bounds[due[:, r, i], r, i] for i in robots],
-                    "event_is_m": [m[due[:, r, i], r] == i for i in robots],
-                    "max_events_per_sample": max_events_per_sample(samples),
-                    "threshold_underflow": int(self.underflow[r]),
+                    "computations": np.array([len(x) for x in samples[own]]),
+                    **self.network.counts(run),
+                    "inter_event_times": inter_event_times(samples[own], self.h),
+                    "event_bounds": bounds[own],
+                    "event_is_m": is_m[own],
+                    "max_events_per_sample": max_events_per_sample(samples[own]),
+                    "threshold_underflow": int(self.underflow[run]),
                 }
             )
         return out

@@ -19,26 +19,29 @@ def truth(result: RunResult) -> tuple[np.ndarray, np.ndarray]:
 
 
 @produces(
-    "radius_error", "spacing_error", "ccw_order", "min_pair_distance", "min_body_distance",
-    "zeno_bound",
+    "radius_error", "spacing_error", "ccw_order", "order_defect", "min_pair_distance",
+    "min_body_distance", "zeno_bound",
 )  # fmt: skip
 def signals(result: RunResult) -> dict[str, np.ndarray]:
     """``radius_error`` max_i | ||p_hat_i|| - r | [m], ``spacing_error`` max_i |alpha_i - alpha_i*|
     [rad], ``ccw_order`` 1 where Definition 1 holds (every alpha_i in (0, 2 pi), summing to 2 pi),
+    ``order_defect`` |sum_i alpha_i - 2 pi| [rad],
     ``min_pair_distance`` of the controlled points and ``min_body_distance`` of the bodies (axle
     midpoints of wheeled robots, the pucks' centres otherwise) [m], ``zeno_bound`` the smallest
     lower bound (33)/(45) on the next inter-event time over the robots [s]."""
     cols, law = result.recording.columns, result.spec.law
     alpha, radius = truth(result)
-    order = (alpha > 0).all(axis=1) & np.isclose(alpha.sum(axis=1), 2 * np.pi, rtol=0, atol=1e-9)
+    total = alpha.sum(axis=1)
+    order = (alpha > 0).all(axis=1) & np.isclose(total, 2 * np.pi, rtol=0, atol=1e-9)
+    points = pair_distances(cols["positions"]).min(axis=1)
+    bodies = points if "poses" not in cols else pair_distances(cols["poses"][..., :2]).min(axis=1)
     return {
         "radius_error": np.abs(radius - law.radius).max(axis=1),
         "spacing_error": np.abs(alpha - np.array(law.desired_angles)).max(axis=1),
         "ccw_order": order.astype(float),
-        "min_pair_distance": pair_distances(cols["positions"]).min(axis=1),
-        "min_body_distance": pair_distances(cols.get("poses", cols["positions"])[..., :2]).min(
-            axis=1
-        ),
+        "order_defect": np.abs(total - 2 * np.pi),
+        "min_pair_distance": points,
+        "min_body_distance": bodies,  # the pucks' centres are their controlled points
         "zeno_bound": cols["zeno_bound"].min(axis=1),
     }
 
@@ -130,7 +133,7 @@ def convergence(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, f
     return {
         "radius_error_final": float(series["radius_error"][-1]),
         "spacing_error_final_rad": float(series["spacing_error"][-1]),
-        "order_defect_max_rad": float(np.abs(truth(result)[0].sum(axis=1) - 2 * np.pi).max()),
+        "order_defect_max_rad": float(series["order_defect"].max()),
         "min_pair_distance": float(series["min_pair_distance"].min()),
         "max_speed_m_s": float(np.linalg.norm(cols["commands"], axis=-1).max()),
         "zeno_bound_min_s": float(series["zeno_bound"].min()),
