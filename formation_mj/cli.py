@@ -9,6 +9,7 @@ finished runs for ``--resume``).
 
 import argparse
 import contextlib
+import itertools
 import json
 import math
 import os
@@ -174,17 +175,43 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0 if outcome.passed else 1
 
 
-def _bench_one(job: tuple[str, str, float | None, int]) -> "Outcome | dict":
-    """One run of a suite, judged; a run that diverged is its stop record (the suite goes on)."""
-    from formation_mj import spec
+def _bench_one(jobs: list[tuple[str, str, float | None, int]]) -> "list[Outcome | dict]":
+    """Runs of a suite, judged (a scenario's trials on one plant: one batch where its paper runs
+    many runs as one); a run that diverged is its stop record (the suite goes on)."""
+    from formation_mj import batch, spec
     from formation_mj.evaluate import judge
+    from formation_mj.registry import PAPERS
     from formation_mj.runner import run
 
-    name, plant, duration, seed = job
-    try:
-        return judge(run(spec.load(name), plant, seed=seed, duration=duration, baseline=True))
-    except DivergenceError as exc:  # a result: the report lists it, and it fails the suite
-        return {"scenario": name, "plant": plant, "seed": seed, "error": str(exc)}
+    name, plant, duration, _ = jobs[0]
+    s = spec.load(name)
+    seeds = [seed for *_, seed in jobs]
+    if PAPERS[s.law.kind].batched:
+        results = batch.run([s] * len(jobs), plant, seeds, duration, baseline=True)
+    else:
+        results = []
+        for seed in seeds:
+            try:
+                results.append(run(s, plant, seed=seed, duration=duration, baseline=True))
+            except DivergenceError as exc:
+                results.append(exc)
+    out: list[Outcome | dict] = []
+    for r, seed in zip(results, seeds, strict=True):
+        if isinstance(r, DivergenceError):  # a result: the report lists it, and it fails the suite
+            out.append({"scenario": name, "plant": plant, "seed": seed, "error": str(r)})
+        elif isinstance(r, Exception):
+            raise r
+        else:
+            out.append(judge(r))
+    return out
+
+
+def _bench_died(jobs: list[tuple[str, str, float | None, int]], why: str) -> list[dict]:
+    """The stop records of runs whose worker process died twice (see ``sweep.parallel``)."""
+    return [
+        {"scenario": name, "plant": plant, "seed": seed, "error": why}
+        for name, plant, _, seed in jobs
+    ]
 
 
 def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None:
@@ -202,7 +229,7 @@ def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
-    from formation_mj import catalog, degradation, outputs, report, runner, spec, sweep
+    from formation_mj import catalog, degradation, outputs, report, runner, spec, sweep, throughput
     from formation_mj.registry import PAPERS
 
     entries = catalog.entries()  # the tags as the files state them; the chosen ones validated
@@ -240,6 +267,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         for p in s.plants
     }
     jobs.sort(key=lambda job: cost[job[:2]])
+    # a scenario's trials on one plant are one work item (one batch where its paper batches)
+    items = [list(g) for _, g in itertools.groupby(jobs, key=lambda job: job[:2])]
     workers = args.workers or sweep.default_workers()
     start = time.perf_counter()
 
@@ -255,7 +284,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         drawn: dict[str, list[Path]] = {}
         # independent runs, seeded from the files: the same bits whatever the pool size
         stopped: list[dict] = []
-        for outcome in sweep.parallel(_bench_one, jobs, workers, ordered=False):
+        finished = sweep.parallel(_bench_one, items, workers, False, on_death=_bench_died)
+        for outcome in (o for item in finished for o in item):
             if isinstance(outcome, dict):
                 stopped.append(outcome)
                 name = outcome["scenario"]
@@ -278,11 +308,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 print(f"formation-mj: {study.spec.name}: {len(raised)} of {len(study.rows)} runs "
                       f"raised; seed {raised[0]['seed']} at {' '.join(raised[0]['overrides'])}: "
                       f"{raised[0]['error']}", file=sys.stderr, flush=True)  # fmt: skip
+        batches = []
+        if args.duration is None and not args.no_batch_benchmark:  # after the runs, alone
+            print("[batch benchmark] many runs as one against batch size", flush=True)
+            batches = throughput.batch_rows()
         groups = [g for s in specs if (g := group(s))]  # a scenario whose every run stopped: none
         pool = min(workers, max(len(jobs), *(len(s.jobs) for s in studies), 1))  # as it ran
         passed = report.write(
-            groups, folder, args.suite, not args.no_figures, drawn, start, pool, studies, stopped
-        )
+            groups, folder, args.suite, not args.no_figures, drawn, start, pool, studies, stopped,
+            batches,
+        )  # fmt: skip
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
 
@@ -486,6 +521,11 @@ def parser() -> argparse.ArgumentParser:
     b.add_argument("--duration", type=_duration, default=None, help="shorten every run (smoke)")
     b.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")
     b.add_argument("--no-figures", action="store_true", help="the report's numbers, no figures")
+    b.add_argument(
+        "--no-batch-benchmark",
+        action="store_true",
+        help="leave out the report's batch benchmark (a --duration run leaves it out too)",
+    )
     b.add_argument(
         "--skip",
         action="append",

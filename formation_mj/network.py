@@ -171,9 +171,10 @@ class Network:
                 kept.append((int(due[due >= 0].min()), due, links, values))
         self._pending = kept
 
-    @property
+    @functools.cached_property
     def _clean(self) -> bool:
-        """No message of any run can be lost, delayed or cut, and no robot falls silent."""
+        """No message of any run can be lost, delayed or cut, and no robot falls silent (fixed once
+        the network is configured and in use)."""
         return not (
             self._silent or self._down or self._pending or self.loss.any() or self.delay.any()
         )

@@ -167,6 +167,30 @@ def throughput_section(outcomes: list[Outcome]) -> list[str]:
     ]
 
 
+def batch_section(rows: list[dict]) -> list[str]:
+    """The batch benchmark: many runs as one against batch size, beside the physics alone."""
+    if not rows:
+        return []
+    threads = rows[0]["threads"]
+    return [
+        "## Many runs as one",
+        "",
+        "Runs per second and simulation-steps per second of R runs stepped as one batch "
+        "(`formation_mj/batch.py`: one law call per control period for all R, the MuJoCo plant "
+        f"a `mujoco.batch.Batch` on {threads} thread(s)), beside `Batch.step` alone on the same "
+        "model, R and threads, from the runs' initial poses with zero controls, for as many steps "
+        "(the physics' own limit on this machine). `closed/bare` is their ratio: what the law, "
+        "network, recording and I/O cost beside the physics they drive (1.0: nothing; above 1 "
+        "where the driven robots' contacts cost less than the resting ones'). Measured in this "
+        "process after the suite, one run each on a shared machine: read the ratios. Seeds 003 "
+        "and 004 do not run as batches yet. The same table: `python "
+        "benchmarks/batch_throughput.py`.",
+        "",
+        *throughput.batch_table(rows),
+        "",
+    ]
+
+
 def first_trials(outcomes: list[Outcome]) -> list[Outcome]:
     """A scenario's first trial on each plant (its file's seed, or the next one where that run
     stopped), from outcomes in plant-then-seed order: what its section details."""
@@ -218,6 +242,7 @@ def write(
     workers: int = 1,
     studies: list[Study] = (),
     stopped: list[dict] = (),
+    batches: list[dict] = (),
 ) -> bool:
     """report.md, report.json and (unless not ``figures``) the figures into ``out``; returns whether
     every claim passed.
@@ -230,6 +255,7 @@ def write(
         studies: degradation studies that have run: a section each after the scenarios'
             (measurements: they leave the suite's verdict to the scenarios' claims).
         stopped: the runs that diverged (scenario, plant, seed, error): listed, and failing.
+        batches: the batch benchmark's rows (``throughput.batch_rows``), where it ran.
     """
     drawn = drawn or {}
     pngs = {
@@ -260,6 +286,7 @@ def write(
         )
     lines += stopped_section(stopped)
     lines += throughput_section(everything)
+    lines += batch_section(batches)
     passed = all(o.passed for o in everything) and not stopped
     lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
     (out / "report.md").write_text("\n".join(lines))
@@ -275,6 +302,7 @@ def write(
                 "degradation": [study.summary() for study in studies],
                 "stopped": list(stopped),
                 "throughput": [throughput.row(o) for o in everything],
+                "batch_throughput": list(batches),
             },
             indent=2,
         )

@@ -4,6 +4,8 @@ same model, and the shares of its phases (physics, plant I/O, law, network, reco
 Wall times, measured in one process on a shared machine: ratios are what to read, not absolutes.
 """
 
+import time
+
 from formation_mj.recording import Outcome
 
 # The loop's phases as the report shows them: (column, phase names summed into it).
@@ -65,4 +67,70 @@ def table(rows: list[dict], columns: tuple[tuple[str, str, str], ...] = COLUMNS)
         cells += ["n/a" if r[k] is None else format(r[k], f) for _, k, f in columns]
         cells += ["n/a" if r[name] is None else f"{100 * r[name]:.0f} %" for name, _ in SHARES]
         lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+# The batch benchmark's scenarios, each with the simulated seconds of a run (short: the table
+# measures rates, not results), and its batch sizes.
+BATCH_SCENARIOS = {"circle-et-uniform": 4.0, "tvf-quadrifolium": 1.0, "observer-square-circle": 4.0}
+BATCH_SIZES = (1, 8, 64, 256)
+
+
+def batch_rows(sizes=BATCH_SIZES, threads: int = 1, scenarios=None) -> list[dict]:
+    """Runs per second and simulation-steps per second of ``batch.run`` against batch size R, for
+    each scenario on both plants, beside ``mujoco.batch.Batch.step`` alone on the same model, the
+    same R and threads, from the runs' initial poses with zero controls, for as many steps: the
+    physics' own limit on this machine (``closed_over_bare``: the closed loop's rate over it; 1:
+    the law, network, recording and I/O cost nothing). One warm-up run first (imports, the scene
+    compiled once). Papers that do not run as batches (seeds 003, 004) are not in it."""
+    from formation_mj import batch, runner, spec
+
+    out = []
+    for name, length in (scenarios or BATCH_SCENARIOS).items():
+        s = spec.load(name, ["robots.jitter=0.02"] if name.startswith("tvf") else [])
+        for plant in ("ideal", "mujoco"):
+            batch.run([s], plant, [0], s.run.period(plant))
+            for r in sizes:
+                start = time.perf_counter()
+                results = batch.run([s] * r, plant, list(range(r)), length, threads=threads)
+                wall = time.perf_counter() - start
+                done = [x for x in results if not isinstance(x, Exception)]
+                steps = sum(x.physics_steps for x in done)
+                row = {"scenario": name, "plant": plant, "runs": r, "threads": threads,
+                       "runs_per_s": len(done) / wall, "steps_per_s": steps / wall,
+                       "bare_steps_per_s": None, "closed_over_bare": None}  # fmt: skip
+                if plant == "mujoco" and done:
+                    prepared = [runner.prepare(s, plant, seed) for seed in range(r)]
+                    laws, states, rngs = zip(*prepared, strict=True)
+                    sim = runner.build_plant([s] * r, plant, list(states), laws[0].command,
+                                             list(rngs), threads)  # fmt: skip
+                    row["bare_steps_per_s"] = _bare(getattr(sim, "inner", sim).batch, r,
+                                                    done[0].physics_steps)  # fmt: skip
+                    row["closed_over_bare"] = row["steps_per_s"] / row["bare_steps_per_s"]
+                out.append(row)
+    return out
+
+
+def _bare(b, runs: int, steps: int) -> float:
+    """Simulation-steps per second of ``b.step`` alone over ``steps`` steps, in about 50 calls."""
+    per = max(1, steps // 50)
+    start = time.perf_counter()
+    for _ in range(steps // per):
+        b.step(nstep=per)
+    return runs * (steps // per) * per / (time.perf_counter() - start)
+
+
+def batch_table(rows: list[dict]) -> list[str]:
+    """The batch benchmark's markdown table."""
+    lines = [
+        "| scenario | plant | R | runs/s | sim-steps/s | Batch.step alone | closed/bare |",
+        "|---|---|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        bare = "-" if r["bare_steps_per_s"] is None else f"{r['bare_steps_per_s']:.3g}"
+        ratio = "-" if r["closed_over_bare"] is None else f"{r['closed_over_bare']:.2f}"
+        lines.append(
+            f"| {r['scenario']} | {r['plant']} | {r['runs']} | {r['runs_per_s']:.1f} | "
+            f"{r['steps_per_s']:.3g} | {bare} | {ratio} |"
+        )
     return lines

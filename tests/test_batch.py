@@ -100,3 +100,19 @@ def test_a_batch_too_large_to_record_is_split_and_its_runs_unchanged(monkeypatch
     monkeypatch.setattr(runner, "memory_budget", lambda: int(1.5 * one))  # one run fits, two do not
     for a, b in zip(whole, batch.run(specs, "ideal", seeds, 1.0), strict=True):
         same(a, b)
+
+
+def test_the_batch_benchmark_measures_both_plants_beside_the_bare_batch():
+    from formation_mj import report, throughput
+
+    rows = throughput.batch_rows(sizes=(1, 2), scenarios={"circle-et-uniform": 0.05})
+    assert [(r["plant"], r["runs"]) for r in rows] == [
+        ("ideal", 1), ("ideal", 2), ("mujoco", 1), ("mujoco", 2)
+    ]  # fmt: skip
+    for r in rows:
+        assert r["runs_per_s"] > 0 and r["steps_per_s"] > 0
+        assert (r["closed_over_bare"] is None) == (r["plant"] == "ideal")
+    mujoco = rows[-1]
+    assert mujoco["closed_over_bare"] == mujoco["steps_per_s"] / mujoco["bare_steps_per_s"]
+    lines = report.batch_section(rows)
+    assert lines[0] == "## Many runs as one" and sum(x.startswith("| circle") for x in lines) == 4

@@ -243,7 +243,8 @@ def test_bench_runs_a_scenarios_trials_and_regenerates_table_1(tmp_path, capsys)
     """pause-and-go-3 has run.trials = 5: bench runs seeds 0-4 on each plant, details seed 0,
     counts the claims of all, and Table 1 is over the five (one iteration each here)."""
     out = tmp_path / "reports"
-    argv = ["bench", "--suite", "pause-and-go", "--skip", "faults", "--out", str(out)]
+    argv = ["bench", "--suite", "pause-and-go", "--skip", "faults", "--out", str(out),
+            "--no-batch-benchmark"]  # fmt: skip
     argv += ["--duration", "55"]
     main([*argv, "--workers", "1", "--no-figures"])
     printed = capsys.readouterr().out

@@ -100,7 +100,10 @@ def nonfinite_runs(state: np.ndarray, alive: np.ndarray, step: int, time: float,
                    plant: str) -> dict[int, DivergenceError]:  # fmt: skip
     """The runs of an (R, N, ...) state that ``alive`` (R,) still marks and that turned
     non-finite, each with its error (as :func:`check_finite` names it); marks them dead."""
-    finite = np.isfinite(state).reshape(*state.shape[:2], -1).all(axis=2)  # (R, N)
+    finite = np.isfinite(state)
+    if finite.all():  # the usual case, in one pass
+        return {}
+    finite = finite.reshape(*state.shape[:2], -1).all(axis=2)  # (R, N)
     failed = {}
     for r in np.flatnonzero(alive & ~finite.all(axis=1)):
         try:

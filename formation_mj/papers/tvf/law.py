@@ -11,6 +11,7 @@ its front point, front-point velocity, heading and turn rate every sample, to it
 message arrives in the sample it is sent, and the law is the paper's.
 """
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -103,8 +104,8 @@ def params(law: "TvfConfig", n: int) -> TvfParams:
 
 def rotated(c_bar: np.ndarray, cn, sn) -> np.ndarray:
     """(..., N, 2) R(theta_n) c_bar_i, eq. (8), for the leader's heading as each robot has it (cos
-    and sin, (..., N) or broadcasting to it)."""
-    out = np.empty(np.broadcast_shapes(c_bar.shape, (*np.shape(cn), 1)))
+    and sin, (..., N) or broadcasting to it; c_bar (..., N, 2))."""
+    out = np.empty(c_bar.shape)
     out[..., 0] = cn * c_bar[..., 0] - sn * c_bar[..., 1]
     out[..., 1] = sn * c_bar[..., 0] + cn * c_bar[..., 1]
     return out
@@ -130,21 +131,28 @@ def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
     """
     a_inv = np.linalg.inv(p.graph.pinned_laplacian)
     norm_a_inv = float(np.sqrt(np.max(np.abs(np.linalg.eigvals(a_inv.T @ a_inv)))))
-    w = p.leader.rate
-    ts = np.linspace(0.0, 2 * np.pi / w, samples)
-    dm = np.array([p.leader(t)[1] for t in ts])
-    ddm = np.array([p.leader(t)[2] for t in ts])
-    speed = np.linalg.norm(dm, axis=1)
-    turn_rate = np.abs(dm[:, 0] * ddm[:, 1] - dm[:, 1] * ddm[:, 0]) / speed**2
-    mu = 1 + p.mu_amplitude * np.sin(w * ts)
-    dmu = np.abs(p.mu_amplitude * w * np.cos(w * ts))
-    # ||dC/dt|| = ||dmu R c + mu dR c|| <= (|dmu| + mu |w_n|) ||c||: R and dR/w_n are isometries.
-    eta_m = float(speed.max())
-    eta_c = float(((dmu + mu * turn_rate) * p.c_max).max())
+    eta_m, eta_c = _reference_rates(p.leader, p.mu_amplitude, p.c_max, samples)
     n = p.graph.n
     k_star = max(p.k_f, p.k_m)
     value = norm_a_inv * (k_star * np.sqrt(2 * n) + max(eta_m, eta_c) * np.sqrt(n))
     return {"eta_hat": value, "norm_A_inv": norm_a_inv, "eta_m": eta_m, "eta_c": eta_c}
+
+
+@functools.lru_cache(maxsize=64)
+def _reference_rates(leader: Quadrifolium, mu_amplitude: float, c_max: float,
+                     samples: int) -> tuple[float, float]:  # fmt: skip
+    """eta_m and eta_c of :func:`eta_hat`, over one period of m(t) on ``samples`` points (the
+    references alone: computed once per reference, not once per run of a sweep)."""
+    w = leader.rate
+    ts = np.linspace(0.0, 2 * np.pi / w, samples)
+    dm = np.array([leader(t)[1] for t in ts])
+    ddm = np.array([leader(t)[2] for t in ts])
+    speed = np.linalg.norm(dm, axis=1)
+    turn_rate = np.abs(dm[:, 0] * ddm[:, 1] - dm[:, 1] * ddm[:, 0]) / speed**2
+    mu = 1 + mu_amplitude * np.sin(w * ts)
+    dmu = np.abs(mu_amplitude * w * np.cos(w * ts))
+    # ||dC/dt|| = ||dmu R c + mu dR c|| <= (|dmu| + mu |w_n|) ||c||: R and dR/w_n are isometries.
+    return float(speed.max()), float(((dmu + mu * turn_rate) * c_max).max())
 
 
 class TvfLaw(Law):
@@ -202,18 +210,31 @@ class TvfLaw(Law):
         law.references = [ref for lw in laws for ref in lw.references]
         return law
 
+    @functools.cached_property
+    def _distinct(self) -> tuple[list, np.ndarray]:
+        """The distinct references, and each run's index among them (R,)."""
+        distinct = list(dict.fromkeys(self.references))
+        return distinct, np.array([distinct.index(ref) for ref in self.references])
+
+    @functools.cached_property
+    def _everyone(self) -> np.ndarray:
+        """(R, N) every robot sends every sample."""
+        return np.ones(self.rows["k"].shape[:2], dtype=bool)
+
     def _references(self, t: float) -> tuple[np.ndarray, ...]:
         """m(t), dm/dt (R, 2) and mu(t), dmu/dt (R, 1, 1) of every run, each distinct reference
         evaluated once (in Python floats, as a run on its own does)."""
-        values = {}
-        for ref in self.references:
-            if ref not in values:
-                leader, a = ref
-                m, dm, _ = leader(t)
-                w = leader.rate
-                values[ref] = (m, dm, 1 + a * math.sin(w * t), a * w * math.cos(w * t))
-        m, dm, mu, dmu = zip(*(values[ref] for ref in self.references), strict=True)
-        return np.array(m), np.array(dm), np.array(mu)[:, None, None], np.array(dmu)[:, None, None]
+        distinct, of = self._distinct
+        m, dm, mu, dmu = [], [], [], []
+        for leader, a in distinct:
+            position, velocity, _ = leader(t)
+            w = leader.rate
+            m.append(position)
+            dm.append(velocity)
+            mu.append(1 + a * math.sin(w * t))
+            dmu.append(a * w * math.cos(w * t))
+        m, dm = np.array(m)[of], np.array(dm)[of]
+        return m, dm, np.array(mu)[of, None, None], np.array(dmu)[of, None, None]
 
     def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """Command for every robot of every run.
@@ -244,7 +265,7 @@ class TvfLaw(Law):
         own = np.concatenate([alpha, alpha_dot, theta[..., None], w[..., None]], axis=-1)
         if k == 0:
             self.network.prime(own)
-        self.network.broadcast(k, np.ones(theta.shape, dtype=bool), own)
+        self.network.broadcast(k, self._everyone, own)
         heard = np.where(self._heard, self.network.receive(k), 0.0)  # (R, N, N, 6): i's view of j
         # R(theta_n) as each follower heard it, and dR/dt = R(theta_n) [[0, -1], [1, 0]] w_n (10)
         cn, sn, wn = np.cos(heard[:, :, n, 4]), np.sin(heard[:, :, n, 4]), heard[:, :, n, 5]
