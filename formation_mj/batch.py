@@ -24,7 +24,12 @@ from formation_mj.schema import ScenarioSpec
 
 def key(spec: ScenarioSpec, plant: str, duration: float | None) -> tuple:
     """What runs of one batch share: the paper, the plant, the control period and length, the
-    robot model and team size (MuJoCo's compiled scene)."""
+    robot model and team size (MuJoCo's compiled scene), and a track's radius and sweep."""
+    track = spec.robots.track
+    sweep = None
+    if track is not None:
+        o = track.sonar
+        sweep = (track.radius, track.body, o.spacing, o.positions, o.readings, o.rays, o.beam)
     return (
         spec.law.kind,
         plant,
@@ -32,6 +37,7 @@ def key(spec: ScenarioSpec, plant: str, duration: float | None) -> tuple:
         runner.control_steps(spec, plant, duration),
         spec.robots.model,
         spec.robots.n,
+        sweep,
     )
 
 

@@ -6,6 +6,7 @@ evaluate, outputs, report, rerun sink, sweep, cli) only ever look a paper up by 
 scenario's ``[law]`` table. NumPy and the standard library only.
 """
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,6 +88,37 @@ class Plant(Protocol):
 
 
 Loop = Callable[[Law, Plant, Recording, Progress | None], None]
+
+
+class EachRun:
+    """R runs of a law whose state is not arrays (seed 003's interval estimates): each run its own
+    law, stepped in turn on its run's rows of the observation, the commands and signals stacked
+    (R, ...). The batch's other parts (plant, recording) are arrays as for every law; a single run
+    is a batch of one here too.
+
+    Args:
+        laws: one law per run, each of the plain one-run interface (``step``, ``summary``).
+    """
+
+    network = None
+
+    def __init__(self, laws: list) -> None:
+        self.laws, self.command = laws, laws[0].command
+        self.constants = laws[0].constants
+
+    def step(self, t: float, obs: Observation) -> tuple[np.ndarray, Signals]:
+        """Every run's sample, run by run."""
+        fields = {k: v for k, v in vars(obs).items() if isinstance(v, np.ndarray)}
+        out = [
+            law.step(t, dataclasses.replace(obs, **{k: v[r] for k, v in fields.items()}))
+            for r, law in enumerate(self.laws)
+        ]
+        commands, signals = zip(*out, strict=True)
+        return np.stack(commands), {k: np.stack([s[k] for s in signals]) for k in signals[0]}
+
+    def summaries(self) -> list[dict[str, Any]]:
+        """Each run's counts."""
+        return [law.summary() for law in self.laws]
 
 
 def produces(*names: str) -> Callable[[Callable], Callable]:

@@ -204,7 +204,7 @@ def build_plant(specs: list[ScenarioSpec], plant: str, states: list, command: st
     try:
         if getattr(team, "BATCHED", False):
             return team.build([s.robots for s in specs], plant, period, key, states, command,
-                              threads)  # fmt: skip
+                              rngs, threads)  # fmt: skip
         (state,), (own,) = states, rngs
         return team.build(first.robots, plant, period, key, state, command, own)
     except ConfigError as exc:

@@ -34,6 +34,18 @@ CASES = [
         1.0,
     ),
     ("observer-square-circle", [[], ['law.topology="complete"']], "ideal", 4.0),
+    (
+        "pause-and-go-3",
+        [[], ["robots.track.sonar.miss=0.3", "robots.track.sonar.echoes=0.2"]],
+        "mujoco",
+        110.0,
+    ),
+    (
+        "pause-and-go-robot-leaves",
+        [[], ["law.c=0.05"], ["robots.track.sonar.noise=0.02"]],
+        "ideal",
+        1100.0,
+    ),
 ]
 
 

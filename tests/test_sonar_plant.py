@@ -21,6 +21,7 @@ from naming import unnamed_elements
 
 from formation_mj.plants.sonar import MujocoSonarTeam
 from formation_mj.plants.track import chord
+from formation_mj.runner import OneRun
 from formation_mj.schema import Departure, Sonar, Track
 
 PERIOD = 8.0  # s: a sweep (4.4 s), the rest (1 s) and a go window of 2.6 s (0.26 m at 0.1 m/s)
@@ -30,9 +31,18 @@ TAPE = ("tape_outer_white", "tape_black", "tape_inner_white", "tape_inner_floor"
 PHASES = np.array([0.0, 0.5, 3.5])  # robot 2 0.346 m ahead of robot 1; robot 3 out of sight
 
 
-def team(seed: int = 0, phases: np.ndarray = PHASES, **kw) -> MujocoSonarTeam:
-    track = Track(count=len(phases), spacing=(0.84, 2.02), **kw)
-    return MujocoSonarTeam(track, phases, PERIOD, np.random.default_rng(seed))
+def sonar_team(track: Track, phases: np.ndarray, seed: int = 0) -> OneRun:
+    """A batch of one run of the plant, as a one-run law sees it."""
+    return OneRun(MujocoSonarTeam([track], phases[None], PERIOD, [np.random.default_rng(seed)]))
+
+
+def team(seed: int = 0, phases: np.ndarray = PHASES, **kw) -> OneRun:
+    return sonar_team(Track(count=len(phases), spacing=(0.84, 2.02), **kw), phases, seed)
+
+
+def data(plant: OneRun):
+    """The run's MjData (a copy, kinematics and contacts of its last step's start)."""
+    return plant.batch.get_data(0)
 
 
 @pytest.fixture(scope="module")
@@ -56,8 +66,8 @@ def test_scene_is_named_and_tape_is_visual_only(scene):
     # the rays the constructor's sweep cast: 3 robots x 6 positions x 8 pings x 5 rays, and the
     # light sensors none (nothing drove yet)
     sonar = Sonar()
-    assert plant.rays == 3 * 2 * sonar.positions * sonar.readings * sonar.rays
-    assert plant.light_rays == 0
+    assert plant.rays.tolist() == [3 * 2 * sonar.positions * sonar.readings * sonar.rays]
+    assert plant.light_rays.tolist() == [0]
 
 
 def test_sonar_reads_the_robot_ahead_and_nothing_beyond(scene):
@@ -93,8 +103,9 @@ def test_go_lands_on_its_arc_along_the_stripe(scene):
         [np.hypot(*(obs.positions[0] - obs.positions[1]))] * 2 + [obs.clearance[2]], abs=0.01
     )  # the nearest robot's distance, at rest at the end
     tape = {plant.model.geom(name).id for name in TAPE}
-    ncon = plant.data.ncon
-    touched = set(plant.data.contact.geom1[:ncon]) | set(plant.data.contact.geom2[:ncon])
+    now = data(plant)
+    ncon = now.ncon
+    touched = set(now.contact.geom1[:ncon]) | set(now.contact.geom2[:ncon])
     assert ncon > 0 and not tape & touched, "the tape took a contact"
 
 
@@ -106,8 +117,7 @@ def test_beyond_range_reads_nan_within_range_reads():
     phases = np.array([0.0, gap, 3.6])
     for r_v, seen in ((1.0, False), (1.3, True)):
         track = Track(count=3, radius=1.5, spacing=(0.84, 2.02), sonar=Sonar(range=r_v))
-        plant = MujocoSonarTeam(track, phases, PERIOD, np.random.default_rng(0))
-        ahead = plant.observe().readings[0, 1]
+        ahead = sonar_team(track, phases).observe().readings[0, 1]
         if seen:
             assert abs(ahead - 1.2) <= Sonar().noise + 0.08
         else:
@@ -120,7 +130,7 @@ def test_same_seed_same_bits():
         plant = team(seed=7, sonar=Sonar(miss=0.2, echoes=0.1, obstruction=0.2))
         plant.actuate(np.array([0.1, 0.25, 0.15]))
         plant.advance()
-        runs.append((plant.observe(), plant.data.qpos.copy()))
+        runs.append((plant.observe(), data(plant).qpos.copy()))
     (a, qa), (b, qb) = runs
     assert qa.tobytes() == qb.tobytes()
     for field in vars(a):

@@ -365,7 +365,7 @@ def _random_poses(r, rng: np.random.Generator, tries: int = 10_000) -> np.ndarra
 
 
 def build(robots: list, plant: str, period: float, period_key: str, poses: list[np.ndarray],
-          command: str, threads: int = 1):  # fmt: skip
+          command: str, rngs: list[dict], threads: int = 1):  # fmt: skip
     """The named plant holding R runs, run r's team at ``poses[r]``, taking the law's kind of
     command.
 
@@ -376,6 +376,7 @@ def build(robots: list, plant: str, period: float, period_key: str, poses: list[
         poses: each run's (N, 3) initial poses in the law's order.
         command: ``unicycle`` for (v, w) laws, ``velocity`` for planar-velocity laws (on wheeled
             robots these drive the front point, ``robots.front_point`` ahead of the axle).
+        rngs: each run's seed tree (unused: these plants have no noise of their own yet).
         threads: the MuJoCo batch's threads.
 
     Raises:

@@ -12,6 +12,8 @@ import numpy as np
 from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.observations import TrackObservation
 
+BATCHED = True  # this team's plants hold R runs (see plants.team)
+
 # Downward light sensors of the sonar robot (mjcf/sonar.xml): both plants record as many.
 LIGHT_SENSORS = 3
 
@@ -42,16 +44,18 @@ def faulty(faults, n: int, iteration: int) -> np.ndarray:
 
 
 def neighbours(phases: np.ndarray, present: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(N, 2) indices of the nearest present robot behind and ahead of each robot, and (N, 2)
-    their gaps [rad] in (0, 2 pi); -1 and inf where there is none."""
-    n = len(phases)
-    ahead = np.mod(phases[None, :] - phases[:, None], 2 * np.pi)  # [i, j]: j ahead of i by
-    behind = np.mod(phases[:, None] - phases[None, :], 2 * np.pi)
-    index, gaps = np.full((n, 2), -1), np.full((n, 2), np.inf)
+    """(..., N, 2) indices of the nearest present robot behind and ahead of each robot, and
+    (..., N, 2) their gaps [rad] in (0, 2 pi), of (..., N) phases; -1 and inf where there is
+    none."""
+    n = phases.shape[-1]
+    ahead = np.mod(phases[..., None, :] - phases[..., :, None], 2 * np.pi)  # [i, j]: j ahead by
+    behind = np.mod(phases[..., :, None] - phases[..., None, :], 2 * np.pi)
+    index = np.full((*phases.shape, 2), -1)
+    gaps = np.full((*phases.shape, 2), np.inf)
     for k, table in enumerate((behind, ahead)):
-        table = np.where(present[None, :] & ~np.eye(n, dtype=bool), table, np.inf)
-        index[:, k] = np.argmin(table, axis=1)
-        gaps[:, k] = table[np.arange(n), index[:, k]]
+        table = np.where(present[..., None, :] & ~np.eye(n, dtype=bool), table, np.inf)
+        index[..., k] = np.argmin(table, axis=-1)
+        gaps[..., k] = np.take_along_axis(table, index[..., k, None], -1)[..., 0]
     index[~np.isfinite(gaps)] = -1
     return index, gaps
 
@@ -60,7 +64,9 @@ class IdealTrack:
     """The paper's model: theta_i(kp + 1) = theta_i(kp) + u_i(kp), then p - 1 steps at rest (1);
     at each pause robot i measures the nearest robot behind and ahead, d~ = d + delta with
     |delta| <= delta_max uniform, n.a. beyond r_v (3). A sonar sees the nearest body each way, so
-    a robot farther along is hidden behind it (for N = 3 this is (3) itself)."""
+    a robot farther along is hidden behind it (for N = 3 this is (3) itself).
+
+    R runs at once (arrays (R, N, ...)); each run its own track table and sensor stream."""
 
     name = "ideal"
     max_acceleration = float("inf")
@@ -68,18 +74,31 @@ class IdealTrack:
     limited = False
     disturbances = None
 
-    def __init__(self, track, phases: np.ndarray, period: float, rng: np.random.Generator) -> None:
-        self.track, self.rng, self.period = track, rng, period
-        self.theta = np.array(phases, dtype=float)
-        self.u = np.zeros(len(self.theta))
-        self.moved = np.zeros(len(self.theta))
+    def __init__(self, tracks: list, phases: np.ndarray, period: float,
+                 rngs: list[np.random.Generator]) -> None:  # fmt: skip
+        self.tracks, self.rngs, self.period = tracks, rngs, period
+        self.theta = np.array(phases, dtype=float)  # (R, N)
+        self.u = np.zeros(self.theta.shape)
+        self.moved = np.zeros(self.theta.shape)
         self.iteration, self.time, self.physics_steps = 0, 0.0, 0
+        self.alive = np.ones(len(self.theta), dtype=bool)
+        self._radius = np.array([t.radius for t in tracks])[:, None, None]
         self._measure()
 
     @property
     def n(self) -> int:
-        """Number of robots."""
+        """Number of robots of a run."""
+        return self.theta.shape[1]
+
+    @property
+    def runs(self) -> int:
+        """Number of runs."""
         return len(self.theta)
+
+    @property
+    def track(self):
+        """The first run's track."""
+        return self.tracks[0]
 
     @property
     def timestep(self) -> float:
@@ -87,78 +106,93 @@ class IdealTrack:
         return self.period
 
     def _present(self) -> np.ndarray:
-        return ~faulty(self.track.leaves, self.n, self.iteration)
+        return ~np.array([faulty(t.leaves, self.n, self.iteration) for t in self.tracks])
 
     def _measure(self) -> None:
         """The pause's readings (3) and the clearances, at the current phases."""
         present = self._present()
         index, gaps = neighbours(self.theta, present)
-        distance = chord(np.where(np.isfinite(gaps), gaps, 0.0), self.track.radius)
-        sonar = self.track.sonar
-        delta = self.rng.uniform(-sonar.noise, sonar.noise, (self.n, 2))  # drawn every pause
-        seen = (index >= 0) & (distance <= sonar.range) & present[:, None]
+        distance = 2 * self._radius * np.abs(np.sin(np.where(np.isfinite(gaps), gaps, 0.0) / 2))
+        noise = np.array([t.sonar.noise for t in self.tracks])
+        reach = np.array([t.sonar.range for t in self.tracks])[:, None, None]
+        delta = np.stack([  # drawn every pause, each run from its own stream
+            rng.uniform(-x, x, (self.n, 2)) for rng, x in zip(self.rngs, noise, strict=True)
+        ])  # fmt: skip
+        seen = (index >= 0) & (distance <= reach) & present[..., None]
         self.readings = np.where(seen, distance + delta, np.nan)
-        near = np.where(index >= 0, distance, np.inf).min(axis=1)
+        near = np.where(index >= 0, distance, np.inf).min(axis=-1)
         self.clearance = np.where(present & np.isfinite(near), near, np.nan)
 
     def observe(self) -> TrackObservation:
-        """The last pause's readings and the phases now."""
-        nan = np.full(self.n, np.nan)  # no line to follow: the model moves along the circle
+        """The last pause's readings and the phases now, (R, N, ...) each."""
+        shape = self.theta.shape
+        nan = np.full(shape, np.nan)  # no line to follow: the model moves along the circle
+        positions = self._radius * np.stack([np.cos(self.theta), np.sin(self.theta)], -1)
         return TrackObservation(
             readings=self.readings.copy(),
             phases=self.theta.copy(),
-            positions=self.track.radius * np.stack([np.cos(self.theta), np.sin(self.theta)], 1),
-            false=np.zeros((self.n, 2), dtype=bool),
+            positions=positions,
+            false=np.zeros((*shape, 2), dtype=bool),
             moved=self.moved.copy(),
             lateral=nan,
             wobble=nan.copy(),
             clearance=self.clearance.copy(),
             # the paper's model has no light sensors and no servo: none
-            lights=np.full((self.n, LIGHT_SENSORS, 3), np.nan),
-            beams=np.full((self.n, 2 * self.track.sonar.positions, 4), np.nan),
+            lights=np.full((*shape, LIGHT_SENSORS, 3), np.nan),
+            beams=np.full((*shape, 2 * self.track.sonar.positions, 4), np.nan),
         )
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
-        """Hold (N,) phase moves for the next go; stalled and departed robots do not move."""
-        still = faulty(self.track.stalls, self.n, self.iteration) | ~self._present()
+        """Hold (R, N) phase moves for the next go; stalled and departed robots do not move."""
+        stalls = np.array([faulty(t.stalls, self.n, self.iteration) for t in self.tracks])
+        still = stalls | ~self._present()
         self.u = np.where(still, 0.0, np.asarray(u, dtype=float))
-        return np.ones(self.n)
+        return np.ones(self.theta.shape)
 
-    def advance(self) -> None:
-        """One iteration of (1): the go, then the pause's measurement (3)."""
+    def advance(self) -> dict[int, DivergenceError]:
+        """One iteration of (1): the go, then the pause's measurement (3); returns the runs whose
+        phases turned non-finite."""
         start = self.theta.copy()
         self.theta += self.u
-        if not np.isfinite(self.theta).all():
-            bad = int(np.flatnonzero(~np.isfinite(self.theta))[0])
-            raise DivergenceError(
+        failed = {}
+        for r in np.flatnonzero(self.alive & ~np.isfinite(self.theta).all(axis=1)):
+            bad = int(np.flatnonzero(~np.isfinite(self.theta[r]))[0])
+            failed[int(r)] = DivergenceError(
                 f"ideal plant diverged at iteration {self.iteration}, t = {self.time:.1f} s, "
                 f"robot R{bad + 1}: non-finite phase"
             )
+            self.alive[r] = False
         self.moved = self.theta - start
         self.iteration += 1
         self.time += self.period
         self.physics_steps += 1
         self._measure()
+        return failed
 
 
-def build(robots, plant: str, period: float, period_key: str, phases: np.ndarray, command: str,
-          rngs: dict[str, np.random.Generator]):  # fmt: skip
-    """The named plant with the team at ``phases``: ``ideal`` (the paper's model) or ``mujoco``
-    (the sonar robots on the taped circle). ``command`` must be ``phase``.
+def build(robots: list, plant: str, period: float, period_key: str, phases: list, command: str,
+          rngs: list[dict], threads: int = 1):  # fmt: skip
+    """The named plant holding R runs, run r's team at ``phases[r]``: ``ideal`` (the paper's
+    model) or ``mujoco`` (the sonar robots on the taped circle). ``command`` must be ``phase``.
 
     Raises:
         ConfigError: the law does not command phase moves, or the scene cannot be built.
+        ValueError: the runs differ in what their plant's model is made of (team, radius).
     """
     if command != "phase":
         raise ConfigError("robots.track", f"robots on a track take phase moves, not {command}")
+    tracks, streams = [r.track for r in robots], [g["sensors"] for g in rngs]
+    state = np.stack([np.asarray(p, dtype=float) for p in phases])
     if plant == "ideal":
-        return IdealTrack(robots.track, phases, period, rngs["sensors"])
+        return IdealTrack(tracks, state, period, streams)
     from formation_mj.plants.sonar import MujocoSonarTeam  # MuJoCo and dm_control: imported here
 
     try:
-        return MujocoSonarTeam(robots.track, phases, period, rngs["sensors"])
+        return MujocoSonarTeam(tracks, state, period, streams, threads)
     except ConfigError:  # names its own key
         raise
-    except ValueError as exc:  # the compiler
+    except ValueError as exc:  # the compiler, or runs of two tracks
+        if "a batch of sonar runs" in str(exc):
+            raise
         first = str(exc).strip().splitlines()[0]
         raise ConfigError(period_key, f"cannot build the track scene: {first}") from None

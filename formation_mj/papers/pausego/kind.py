@@ -56,4 +56,5 @@ KIND = PaperKind(
         ),
     ),
     report_tables=table1,
+    batched=True,
 )

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from formation_mj.kinds import Law
+from formation_mj.kinds import EachRun, Law
 from formation_mj.observations import TrackObservation
 from formation_mj.papers.pausego.arcs import Arcs
 
@@ -84,6 +84,11 @@ class PauseAndGo(Law):
         self.streak = np.zeros((n, n), dtype=int)  # contradicting readings in a row, per (i, j)
         self.iteration = 0
         self.constants = {"phi_v": self.phi_v, "phi_max": self.phi_max}
+
+    @classmethod
+    def stack(cls, laws: "list[PauseAndGo]") -> EachRun:
+        """R runs of the law: each keeps its own estimates (sets of arcs, not arrays)."""
+        return EachRun(laws)
 
     def measured(self, d: float) -> Arcs:
         """Y_ij u -Y_ij of (5) for a reading d~ [m]: the relative phases it allows."""
