@@ -187,7 +187,10 @@ def _bench_one(jobs: list[tuple[str, str, float | None, int]]) -> "list[Outcome 
     s = spec.load(name)
     seeds = [seed for *_, seed in jobs]
     if PAPERS[s.law.kind].batched:
-        results = batch.run([s] * len(jobs), plant, seeds, duration, baseline=True)
+        try:
+            results = batch.run([s] * len(jobs), plant, seeds, duration, baseline=True)
+        except DivergenceError as exc:  # the batch's set-up itself broke down: every run stops
+            results = [exc] * len(jobs)
     else:
         results = []
         for seed in seeds:

@@ -182,9 +182,9 @@ def batch_section(rows: list[dict]) -> list[str]:
         "(the physics' own limit on this machine). `closed/bare` is their ratio: what the law, "
         "network, recording and I/O cost beside the physics they drive (1.0: nothing; above 1 "
         "where the driven robots' contacts cost less than the resting ones'). Measured in this "
-        "process after the suite, one run each on a shared machine: read the ratios. Seeds 003 "
-        "and 004 do not run as batches yet. The same table: `python "
-        "benchmarks/batch_throughput.py`.",
+        "process after the suite, one run each on a shared machine: read the ratios. Seed 003's "
+        "batches stop at 64 (a run is one 55-s iteration); seed 004 does not run as batches "
+        "yet. The same table: `python benchmarks/batch_throughput.py`.",
         "",
         *throughput.batch_table(rows),
         "",

@@ -71,8 +71,14 @@ def table(rows: list[dict], columns: tuple[tuple[str, str, str], ...] = COLUMNS)
 
 
 # The batch benchmark's scenarios, each with the simulated seconds of a run (short: the table
-# measures rates, not results), and its batch sizes.
-BATCH_SCENARIOS = {"circle-et-uniform": 4.0, "tvf-quadrifolium": 1.0, "observer-square-circle": 4.0}
+# measures rates, not results) and its largest batch (seed 003's runs are one 55-s iteration,
+# 27 500 physics steps of three robots: 64 of them take about half a minute), and its batch sizes.
+BATCH_SCENARIOS = {
+    "circle-et-uniform": (4.0, 256),
+    "tvf-quadrifolium": (1.0, 256),
+    "observer-square-circle": (4.0, 256),
+    "pause-and-go-3": (55.0, 64),
+}
 BATCH_SIZES = (1, 8, 64, 256)
 
 
@@ -82,15 +88,16 @@ def batch_rows(sizes=BATCH_SIZES, threads: int = 1, scenarios=None) -> list[dict
     same R and threads, from the runs' initial poses with zero controls, for as many steps: the
     physics' own limit on this machine (``closed_over_bare``: the closed loop's rate over it; 1:
     the law, network, recording and I/O cost nothing). One warm-up run first (imports, the scene
-    compiled once). Papers that do not run as batches (seeds 003, 004) are not in it."""
+    compiled once). ``scenarios``: name -> (seconds per run, largest batch). Seed 004 does not run
+    as batches yet."""
     from formation_mj import batch, runner, spec
 
     out = []
-    for name, length in (scenarios or BATCH_SCENARIOS).items():
+    for name, (length, largest) in (scenarios or BATCH_SCENARIOS).items():
         s = spec.load(name, ["robots.jitter=0.02"] if name.startswith("tvf") else [])
         for plant in ("ideal", "mujoco"):
             batch.run([s], plant, [0], s.run.period(plant))
-            for r in sizes:
+            for r in (r for r in sizes if r <= largest):
                 start = time.perf_counter()
                 results = batch.run([s] * r, plant, list(range(r)), length, threads=threads)
                 wall = time.perf_counter() - start

@@ -117,7 +117,7 @@ def test_a_batch_too_large_to_record_is_split_and_its_runs_unchanged(monkeypatch
 def test_the_batch_benchmark_measures_both_plants_beside_the_bare_batch():
     from formation_mj import report, throughput
 
-    rows = throughput.batch_rows(sizes=(1, 2), scenarios={"circle-et-uniform": 0.05})
+    rows = throughput.batch_rows(sizes=(1, 2, 4), scenarios={"circle-et-uniform": (0.05, 2)})
     assert [(r["plant"], r["runs"]) for r in rows] == [
         ("ideal", 1), ("ideal", 2), ("mujoco", 1), ("mujoco", 2)
     ]  # fmt: skip
