@@ -57,8 +57,9 @@ def run(
         specs, seeds: the runs (of one ``key``).
         duration: simulated time [s]; None: the files' ``run.duration``.
         progress: called with the completed fraction.
-        baseline: time bare ``mj_step`` on the first run's model after the runs
-            (``raw_steps_per_s``).
+        baseline: time ``Batch.step`` alone on the runs' batch after the runs, from their last
+            states (``raw_steps_per_s``: the batch's simulation-steps per second, what its
+            runs' closed loop, ``physics_steps / wall_time_s``, is measured against).
         threads: the MuJoCo batch's threads.
 
     Raises:
@@ -113,9 +114,9 @@ def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
             gc.enable()
     runs = len(specs)
     wall = (time.perf_counter() - start) / runs
-    raw = sim.raw_rate(min(sim.physics_steps, runner.BASELINE_STEPS)) if (
-        baseline and hasattr(sim, "raw_rate")
-    ) else None  # fmt: skip
+    raw = None
+    if baseline and hasattr(sim, "raw_rate"):  # the batch's own bare stepping, as many steps
+        raw = sim.raw_rate(max(1, min(sim.physics_steps, runner.BASELINE_STEPS // runs)))
     phases = {k: v / runs for k, v in rec.phases.items()}
     network = law.network
     if network is not None and "law" in phases:  # the law's messages, timed by the network

@@ -84,13 +84,14 @@ BATCH_SIZES = (1, 8, 64, 256)
 
 def batch_rows(sizes=BATCH_SIZES, threads: int = 1, scenarios=None) -> list[dict]:
     """Runs per second and simulation-steps per second of ``batch.run`` against batch size R, for
-    each scenario on both plants, beside ``mujoco.batch.Batch.step`` alone on the same model, the
-    same R and threads, from the runs' initial poses with zero controls, for as many steps: the
-    physics' own limit on this machine (``closed_over_bare``: the closed loop's rate over it; 1:
-    the law, network, recording and I/O cost nothing). One warm-up run first (imports, the scene
-    compiled once). ``scenarios``: name -> (seconds per run, largest batch). Seed 004 does not run
-    as batches yet."""
-    from formation_mj import batch, runner, spec
+    each scenario on both plants, beside ``mujoco.batch.Batch.step`` alone on the same batch
+    (model, R, threads) from the runs' last states with their last commands held
+    (``batch.run(baseline=True)``): the physics' own limit on this machine. ``runs_per_s`` and
+    ``steps_per_s`` count the whole call; ``closed_over_bare`` is the closed loop's rate (its
+    loop alone) over the bare one: 1 when the law, network, recording and I/O cost nothing. One
+    warm-up run first (imports, the scene compiled once). ``scenarios``: name -> (seconds per
+    run, largest batch). Seed 004 does not run as batches yet."""
+    from formation_mj import batch, spec
 
     out = []
     for name, (length, largest) in (scenarios or BATCH_SCENARIOS).items():
@@ -99,32 +100,27 @@ def batch_rows(sizes=BATCH_SIZES, threads: int = 1, scenarios=None) -> list[dict
             batch.run([s], plant, [0], s.run.period(plant))
             for r in (r for r in sizes if r <= largest):
                 start = time.perf_counter()
-                results = batch.run([s] * r, plant, list(range(r)), length, threads=threads)
+                results = batch.run(
+                    [s] * r, plant, list(range(r)), length, threads=threads, baseline=True
+                )
                 wall = time.perf_counter() - start
                 done = [x for x in results if not isinstance(x, Exception)]
                 steps = sum(x.physics_steps for x in done)
-                row = {"scenario": name, "plant": plant, "runs": r, "threads": threads,
-                       "runs_per_s": len(done) / wall, "steps_per_s": steps / wall,
-                       "bare_steps_per_s": None, "closed_over_bare": None}  # fmt: skip
-                if plant == "mujoco" and done:
-                    prepared = [runner.prepare(s, plant, seed) for seed in range(r)]
-                    laws, states, rngs = zip(*prepared, strict=True)
-                    sim = runner.build_plant([s] * r, plant, list(states), laws[0].command,
-                                             list(rngs), threads)  # fmt: skip
-                    row["bare_steps_per_s"] = _bare(getattr(sim, "inner", sim).batch, r,
-                                                    done[0].physics_steps)  # fmt: skip
-                    row["closed_over_bare"] = row["steps_per_s"] / row["bare_steps_per_s"]
-                out.append(row)
+                loop = sum(x.wall_time_s for x in done)  # each run's share of the loop
+                bare = done[0].raw_steps_per_s if done else None
+                out.append(
+                    {
+                        "scenario": name,
+                        "plant": plant,
+                        "runs": r,
+                        "threads": threads,
+                        "runs_per_s": len(done) / wall,
+                        "steps_per_s": steps / wall,
+                        "bare_steps_per_s": bare,
+                        "closed_over_bare": steps / loop / bare if bare else None,
+                    }
+                )
     return out
-
-
-def _bare(b, runs: int, steps: int) -> float:
-    """Simulation-steps per second of ``b.step`` alone over ``steps`` steps, in about 50 calls."""
-    per = max(1, steps // 50)
-    start = time.perf_counter()
-    for _ in range(steps // per):
-        b.step(nstep=per)
-    return runs * (steps // per) * per / (time.perf_counter() - start)
 
 
 def batch_table(rows: list[dict]) -> list[str]:

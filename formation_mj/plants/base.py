@@ -282,13 +282,16 @@ class MujocoBatch:
         return failed
 
     def raw_rate(self, steps: int) -> float:
-        """Physics steps per wall second of bare ``mj_step`` on this plant's model, from a copy of
-        its first run's state with its commands held: what a closed loop on this model is
-        measured against."""
-        data = self.batch.get_data(0)
+        """Simulation-steps per wall second of ``Batch.step`` alone on this plant's batch (its
+        model, runs and threads), from the runs' last states with their last commands held: what
+        the closed loop of the batch is measured against (a batch of one: bare stepping of its
+        one simulation). Steps the live runs on: call it after the runs."""
+        live = np.flatnonzero(self.alive)
+        if not live.size:
+            return float("nan")
         start = time.perf_counter()
-        mujoco.mj_step(self.model, data, nstep=steps)
-        return steps / (time.perf_counter() - start)
+        self.batch.step(ids=None if live.size == self.runs else live, nstep=steps)
+        return live.size * steps / (time.perf_counter() - start)
 
 
 def replay(
