@@ -264,12 +264,17 @@ class MujocoBatch:
         self.batch.step(ids=live, nstep=n)
         first, self.physics_steps = self.physics_steps, self.physics_steps + n
         ids = np.arange(self.runs) if everyone else live
-        # warning: (R, nwarning, 2) of mjWarningStat (lastinfo, number)
-        warned = self.batch.warning[ids, :, 1].any(axis=1)
-        huge = ~(np.abs(self.qpos[ids]) <= MAXVAL).all(axis=1)
-        huge |= ~(np.abs(self.qvel[ids]) <= MAXVAL).all(axis=1)
+        # warning: (R, nwarning, 2) of mjWarningStat (lastinfo, number); what mj_checkPos and
+        # mj_checkVel call bad: not within MAXVAL (NaN included)
+        warning, qpos, qvel = self.batch.warning, self.qpos, self.qvel
+        if not everyone:
+            warning, qpos, qvel = warning[live], qpos[live], qvel[live]
+        sound = (np.abs(qpos) <= MAXVAL).all(axis=1) & (np.abs(qvel) <= MAXVAL).all(axis=1)
+        sound &= ~warning[:, :, 1].any(axis=1)
+        if sound.all():
+            return {}
         failed = {}
-        for j in np.flatnonzero(warned | huge):
+        for j in np.flatnonzero(~sound):
             r = int(ids[j])
             self.alive[r] = False
             data = mujoco.MjData(self.model)

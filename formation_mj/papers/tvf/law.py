@@ -222,8 +222,9 @@ class TvfLaw(Law):
         return np.ones(self.rows["k"].shape[:2], dtype=bool)
 
     def _references(self, t: float) -> tuple[np.ndarray, ...]:
-        """m(t), dm/dt (R, 2) and mu(t), dmu/dt (R, 1, 1) of every run, each distinct reference
-        evaluated once (in Python floats, as a run on its own does)."""
+        """m(t), dm/dt (R, 2) and mu(t), dmu/dt (R, 1, 1) of every run (one row where the runs
+        share their reference), each distinct reference evaluated once (in Python floats, as a
+        run on its own does)."""
         distinct, of = self._distinct
         m, dm, mu, dmu = [], [], [], []
         for leader, a in distinct:
@@ -233,6 +234,13 @@ class TvfLaw(Law):
             dm.append(velocity)
             mu.append(1 + a * math.sin(w * t))
             dmu.append(a * w * math.cos(w * t))
+        if len(distinct) == 1:  # one reference for every run: its rows broadcast
+            return (
+                np.array(m),
+                np.array(dm),
+                np.array(mu)[:, None, None],
+                np.array(dmu)[:, None, None],
+            )
         m, dm = np.array(m)[of], np.array(dm)[of]
         return m, dm, np.array(mu)[of, None, None], np.array(dmu)[of, None, None]
 
