@@ -216,6 +216,7 @@ class MujocoBatch:
     physics_steps = 0
     limited = True  # motors with control and force ranges
     disturbances = None
+    _start: np.ndarray | None = None
 
     def _open(self, model: mujoco.MjModel, n: int, runs: int, threads: int) -> None:
         """The batch of ``runs`` simulations of a team of n on ``threads`` threads, and its live
@@ -260,19 +261,26 @@ class MujocoBatch:
         live = None if everyone else np.flatnonzero(self.alive)
         if live is not None and not live.size:
             return {}
-        start = self.batch.state.copy() if everyone else self.batch.state[live]
+        if everyone:  # the period's start, for a replay (into one buffer, made once)
+            if self._start is None:
+                self._start = np.empty_like(self.batch.state)
+            start = self._start
+            np.copyto(start, self.batch.state)
+        else:
+            start = self.batch.state[live]
         self.batch.step(ids=live, nstep=n)
         first, self.physics_steps = self.physics_steps, self.physics_steps + n
         ids = np.arange(self.runs) if everyone else live
         # warning: (R, nwarning, 2) of mjWarningStat (lastinfo, number); what mj_checkPos and
-        # mj_checkVel call bad: not within MAXVAL (NaN included)
+        # mj_checkVel call bad: not within MAXVAL (a NaN fails every comparison)
         warning, qpos, qvel = self.batch.warning, self.qpos, self.qvel
         if not everyone:
             warning, qpos, qvel = warning[live], qpos[live], qvel[live]
+        said = warning[:, :, 1]
+        if np.abs(qpos).max() <= MAXVAL and np.abs(qvel).max() <= MAXVAL and not said.any():
+            return {}  # the usual period: every run sound, in three passes
         sound = (np.abs(qpos) <= MAXVAL).all(axis=1) & (np.abs(qvel) <= MAXVAL).all(axis=1)
-        sound &= ~warning[:, :, 1].any(axis=1)
-        if sound.all():
-            return {}
+        sound &= ~said.any(axis=1)
         failed = {}
         for j in np.flatnonzero(~sound):
             r = int(ids[j])

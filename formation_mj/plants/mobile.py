@@ -39,6 +39,8 @@ class _Kinematic(ABC):
         self.velocities = np.zeros((*self.state.shape[:2], 2))
         self.period, self.time, self.physics_steps = period, 0.0, 0
         self.alive = np.ones(len(self.state), dtype=bool)
+        self._ones = np.ones(self.state.shape[:2])
+        self._ones.flags.writeable = False
 
     @property
     def n(self) -> int:
@@ -60,9 +62,10 @@ class _Kinematic(ABC):
         return self.observation(self.state.copy(), self.velocities.copy())
 
     def actuate(self, command: np.ndarray) -> np.ndarray:
-        """Hold (R, N, 2) commands over the next period; no limits: returns (R, N) ones."""
+        """Hold (R, N, 2) commands over the next period; no limits: returns (R, N) ones (one
+        array, read and never written)."""
         self.velocities = np.array(command, dtype=float)
-        return np.ones(self.state.shape[:2])
+        return self._ones
 
     def advance(self) -> dict[int, DivergenceError]:
         """Integrate one control period; returns the runs whose state turned non-finite."""

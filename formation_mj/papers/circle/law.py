@@ -298,14 +298,14 @@ class CircleFormation(Law):
             log_thr = np.log(a["sigma_gamma"] * np.abs(delta_bar))
         log_thr -= a["log_norm_upsilon_lt"] + self._log_scale(l_now)
         threshold = np.exp(log_thr)  # 0 where e^{|l_i|} would overflow
-        self.underflow += threshold.shape[1] - np.count_nonzero(threshold, axis=1)
+        self.underflow += (threshold == 0).sum(axis=1)
         return np.abs(e) - threshold
 
     def _interval_45(self, l_now: np.ndarray, computing: np.ndarray) -> np.ndarray:
         """tau_i = 2 pi / (phi (b + 1) ||L_d^T|| rho e^{|l_i|}) of (45) [s], (R, N); the
         underflows counted in the runs ``computing`` (R,)."""
         tau = np.exp(self.rows["log_45"] - self._log_scale(l_now))
-        self.underflow += computing * (tau.shape[1] - np.count_nonzero(tau, axis=1))
+        self.underflow += computing * (tau == 0).sum(axis=1)
         return tau
 
     def summaries(self) -> list[dict[str, object]]:
