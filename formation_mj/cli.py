@@ -408,7 +408,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 backend=backend,
             )
         except KeyboardInterrupt:
-            kept = len(journal.rows) if journal else 0
+            kept = journal.kept() if journal else 0
             where = (
                 f"{kept} of {len(jobs)} runs kept in {journal.folder}; continue with --resume"
                 if journal

@@ -256,15 +256,30 @@ class Journal:
         self._file = journal.open("a", encoding="utf-8")
 
     def add(self, row: dict) -> None:
-        """Append a finished row and flush it to disk; counted as kept once it is there (a Ctrl-C
-        between the two, likelier while a batch's rows arrive together, must not count it)."""
+        """Append a finished row and flush it to disk."""
+        self.rows[row["job"]] = row
         self._file.write(json.dumps(json_safe(row)) + "\n")
         self._file.flush()
-        self.rows[row["job"]] = row
+
+    def kept(self) -> int:
+        """The rows on disk, whole lines (what a resumed sweep keeps): a Ctrl-C may land between
+        a row's count and its line, likelier while a batch's rows arrive together."""
+        self._file.flush()
+        text = (self.folder / JOURNAL).read_text(encoding="utf-8")
+        return len({json.loads(line)["job"] for line in text.splitlines() if _whole(line)})
 
     def close(self) -> None:
         """Close the journal file."""
         self._file.close()
+
+
+def _whole(line: str) -> bool:
+    """Whether a journal line is a whole row (a hard kill may cut the last one)."""
+    try:
+        json.loads(line)
+    except json.JSONDecodeError:
+        return False
+    return True
 
 
 def execute(

@@ -114,11 +114,10 @@ def nonfinite_runs(state: np.ndarray, alive: np.ndarray, step: int, time: float,
     return failed
 
 
-class MujocoTeam:
-    """What every MuJoCo plant shares: stepping one control period and stopping on divergence.
+class MujocoPlant:
+    """What every MuJoCo plant shares: its limits, its integration step and each dof's robot.
 
-    Subclasses set ``model``, ``data``, ``period``, ``substeps`` and ``_dof_robot`` (robot of each
-    degree of freedom, -1 for none).
+    Subclasses set ``model``.
     """
 
     name = "mujoco"
@@ -127,12 +126,7 @@ class MujocoTeam:
     physics_steps = 0
     limited = True  # motors with control and force ranges
     disturbances = None
-    _start: np.ndarray | None = None
-
-    @property
-    def time(self) -> float:
-        """Simulated time [s]."""
-        return float(self.data.time)
+    _start: np.ndarray | None = None  # the state a period starts from, for its replay
 
     @property
     def timestep(self) -> float:
@@ -152,6 +146,19 @@ class MujocoTeam:
             chassis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"r{i + 1}/chassis")
             owner[model.body_rootid[model.dof_bodyid] == model.body_rootid[chassis]] = i
         return owner
+
+
+class MujocoTeam(MujocoPlant):
+    """One MuJoCo team on one MjData: stepping one control period and stopping on divergence.
+
+    Subclasses set ``model``, ``data``, ``period``, ``substeps`` and ``_dof_robot`` (robot of each
+    degree of freedom, -1 for none).
+    """
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
 
     def advance(self) -> None:
         """Step the physics through one control period (``steps``)."""
@@ -202,7 +209,7 @@ class MujocoTeam:
             raise error
 
 
-class MujocoBatch:
+class MujocoBatch(MujocoPlant):
     """R simulations of one MuJoCo team (a ``mujoco.batch.Batch``), stepped one control period at
     a time: what the batched MuJoCo plants share. A run that warns or turns huge or non-finite
     leaves the batch (named by :func:`replay` from its period's start) and the others go on.
@@ -210,20 +217,12 @@ class MujocoBatch:
     Subclasses call :meth:`_open` and set ``period`` and ``substeps``.
     """
 
-    name = "mujoco"
-    max_acceleration = float("inf")
-    max_speed = float("inf")  # subclasses with speed-limited motors say their limit
-    physics_steps = 0
-    limited = True  # motors with control and force ranges
-    disturbances = None
-    _start: np.ndarray | None = None
-
     def _open(self, model: mujoco.MjModel, n: int, runs: int, threads: int) -> None:
         """The batch of ``runs`` simulations of a team of n on ``threads`` threads, and its live
         arrays (qpos, qvel, ctrl: (R, nq), (R, nv), (R, nu)). Island sleeping needs a persistent
         batch; the batch copies the model, so MuJoCo's auto-reset is turned off first."""
         self.model = model
-        self._dof_robot = MujocoTeam._robot_dofs(self, n)
+        self._dof_robot = self._robot_dofs(n)
         sleeps = bool(model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP)
         self.batch = mujoco.batch.Batch(model, runs, nthread=threads, persistent=sleeps)
         self.qpos, self.qvel = self.batch.bind("qpos"), self.batch.bind("qvel")
@@ -234,11 +233,6 @@ class MujocoBatch:
     def runs(self) -> int:
         """Number of simulations."""
         return self.batch.nsim
-
-    @property
-    def timestep(self) -> float:
-        """MuJoCo's integration step [s], from the MJCF."""
-        return float(self.model.opt.timestep)
 
     def start(self) -> None:
         """Forward every simulation from the state written into it (its initial poses)."""
