@@ -1,4 +1,5 @@
-"""The built-in scenarios at a glance, read from their TOML alone: what ``list`` prints.
+"""The scenarios at a glance (the built-in ones and the external papers'), read from their TOML
+alone: what ``list`` prints.
 
 No validation and no numerics, so ``list`` starts at once (``spec.load`` validates; the tests check
 this view against it for every built-in scenario). Also the names of the seed streams.
@@ -30,6 +31,18 @@ def builtin_names() -> list[str]:
     return sorted(p.stem for p in scenario_dir().glob("*.toml"))
 
 
+def external_scenarios() -> dict[str, tuple[Path, str]]:
+    """The scenario files of the external papers' packages (their ``scenarios/`` folders): name
+    -> (path, package), sorted; a built-in name wins over an external one."""
+    builtin = set(builtin_names())
+    found = {}
+    for package, folder in PAPERS.scenario_folders().items():
+        for path in sorted(folder.glob("*.toml")):
+            if path.stem not in builtin and path.stem not in found:
+                found[path.stem] = (path, package)
+    return dict(sorted(found.items()))
+
+
 def resolve(name_or_path: str) -> Path:
     """A built-in scenario name or a path to a TOML file -> the file's path."""
     try:
@@ -45,11 +58,13 @@ def _resolve(name_or_path: str) -> Path:
             raise ScenarioError(str(p), "", "no such file")
         return p
     candidate = scenario_dir() / f"{name_or_path}.toml"
-    if not candidate.is_file():
-        raise ScenarioError(
-            name_or_path, "", f"unknown scenario (known: {', '.join(builtin_names())})"
-        )
-    return candidate
+    if candidate.is_file():
+        return candidate
+    external = external_scenarios()
+    if name_or_path in external:
+        return external[name_or_path][0]
+    known = ", ".join([*builtin_names(), *external])
+    raise ScenarioError(name_or_path, "", f"unknown scenario (known: {known})")
 
 
 def read_tables(path: Path, seen: tuple[str, ...] = ()) -> dict:
@@ -133,13 +148,18 @@ class Entry:
     tags: tuple[str, ...]
     seed_draws: tuple[str, ...]
     study: str = ""  # a degradation study's axis (``Degradation.grid``), "" for a plain scenario
+    external: str = ""  # the package of an external paper's scenario, "" for a built-in
 
 
-def entries() -> list[Entry]:
-    """Every built-in scenario, by name."""
+def entries(external: bool = False) -> list[Entry]:
+    """Every built-in scenario, by name (``external``: then the external papers' scenarios)."""
     out = []
-    for name in builtin_names():
-        raw = read_tables(scenario_dir() / f"{name}.toml")
+    files = [(scenario_dir() / f"{name}.toml", "") for name in builtin_names()]
+    if external:
+        files += list(external_scenarios().values())
+    for path, package in files:
+        name = path.stem
+        raw = read_tables(path)
         paper, law = raw.get("paper", {}), raw.get("law", {})
         draws = {
             *team_draws(raw.get("robots", {})),
@@ -155,6 +175,7 @@ def entries() -> list[Entry]:
                 tags=tuple(raw.get("tags", ())),
                 seed_draws=in_order(draws),
                 study=study_grid(raw.get("degradation")),
+                external=package,
             )
         )
     return out

@@ -96,16 +96,37 @@ def claims_table(outcome: "Outcome") -> str:
 
 
 def cmd_list(_: argparse.Namespace) -> int:
-    """Print the built-in scenarios, as their files state them."""
+    """Print the scenarios, built-in and external, as their files state them; an external paper
+    that cannot be used is a line on stderr, and the others are listed."""
     from formation_mj import catalog
+    from formation_mj.registry import PAPERS
 
-    for s in catalog.entries():
+    for s in catalog.entries(external=True):
         draws = ",".join(s.seed_draws) or "nothing"
         print(
             f"{s.name:24s} seed {s.seed}  plants {','.join(s.plants):13s} "
             f"tags {','.join(s.tags)}\n{'':24s} {s.section}\n{'':24s} its seed draws {draws}"
             + (f"\n{'':24s} a degradation study: {s.study}" if s.study else "")
+            + (f"\n{'':24s} external: package {s.external}" if s.external else "")
         )
+    for package, why in PAPERS.problems.items():
+        print(f"formation-mj: external paper package {package}: {why}", file=sys.stderr)
+    return 0
+
+
+def cmd_new(args: argparse.Namespace) -> int:
+    """Write a small working package of a paper of one's own; say how to install and run it."""
+    from formation_mj import scaffold
+
+    folder = Path(args.out if args.out is not None else args.name)
+    scaffold.write(args.name, folder, args.team)
+    print(
+        f"wrote the package {args.name} in {folder}:\n"
+        f"  pip install -e {folder}\n"
+        f"  formation-mj list                           # {args.name}-consensus, external\n"
+        f"  formation-mj run {args.name}-consensus --plant ideal\n"
+        f"  python -m pytest {folder / 'tests'}"
+    )
     return 0
 
 
@@ -235,7 +256,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from formation_mj import catalog, degradation, outputs, report, runner, spec, sweep, throughput
     from formation_mj.registry import PAPERS
 
-    entries = catalog.entries()  # the tags as the files state them; the chosen ones validated
+    entries = catalog.entries(
+        external=True
+    )  # the tags as the files state them; chosen ones validated
     known = {t for e in entries for t in e.tags}
     for tag in args.skip:  # a typo would silently run everything
         if tag not in known:
@@ -499,6 +522,10 @@ def parser() -> argparse.ArgumentParser:
     )
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="named scenarios, their papers, plants and tags")
+    n = sub.add_parser("new", help="write a small working package of a law of one's own")
+    n.add_argument("name", help="the paper's name: its package's and its [law] kind's")
+    n.add_argument("--team", choices=["mobile"], default="mobile", help="the robots it drives")
+    n.add_argument("--out", type=_path, default=None, help="its folder (default: ./NAME)")
     judged = {"epilog": EXIT_STATUS, "formatter_class": argparse.RawDescriptionHelpFormatter}
     r = sub.add_parser("run", help="run one scenario headless and print its claims", **judged)
     r.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
@@ -571,7 +598,8 @@ def main(argv: list[str] | None = None) -> int:
         args = parser().parse_args(argv)
     except SystemExit as exc:  # usage errors (one line, status 2) and --help (status 0)
         return int(exc.code or 0)
-    commands = {"list": cmd_list, "run": cmd_run, "bench": cmd_bench, "sweep": cmd_sweep}
+    commands = {"list": cmd_list, "new": cmd_new, "run": cmd_run, "bench": cmd_bench,
+                "sweep": cmd_sweep}  # fmt: skip
     try:
         return commands[args.command](args)
     except DivergenceError as exc:  # the law or the plant broke down: a result, not bad input

@@ -1,0 +1,51 @@
+"""``formation-mj new NAME``: a small working package of a paper of one's own, found through the
+entry-point group ``formation_mj.papers``. The templates beside this file are copied with
+``{{name}}`` replaced by the paper's name (its package's and its ``[law]`` kind's)."""
+
+import re
+from pathlib import Path
+
+from formation_mj.errors import FormationError
+
+# The files of a new package: template -> path in the package folder ({{name}} in both replaced).
+FILES = {
+    "pyproject.toml.tmpl": "pyproject.toml",
+    "init.py.tmpl": "{{name}}/__init__.py",
+    "config.py.tmpl": "{{name}}/config.py",
+    "law.py.tmpl": "{{name}}/law.py",
+    "metrics.py.tmpl": "{{name}}/metrics.py",
+    "kind.py.tmpl": "{{name}}/kind.py",
+    "scenario.toml.tmpl": "{{name}}/scenarios/{{name}}-consensus.toml",
+    "test.py.tmpl": "tests/test_{{name}}.py",
+}
+NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
+TEAMS = ("mobile",)  # the example law commands planar velocities: points, or wheels' front points
+
+
+def write(name: str, folder: Path, team: str = "mobile") -> list[Path]:
+    """Write the package of paper ``name`` into ``folder`` (a new folder); returns its files.
+
+    Raises:
+        FormationError: the name is not a Python package name or is a registered paper's, the
+            team is not one the example law drives, or the folder exists.
+    """
+    from formation_mj.registry import PAPERS
+
+    if not NAME.fullmatch(name):
+        raise FormationError(
+            f"new: {name!r} is not a package name (lower-case letters, digits and _, from a letter)"
+        )
+    if name in PAPERS:
+        raise FormationError(f"new: {name!r} is a registered paper's name already")
+    if team not in TEAMS:
+        raise FormationError(f"new: --team {team}: the example law drives {', '.join(TEAMS)}")
+    if folder.exists():
+        raise FormationError(f"new: --out {folder} exists already: name a new folder")
+    here = Path(__file__).parent
+    written = []
+    for template, target in FILES.items():
+        path = folder / target.replace("{{name}}", name)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text((here / template).read_text().replace("{{name}}", name))
+        written.append(path)
+    return written
