@@ -130,6 +130,19 @@ def cmd_new(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_check(args: argparse.Namespace) -> int:
+    """The registry's invariants on one paper: a line per failure, exit 1 if any."""
+    from formation_mj import check
+
+    failures = check.check(args.name)
+    for line in failures:
+        print(f"formation-mj: check {args.name}: {line}", file=sys.stderr)
+    files = len(check.scenario_files(args.name))
+    verdict = f"{len(failures)} failure(s)" if failures else "every invariant holds"
+    print(f"check {args.name}: {files} scenario file(s): {verdict}")
+    return 1 if failures else 0
+
+
 def _check_run_args(s: "spec.ScenarioSpec", args: argparse.Namespace) -> None:
     """Everything a run needs, checked before it starts (nothing is written on bad input)."""
     from formation_mj import outputs, runner
@@ -526,6 +539,8 @@ def parser() -> argparse.ArgumentParser:
     n.add_argument("name", help="the paper's name: its package's and its [law] kind's")
     n.add_argument("--team", choices=["mobile"], default="mobile", help="the robots it drives")
     n.add_argument("--out", type=_path, default=None, help="its folder (default: ./NAME)")
+    c = sub.add_parser("check", help="the registry's invariants on one paper, built-in or external")
+    c.add_argument("name", help="the paper's name (the kind of its scenarios' [law] table)")
     judged = {"epilog": EXIT_STATUS, "formatter_class": argparse.RawDescriptionHelpFormatter}
     r = sub.add_parser("run", help="run one scenario headless and print its claims", **judged)
     r.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
@@ -598,8 +613,8 @@ def main(argv: list[str] | None = None) -> int:
         args = parser().parse_args(argv)
     except SystemExit as exc:  # usage errors (one line, status 2) and --help (status 0)
         return int(exc.code or 0)
-    commands = {"list": cmd_list, "new": cmd_new, "run": cmd_run, "bench": cmd_bench,
-                "sweep": cmd_sweep}  # fmt: skip
+    commands = {"list": cmd_list, "new": cmd_new, "check": cmd_check, "run": cmd_run,
+                "bench": cmd_bench, "sweep": cmd_sweep}  # fmt: skip
     try:
         return commands[args.command](args)
     except DivergenceError as exc:  # the law or the plant broke down: a result, not bad input

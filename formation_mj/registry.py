@@ -69,6 +69,12 @@ class Registry(Mapping[str, "PaperKind"]):
                 continue
             self._packages[name] = self.external[name] = packages[0]
 
+    def package(self, name: str) -> str:
+        """The package that holds paper ``name`` (its ``config``, ``law``, ``kind``)."""
+        if name in self._packages:
+            return self._packages[name]
+        return self._kinds[name].build.__module__.rpartition(".")[0]
+
     def scenario_folders(self) -> dict[str, Path]:
         """Each external paper's package -> its ``scenarios/`` folder (where it has one); a
         package that does not import is a problem, not an error."""

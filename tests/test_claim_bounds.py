@@ -1,11 +1,10 @@
 """Every claim's bound is fixed before its run (from the scenario and the robot model), and every
 claim of every scenario can fail: a signal past its bound fails it, one inside passes it."""
 
-import numpy as np
 import pytest
 
 from formation_mj import spec
-from formation_mj.claims import evaluate
+from formation_mj.check import claims_can_fail_and_pass
 from formation_mj.evaluate import judge
 from formation_mj.runner import run
 
@@ -27,21 +26,7 @@ def test_every_claim_can_fail_and_can_pass(name):
     each plant), over a run that covers its window: the first fails, the second passes."""
     s = spec.load(name)
     for plant in s.plants if any(c.allowance for c in s.claims) else s.plants[:1]:
-        _past_fails_inside_passes(s, _allowances(s, plant))
-
-
-def _past_fails_inside_passes(s, allowances: dict[str, float]) -> None:
-    for claim in s.claims:
-        bound = claim.bound - allowances.get(claim.allowance, 0.0)
-        assert np.isfinite(bound), claim.id
-        t = np.linspace(0.0, claim.after + 1.0, 50)
-        above = claim.check in ("min_at_least", "min_above", "above_after")  # kept from below
-        step = 1e-3 * max(1.0, abs(bound))
-        past, inside = (bound - step, bound + step) if above else (bound + step, bound - step)
-        for value, expected in ((past, False), (inside, True)):
-            series = {claim.signal: np.full(t.shape, value)}
-            metrics = {claim.signal: value, **allowances}
-            assert evaluate(claim, t, series, metrics).passed is expected, (claim.id, value)
+        assert claims_can_fail_and_pass(s, _allowances(s, plant)) == []
 
 
 def test_the_no_collision_bound_does_not_depend_on_the_run_it_judges():

@@ -104,8 +104,8 @@ def test_clashing_and_broken_plugins_are_one_line_and_break_nothing_else(plugins
 
 
 def test_a_scaffold_installs_in_a_fresh_environment_and_passes_its_own_tests(tmp_path):
-    """As the docs say: new, pip install -e, list, run, the package's tests; the environment
-    sees this formation-mj through a path file (no download of it)."""
+    """As the docs say: new, pip install -e, list, run, check, the package's tests; the
+    environment sees this formation-mj through a path file (no download of it)."""
     out = tmp_path / "mylaw"
     assert main(["new", "mylaw", "--out", str(out)]) == 0
     env = tmp_path / "venv"
@@ -134,6 +134,34 @@ def test_a_scaffold_installs_in_a_fresh_environment_and_passes_its_own_tests(tmp
     assert listed.returncode == 0 and "external: package mylaw" in listed.stdout
     ran = cli("run", "mylaw-consensus", "--plant", "ideal")
     assert ran.returncode == 0 and "agrees  PASS" in ran.stdout, ran.stderr
+    checked = cli("check", "mylaw")
+    assert checked.returncode == 0 and "every invariant holds" in checked.stdout, checked.stderr
     own = subprocess.run([python, "-m", "pytest", "-q", "-p", "no:cacheprovider", "tests"],
                          cwd=out, capture_output=True, text=True)  # fmt: skip
     assert own.returncode == 0, own.stdout[-2000:]
+
+
+def test_check_passes_a_sound_paper_and_names_each_broken_invariant(plugins, capsys):
+    """The scaffold keeps every invariant; a law that imports mujoco and a metric it does not
+    declare are a line each, naming the module or file, and exit 1."""
+    assert main(["new", "mylaw", "--out", str(plugins / "src")]) == 0
+    (plugins / "src" / "mylaw").rename(plugins / "mylaw")
+    _dist(plugins, "mylaw", {"mylaw": "mylaw"})
+    PAPERS.discover()
+    capsys.readouterr()
+    assert main(["check", "mylaw"]) == 0
+    assert "1 scenario file(s): every invariant holds" in capsys.readouterr().out
+    package = plugins / "mylaw"
+    law = package / "law.py"
+    law.write_text("import mujoco  # a law that needs the simulator\n" + law.read_text())
+    metrics = package / "metrics.py"
+    metrics.write_text(metrics.read_text().replace(
+        'return {"disagreement_final_m"', 'return {"undeclared": 0.0, "disagreement_final_m"'))  # fmt: skip
+    for module in [m for m in sys.modules if m == "mylaw" or m.startswith("mylaw.")]:
+        del sys.modules[module]
+    PAPERS._kinds.pop("mylaw", None)
+    assert main(["check", "mylaw"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert any("mylaw.law: must import without mujoco" in line for line in err)
+    assert any("metrics and their @produces differ in ['undeclared']" in line for line in err)
+    assert main(["check", "no-such-paper"]) == 2

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from formation_mj import spec
+from formation_mj.check import BLOCKED, leaves, toml_value
 from formation_mj.cli import main
 from formation_mj.evaluate import judge
 from formation_mj.kinds import PaperKind
@@ -76,48 +77,14 @@ def test_report_shows_the_papers_rows_tables_and_figures(outcome, tmp_path):
         assert (tmp_path / f"{name}-{png}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def _leaves(node, key=""):
-    """(dotted key, value) of every scalar or array of scalars of a scenario table."""
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield from _leaves(v, f"{key}.{k}" if key else k)
-    elif isinstance(node, list) and any(isinstance(v, dict | list) for v in node):
-        for i, v in enumerate(node):
-            yield from _leaves(v, f"{key}.{i}")
-    else:
-        yield key, node
-
-
-def _toml(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return json.dumps(value)  # a TOML basic string
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml(v) for v in value) + "]"
-    return repr(value)
-
-
 @pytest.mark.parametrize("name", spec.builtin_names())
 def test_every_key_round_trips_through_set(name):
     """Setting every key of a scenario to its own value, written as a user writes it after --set,
     gives the same scenario."""
     raw = spec.read_tables(spec.resolve(name))  # a file that extends another: merged
-    overrides = [f"{k}={_toml(v)}" for k, v in _leaves(raw) if k != "law.kind"]
+    overrides = [f"{k}={toml_value(v)}" for k, v in leaves(raw) if k != "law.kind"]
     assert len(overrides) > 20
     assert spec.load(name, overrides).model_dump() == spec.load(name).model_dump()
-
-
-BLOCKED = """
-import importlib, importlib.abc, sys
-class Blocked(importlib.abc.MetaPathFinder):
-    def find_spec(self, name, path, target=None):
-        if name.split(".")[0] in {"mujoco", "dm_control", "pydantic"}:
-            raise ImportError(f"{name} is blocked")
-sys.meta_path.insert(0, Blocked())
-for name in sys.argv[1:]:
-    importlib.import_module(name)
-"""
 
 
 def test_laws_need_no_simulator_and_no_schema():

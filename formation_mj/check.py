@@ -1,0 +1,205 @@
+"""``formation-mj check NAME``: the registry's invariants on one registered paper, built-in or
+external, each failure one line naming the file (or module) and what to change.
+
+What it checks, for every scenario file of the paper:
+
+- the law imports with mujoco, dm_control and pydantic blocked (laws are NumPy);
+- every key of the file round-trips through ``--set`` (written as a user writes it, it gives the
+  same scenario);
+- every claim can fail and can pass: a constant signal just past its bound fails it, one just
+  inside passes it (the bound less its allowance on each plant);
+- each scenario runs end to end at reduced length (two control periods) on each of its plants,
+  returning exactly the series, metrics and constants its paper declares, and its report section
+  and figures render (PNGs).
+"""
+
+import importlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from formation_mj import catalog, spec
+from formation_mj.errors import FormationError
+from formation_mj.registry import PAPERS
+
+BLOCKED = """
+import importlib, importlib.abc, sys
+class Blocked(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name.split(".")[0] in {"mujoco", "dm_control", "pydantic"}:
+            raise ImportError(f"{name} is blocked")
+sys.meta_path.insert(0, Blocked())
+for name in sys.argv[1:]:
+    importlib.import_module(name)
+"""
+
+
+def scenario_files(name: str) -> list[Path]:
+    """The scenario files (built-in and external) whose ``[law]`` kind is ``name``."""
+    files = [catalog.scenario_dir() / f"{n}.toml" for n in catalog.builtin_names()]
+    files += [path for path, _ in catalog.external_scenarios().values()]
+    return [p for p in files if catalog.read_tables(p).get("law", {}).get("kind") == name]
+
+
+def law_imports_bare(package: str) -> list[str]:
+    """The law module under the block (one line where it needs a blocked package), imported in a
+    fresh interpreter on this process's path."""
+    path = os.pathsep.join(p for p in sys.path if p)
+    done = subprocess.run(
+        [sys.executable, "-c", BLOCKED, f"{package}.law"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "PYTHONPATH": path},
+    )
+    if done.returncode == 0:
+        return []
+    last = (done.stderr.strip().splitlines() or ["?"])[-1]
+    return [f"{package}.law: must import without mujoco, dm_control and pydantic ({last})"]
+
+
+def leaves(node, key=""):
+    """(dotted key, value) of every scalar or array of scalars of a scenario table."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from leaves(v, f"{key}.{k}" if key else k)
+    elif isinstance(node, list) and any(isinstance(v, dict | list) for v in node):
+        for i, v in enumerate(node):
+            yield from leaves(v, f"{key}.{i}")
+    else:
+        yield key, node
+
+
+def toml_value(value) -> str:
+    """A value as a user writes it after ``--set``."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return json.dumps(value)  # a TOML basic string
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    return repr(value)
+
+
+def round_trips(path: Path) -> list[str]:
+    """Every key set to its own value gives the same scenario."""
+    raw = catalog.read_tables(path)
+    overrides = [f"{k}={toml_value(v)}" for k, v in leaves(raw) if k != "law.kind"]
+    try:
+        same = spec.load(str(path), overrides).model_dump() == spec.load(str(path)).model_dump()
+    except FormationError as exc:
+        return [f"{path}: a key does not round-trip through --set: {exc}"]
+    return [] if same else [f"{path}: setting its keys to their own values changes the scenario"]
+
+
+def claims_can_fail_and_pass(s, allowances: dict[str, float]) -> list[str]:
+    """Constant signals just past and just inside each claim's bound (less its allowance)."""
+    from formation_mj.claims import evaluate
+
+    out = []
+    for claim in s.claims:
+        bound = claim.bound - allowances.get(claim.allowance, 0.0)
+        if not np.isfinite(bound):
+            out.append(f"{s.source}: claim {claim.id}: its bound is not finite")
+            continue
+        t = np.linspace(0.0, claim.after + 1.0, 50)
+        above = claim.check in ("min_at_least", "min_above", "above_after")
+        step = 1e-3 * max(1.0, abs(bound))
+        past, inside = (bound - step, bound + step) if above else (bound + step, bound - step)
+        for value, expected in ((past, False), (inside, True)):
+            series = {claim.signal: np.full(t.shape, value)}
+            if (
+                evaluate(claim, t, series, {claim.signal: value, **allowances}).passed
+                is not expected
+            ):
+                what = "fail" if expected is False else "pass"
+                out.append(f"{s.source}: claim {claim.id} cannot {what}: check its check and bound")
+    return out
+
+
+def short_run(s, plant: str):
+    """The scenario judged after two control periods on ``plant``."""
+    from formation_mj.evaluate import judge
+    from formation_mj.runner import run
+
+    return judge(run(s, plant, duration=2 * s.run.period(plant)))
+
+
+def declared(outcome) -> list[str]:
+    """The run's series, metrics and constants are the paper's declared ones."""
+    from formation_mj.metrics import common
+
+    r = outcome.result
+    paper, where = PAPERS[r.spec.law.kind], f"{r.spec.source} on {r.plant}"
+    out = []
+    if set(outcome.series) != paper.signal_names:
+        out.append(f"{where}: signals gives {sorted(outcome.series)}, declares "
+                   f"{sorted(paper.signal_names)} (@produces)")  # fmt: skip
+    if set(outcome.metrics) != paper.metric_names | common.produces:
+        extra = set(outcome.metrics) ^ (paper.metric_names | common.produces)
+        out.append(f"{where}: metrics and their @produces differ in {sorted(extra)}")
+    if set(r.constants) != set(paper.constants):
+        out.append(f"{where}: the law's constants {sorted(r.constants)} are not the kind's "
+                   f"{sorted(paper.constants)}")  # fmt: skip
+    points = r.recording.columns.get(paper.points)
+    if points is None or points.shape[1:] != (r.spec.robots.n, 2):
+        out.append(f"{where}: the kind's points column {paper.points!r} is not (K, N, 2)")
+    return out
+
+
+def renders(outcomes: list, folder: Path) -> list[str]:
+    """The report section and every figure of the paper's FIGURES, as PNGs."""
+    from formation_mj import report
+
+    s = outcomes[0].result.spec
+    paper = PAPERS[s.law.kind]
+    try:
+        report.write([outcomes], folder, "check")
+    except Exception as exc:  # a figure or a table of the paper's own that breaks
+        return [f"{s.source}: its report or figures fail ({type(exc).__name__}: {exc})"]
+    out = []
+    figures = importlib.import_module(paper.figures).FIGURES if paper.figures else {}
+    for png in figures:
+        path = folder / f"{s.name}-{png}.png"
+        if not path.is_file() or path.read_bytes()[:8] != b"\x89PNG\r\n\x1a\n":
+            out.append(f"{s.source}: figure {png!r} ({paper.figures}) drew no PNG")
+    return out
+
+
+def check(name: str) -> list[str]:
+    """Every failure of paper ``name``'s invariants, one line each (empty: it keeps them all).
+
+    Raises:
+        FormationError: no paper of that name is registered, or it has no scenario file.
+    """
+    if name not in PAPERS:
+        raise FormationError(f"check: no paper {name!r} is registered (known: {', '.join(PAPERS)})")
+    PAPERS[name]  # imported now: a plugin that does not import is its one line (PluginError)
+    files = scenario_files(name)
+    if not files:
+        raise FormationError(f"check: paper {name!r} has no scenario file")
+    out = law_imports_bare(PAPERS.package(name))
+    for path in files:
+        out += round_trips(path)
+        s = spec.load(str(path))
+        outcomes = []
+        for plant in s.plants:
+            try:
+                outcome = short_run(s, plant)
+            except FormationError as exc:
+                out.append(f"{path}: does not run on {plant}: {exc}")
+                continue
+            outcomes.append(outcome)
+            out += declared(outcome)
+            allowances = {c.allowance: outcome.metrics.get(c.allowance, np.nan)
+                          for c in s.claims if c.allowance}  # fmt: skip
+            if plant == s.plants[0] or allowances:
+                out += claims_can_fail_and_pass(s, allowances)
+        if outcomes:
+            with tempfile.TemporaryDirectory() as folder:
+                out += renders(outcomes, Path(folder))
+    return out
