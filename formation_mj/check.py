@@ -19,6 +19,7 @@ import os
 import subprocess
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -122,11 +123,14 @@ def claims_can_fail_and_pass(s, allowances: dict[str, float]) -> list[str]:
 
 
 def short_run(s, plant: str):
-    """The scenario judged after two control periods on ``plant``."""
+    """The scenario judged after two control periods on ``plant`` (a metric's fit over so few
+    samples may warn: what is checked is its name, not its value)."""
     from formation_mj.evaluate import judge
     from formation_mj.runner import run
 
-    return judge(run(s, plant, duration=2 * s.run.period(plant)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return judge(run(s, plant, duration=2 * s.run.period(plant)))
 
 
 def declared(outcome) -> list[str]:
