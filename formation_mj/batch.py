@@ -17,7 +17,7 @@ import numpy as np
 from formation_mj import runner
 from formation_mj.errors import DivergenceError, FormationError, ScenarioError
 from formation_mj.faults import Injector
-from formation_mj.kinds import Progress
+from formation_mj.kinds import EachRun, Progress
 from formation_mj.recording import Recording, RecordingSizeError, RunResult
 from formation_mj.schema import ScenarioSpec
 
@@ -93,7 +93,8 @@ def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
     steps = runner.control_steps(first, plant, duration)
     prepared = [runner.prepare(s, plant, seed) for s, seed in zip(specs, seeds, strict=True)]
     laws, states, rngs = zip(*prepared, strict=True)
-    law = type(laws[0]).stack(list(laws))
+    stack = getattr(type(laws[0]), "stack", None)  # a law of one run at a time: run by run
+    law = stack(list(laws)) if stack is not None else EachRun(list(laws))
     sim = runner.build_plant(specs, plant, list(states), law.command, list(rngs), threads)
     injector = None
     if any(f.fault != "silent" for s in specs for f in s.faults.robots):

@@ -175,9 +175,12 @@ class PaperKind:
             drawing any figures it names into ``folder``; None for the generic table alone.
         batched: whether its law is over a run axis: ``build`` gives a law of one run whose
             class joins runs with ``stack(laws)`` (raising ValueError for runs it cannot join)
-            and reports each run's counts with ``summaries()``, its arrays (R, N, ...), and its
-            team's plants hold R runs (``plants.mobile``); then every run of it, single or many,
-            is ``batch.run``'s: R runs one law call per period, each run bit for bit its own.
+            and reports each run's counts with ``summaries()``, its arrays (R, N, ...); then a
+            sweep's chunk or a bench scenario's trials are one batch (``batch.run``): R runs one
+            law call per period, each run bit for bit its own. Every run of a paper whose team's
+            plants hold R runs (``plants.mobile``, ``plants.track``) and that has no loop of its
+            own is ``batch.run``'s; a law without ``stack`` runs there one run at a time
+            (``EachRun``).
     """
 
     name: str

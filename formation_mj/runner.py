@@ -211,6 +211,15 @@ def build_plant(specs: list[ScenarioSpec], plant: str, states: list, command: st
         raise ScenarioError(first.source, exc.key, exc.message) from None
 
 
+def as_batch(spec: ScenarioSpec, plant: str) -> bool:
+    """Whether a run of ``spec`` on ``plant`` is ``batch.run``'s: its team's plants hold R runs
+    and its paper has no loop of its own there (a law not over a run axis runs in it one run at
+    a time, ``kinds.EachRun``)."""
+    paper = PAPERS[spec.law.kind]
+    batched_team = getattr(plants.team(paper.team), "BATCHED", False)
+    return batched_team and paper.loop(spec.law, plant) is None
+
+
 def setup(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, Plant]:
     """The law and the plant of one run, the robots at their initial state, as a law of one run
     sees them.
@@ -251,7 +260,7 @@ def run(
     if plant not in spec.plants:
         raise ScenarioError(spec.source, "plants", f"plant {plant!r} is not offered here")
     seed = spec.run.seed if seed is None else seed
-    if PAPERS[spec.law.kind].batched:  # a batch of one: the one loop of many runs
+    if as_batch(spec, plant):  # a batch of one: the one loop of many runs
         from formation_mj import batch
 
         (outcome,) = batch.run([spec], plant, [seed], duration, progress, baseline)
