@@ -29,7 +29,7 @@ def test_a_sweep_on_ray_is_the_pool_sweep_and_resumes_after_ctrl_c(tmp_path, mon
         on_ray = execute(jobs, 2, backend=ray_runner)
         assert json.dumps(_strip(on_ray)) == json.dumps(_strip(pool))
         assert [r["error"] is not None for r in on_ray] == [False] * 3 + [True] * 3
-        # seed 002's batch hook: 72 short runs in two chunks, on Ray as on one worker
+        # seed 002 in batches: 72 short runs, two chunks on Ray, one in this process
         grid = ["law.topology=chain,cycle", "law.k1=0.1,1.0,3.0", "law.k2=0.1,1.0,3.0",
                 "law.k_omega=0.3,3.0", "law.mu=0.3,3.0"]  # fmt: skip
         batched, _ = plan("observer-square-circle", "ideal", [0], grid=grid, duration=0.5)
