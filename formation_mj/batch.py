@@ -10,7 +10,10 @@ others finish. A batch whose recording would not fit in memory is split in halve
 """
 
 import gc
+import os
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -49,9 +52,12 @@ def run(
     progress: Progress | None = None,
     baseline: bool = False,
     threads: int = 1,
-) -> list[RunResult | FormationError]:
+    each: Callable[[int, "RunResult | FormationError"], Any] | None = None,
+) -> list:
     """Run ``specs[r]`` with ``seeds[r]`` on ``plant``, all at once: each run's RunResult, or the
-    error that stopped it (a DivergenceError naming its step, time and robot).
+    error that stopped it (a DivergenceError naming its step, time and robot); with ``each``,
+    ``each(r, that)`` instead, called as soon as the (part-)batch of run r has finished, so that
+    its recordings need not outlive it (a sweep keeps a row, not the run).
 
     Args:
         specs, seeds: the runs (of one ``key``).
@@ -61,6 +67,7 @@ def run(
             states (``raw_steps_per_s``: the batch's simulation-steps per second, what its
             runs' closed loop, ``physics_steps / wall_time_s``, is measured against).
         threads: the MuJoCo batch's threads.
+        each: what to keep of each run (its index in ``specs``, its result or error).
 
     Raises:
         ScenarioError: a run's scenario does not fit its law or plant (as ``runner.run``).
@@ -73,18 +80,26 @@ def run(
         if key(s, plant, duration) != key(first, plant, duration):
             raise ValueError(f"{s.name}: a batch needs one paper, period, length and team")
     try:
-        return _run(specs, plant, seeds, duration, progress, baseline, threads)
+        results = _run(specs, plant, seeds, duration, progress, baseline, threads)
     except RecordingSizeError as exc:  # at the first row, before anything is allocated
         if len(specs) > 1:  # a batch too large: halves, each its own batch
             half = len(specs) // 2
+            later = None if each is None else (lambda r, x: each(r + half, x))
             return [
-                *run(specs[:half], plant, seeds[:half], duration, None, baseline, threads),
-                *run(specs[half:], plant, seeds[half:], duration, progress, baseline, threads),
-            ]
+                *run(specs[:half], plant, seeds[:half], duration, None, baseline, threads, each),
+                *run(specs[half:], plant, seeds[half:], duration, progress, baseline, threads,
+                     later),
+            ]  # fmt: skip
         asked = duration
         length = first.run.duration if duration is None else duration
         where = (first.source, exc.key) if exc.key else runner._length_key(first, asked)
         raise ScenarioError(*where, f"{length:g} s is too long to record: {exc}") from None
+    if each is None:
+        return results
+    kept = []
+    while results:  # each run's recording let go of as soon as it is kept
+        kept.append(each(len(kept), results.pop(0)))
+    return kept
 
 
 def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
@@ -99,9 +114,9 @@ def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
     injector = None
     if any(f.fault != "silent" for s in specs for f in s.faults.robots):
         injector = Injector([s.faults for s in specs], period, [g["faults"] for g in rngs])
-    # a batch takes a quarter of what one run may (half the machine): room for the judging of its
-    # runs and for a second worker's batch
-    budget = runner.memory_budget() // (1 if len(specs) == 1 else 4)
+    # a batch takes what one run may (half the machine) shared among as many batches as the
+    # machine has cores (a sweep's workers), halved again for the judging of its runs
+    budget = runner.memory_budget() // (1 if len(specs) == 1 else 2 * _cores())
     rec = Recording(t=np.arange(steps) * period, budget=budget, runs=len(specs))
     stopped: dict[int, DivergenceError] = {}
     start = time.perf_counter()
@@ -135,6 +150,11 @@ def _run(specs, plant, seeds, duration, progress, baseline, threads) -> list:
     if progress is not None:
         progress(1.0)
     return out
+
+
+def _cores() -> int:
+    """The cores this process may use (a sweep's default workers)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def group(items: list, key_of) -> list[list[int]]:

@@ -159,7 +159,15 @@ def entries(external: bool = False) -> list[Entry]:
         files += list(external_scenarios().values())
     for path, package in files:
         name = path.stem
-        raw = read_tables(path)
+        if package:  # an external package's file: a broken one is its problem, not list's
+            try:
+                raw = read_tables(path)
+                PAPERS.seed_draws(raw.get("law", {}).get("kind"), raw.get("law", {}))
+            except Exception as exc:
+                PAPERS.problems[package] = f"{path}: {exc}"
+                continue
+        else:
+            raw = read_tables(path)
         paper, law = raw.get("paper", {}), raw.get("law", {})
         draws = {
             *team_draws(raw.get("robots", {})),

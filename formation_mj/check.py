@@ -44,7 +44,16 @@ def scenario_files(name: str) -> list[Path]:
     """The scenario files (built-in and external) whose ``[law]`` kind is ``name``."""
     files = [catalog.scenario_dir() / f"{n}.toml" for n in catalog.builtin_names()]
     files += [path for path, _ in catalog.external_scenarios().values()]
-    return [p for p in files if catalog.read_tables(p).get("law", {}).get("kind") == name]
+    return [p for p in files if _kind_of(p) == name]
+
+
+def _kind_of(path: Path) -> str | None:
+    """A scenario file's ``[law]`` kind; None for a file that does not read (``check`` of its
+    paper then loads it and says why)."""
+    try:
+        return catalog.read_tables(path).get("law", {}).get("kind")
+    except FormationError:
+        return None
 
 
 def law_imports_bare(package: str) -> list[str]:

@@ -220,12 +220,13 @@ def _bench_one(jobs: list[tuple[str, str, float | None, int]]) -> "list[Outcome 
     name, plant, duration, _ = jobs[0]
     s = spec.load(name)
     seeds = [seed for *_, seed in jobs]
-    if PAPERS[s.law.kind].batched:
+    results = None
+    if PAPERS[s.law.kind].batched and len(jobs) > 1:
         try:
             results = batch.run([s] * len(jobs), plant, seeds, duration, baseline=True)
-        except DivergenceError as exc:  # the batch's set-up itself broke down: every run stops
-            results = [exc] * len(jobs)
-    else:
+        except DivergenceError:  # one run's set-up broke the batch: each run alone, as a sweep
+            results = None
+    if results is None:
         results = []
         for seed in seeds:
             try:

@@ -104,10 +104,11 @@ def _batched_paper(job: Job) -> bool:
     return PAPERS[spec_mod.load(job.scenario, job.overrides, study=False).law.kind].batched
 
 
-def _batched(jobs: list[Job]) -> "list[RunResult | Exception | None]":
-    """The jobs' runs as batches (``batch.run``), one per ``batch.key`` among them: each job's
-    RunResult, or the error that stopped its run; None for the jobs of a batch that could not be
-    run as one (they then run one by one, each failing run a row with its own error)."""
+def _batched(jobs: list[Job]) -> "list[dict | None]":
+    """The jobs' rows from batches (``batch.run``), one per ``batch.key`` among them, each row
+    made as its run ends (a batch's recordings do not outlive it); None for the jobs of a batch
+    that could not be run as one (they then run one by one, each failing run a row with its own
+    error)."""
     from formation_mj import batch
 
     out: list = [None] * len(jobs)
@@ -121,25 +122,22 @@ def _batched(jobs: list[Job]) -> "list[RunResult | Exception | None]":
     for group in batch.group(jobs, lambda j: batch.key(specs[j.overrides], j.plant, j.duration)):
         members = [jobs[i] for i in group]
         try:
-            results = batch.run(
+            rows = batch.run(
                 [specs[j.overrides] for j in members], first.plant, [j.seed for j in members],
-                first.duration,
+                first.duration, each=lambda r, x, m=members: _row(m[r], lambda: _raise(x)),
             )  # fmt: skip
         except Exception:
             continue
-        for i, result in zip(group, results, strict=True):
-            out[i] = result
+        for i, row in zip(group, rows, strict=True):
+            out[i] = row
     return out
 
 
 def _chunk(jobs: list[Job]) -> list[dict]:
     """The rows of consecutive jobs of one sweep (one scenario, plant and duration), in order: from
     batches where the paper runs many runs as one, else one by one."""
-    results = _batched(jobs)
-    return [
-        _one(job) if r is None else _row(job, lambda r=r: _raise(r))
-        for job, r in zip(jobs, results, strict=True)
-    ]
+    rows = _batched(jobs)
+    return [_one(job) if row is None else row for job, row in zip(jobs, rows, strict=True)]
 
 
 def _raise(result: "RunResult | Exception") -> "RunResult":

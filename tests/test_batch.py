@@ -112,6 +112,9 @@ def test_a_batch_too_large_to_record_is_split_and_its_runs_unchanged(monkeypatch
     monkeypatch.setattr(runner, "memory_budget", lambda: int(1.5 * one))  # one run fits, two do not
     for a, b in zip(whole, batch.run(specs, "ideal", seeds, 1.0), strict=True):
         same(a, b)
+    # each run kept as its part of the batch ends (a sweep keeps a row): in order, every run
+    kept = batch.run(specs, "ideal", seeds, 1.0, each=lambda r, x: (r, x.seed))
+    assert kept == [(0, 5), (1, 6), (2, 7), (3, 8)]
 
 
 def test_the_batch_benchmark_measures_both_plants_beside_the_bare_batch():

@@ -84,6 +84,11 @@ def test_clashing_and_broken_plugins_are_one_line_and_break_nothing_else(plugins
         'name = "broken-run"\n[law]\nkind = "broken"\n'
     )
     _dist(plugins, "broken", {"broken": "broken"})
+    garbled = plugins / "garbled"  # a scenario file that is not TOML
+    (garbled / "scenarios").mkdir(parents=True)
+    (garbled / "__init__.py").write_text("")
+    (garbled / "scenarios" / "garbled-run.toml").write_text("name = = 1\n")
+    _dist(plugins, "garbled", {"garbled": "garbled"})
     PAPERS.discover()
     assert "circle" not in PAPERS.external and PAPERS.external["broken"] == "broken"
     assert "formation_mj's already" in PAPERS.problems["copycat"]
@@ -93,8 +98,9 @@ def test_clashing_and_broken_plugins_are_one_line_and_break_nothing_else(plugins
     out, err = capsys.readouterr()
     assert "circle-et-uniform" in out and "broken-run" in out
     assert sorted(line.split()[4] for line in err.strip().splitlines()) == [
-        "copycat:", "twin_a:", "twin_b:"
+        "copycat:", "garbled:", "twin_a:", "twin_b:"
     ]  # fmt: skip
+    assert "not valid TOML" in err
     assert main(["run", "broken-run", "--plant", "ideal"]) == 2  # where it was asked for
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert "package broken" in line and "no config today" in line

@@ -173,3 +173,24 @@ def test_a_robot_that_leaves_is_gone_from_the_next_observation():
     obs = plant.observe()
     assert np.isnan(obs.readings[1]).all() and np.isnan(obs.readings[0, 1])
     assert np.isnan(obs.clearance[1])
+
+
+def test_a_run_that_does_not_drive_first_is_in_a_batch_as_alone():
+    """Run 0 stands still in the first go while run 1 drives (the batch's first inner periods are
+    run 1's alone): run 0's first go, one iteration later, is the one it drives alone."""
+    track = Track(count=3, spacing=(0.84, 2.02))
+    both = MujocoSonarTeam([track, track], np.stack([PHASES, PHASES]), PERIOD,
+                           [np.random.default_rng(s) for s in (0, 1)])  # fmt: skip
+    alone = team(seed=0)
+    both.actuate(np.array([[0.0, 0.0, 0.0], [0.2, 0.2, 0.2]]))
+    alone.actuate(np.zeros(3))
+    assert not both.advance()
+    alone.advance()
+    both.actuate(np.full((2, 3), 0.15))
+    alone.actuate(np.full(3, 0.15))
+    assert not both.advance()
+    alone.advance()
+    np.testing.assert_array_equal(both.qpos[0], data(alone).qpos)
+    ours, its = both.observe(), alone.observe()
+    for field in vars(its):
+        np.testing.assert_array_equal(getattr(ours, field)[0], getattr(its, field), err_msg=field)

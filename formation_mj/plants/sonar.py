@@ -212,7 +212,8 @@ class MujocoSonarTeam(MujocoBatch):
         self.light_rays = np.zeros(runs, dtype=int)  # light-sensor rays cast so far, per run
         self.iteration = 0
         self._integral = np.zeros(shape)  # PID integral, kept across goes
-        self._previous = None  # the line position of the last inner period (the D term)
+        self._previous = np.zeros(shape)  # the line position of the last inner period (D term)
+        self._started = np.zeros(runs, dtype=bool)  # whether a run has had an inner period yet
         self._last_line = np.zeros(shape)  # last line position seen [m] (its sign: where to search)
         self._u = np.zeros(shape)
         self._parked = np.zeros(shape, dtype=bool)
@@ -424,7 +425,7 @@ class MujocoSonarTeam(MujocoBatch):
             driving &= remaining > 0
             v = np.where(driving, np.minimum(CRUISE, remaining / self._inner_dt), 0.0)
             line = self._line_position(driving, going)
-            w = self._pid(line, driving) * (v / CRUISE)
+            w = self._pid(line, driving, going) * (v / CRUISE)
             half = 0.5 * self.track_width * w
             wheels = np.stack([v - half, v + half], axis=-1) / r
             self._ctrl[going, :, :2] = np.clip(wheels, -self.wheel_limit, self.wheel_limit)[going]
@@ -481,13 +482,16 @@ class MujocoSonarTeam(MujocoBatch):
         self._last_line = np.where(seen & driving, mean, self._last_line)
         return line
 
-    def _pid(self, line: np.ndarray, driving: np.ndarray) -> np.ndarray:
-        """(R, N) yaw rate [rad/s] of the line follower's PID on the line position [m]."""
+    def _pid(self, line: np.ndarray, driving: np.ndarray, going: np.ndarray) -> np.ndarray:
+        """(R, N) yaw rate [rad/s] of the line follower's PID on the line position [m], in the
+        runs ``going`` (R,) an inner period of their go."""
         dt = self._inner_dt
         clamp = I_CLAMP / KI
         self._integral = np.where(driving, np.clip(self._integral + line * dt, -clamp, clamp),
                                   self._integral)  # fmt: skip
-        previous = line if self._previous is None else self._previous  # no kick at the start
+        first = going & ~self._started  # a run's first inner period: no kick at its start
+        previous = np.where(first[:, None], line, self._previous)
+        self._started |= going
         self._previous = np.where(driving, line, previous)
         return KP * line + KI * self._integral + KD * (line - previous) / dt
 
