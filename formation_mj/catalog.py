@@ -158,32 +158,31 @@ def entries(external: bool = False) -> list[Entry]:
     if external:
         files += list(external_scenarios().values())
     for path, package in files:
-        name = path.stem
-        if package:  # an external package's file: a broken one is its problem, not list's
-            try:
-                raw = read_tables(path)
-                PAPERS.seed_draws(raw.get("law", {}).get("kind"), raw.get("law", {}))
-            except Exception as exc:
-                PAPERS.problems[package] = f"{path}: {exc}"
-                continue
-        else:
-            raw = read_tables(path)
-        paper, law = raw.get("paper", {}), raw.get("law", {})
-        draws = {
-            *team_draws(raw.get("robots", {})),
-            *PAPERS.seed_draws(law.get("kind"), law),
-            *fault_draws(raw.get("faults", {})),
-        }
-        out.append(
-            Entry(
-                name=raw.get("name", name),
-                seed=str(paper.get("seed", "?")),
-                section=paper.get("section", ""),
-                plants=tuple(raw.get("plants", PLANTS)),
-                tags=tuple(raw.get("tags", ())),
-                seed_draws=in_order(draws),
-                study=study_grid(raw.get("degradation")),
-                external=package,
-            )
-        )
+        try:
+            out.append(_entry(path, package))
+        except Exception as exc:
+            if not package:  # a built-in file that does not read is the project's bug
+                raise
+            PAPERS.problems[package] = f"{path}: {exc}"  # an external one is its package's
     return out
+
+
+def _entry(path: Path, package: str) -> Entry:
+    """One scenario file as it states itself (``package``: the external one it comes from)."""
+    raw = read_tables(path)
+    paper, law = raw.get("paper", {}), raw.get("law", {})
+    draws = {
+        *team_draws(raw.get("robots", {})),
+        *PAPERS.seed_draws(law.get("kind"), law),
+        *fault_draws(raw.get("faults", {})),
+    }
+    return Entry(
+        name=raw.get("name", path.stem),
+        seed=str(paper.get("seed", "?")),
+        section=paper.get("section", ""),
+        plants=tuple(raw.get("plants", PLANTS)),
+        tags=tuple(raw.get("tags", ())),
+        seed_draws=in_order(draws),
+        study=study_grid(raw.get("degradation")),
+        external=package,
+    )
