@@ -22,6 +22,7 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from formation_mj import chain
 from formation_mj.resources import mjcf_path
 
 #: Names of the 10 inertial parameters of one link, in Pinocchio's ``Inertia.toDynamicParameters``
@@ -146,6 +147,42 @@ class ArmModel:
         self.link_angles0.setflags(write=False)
         self._zero = np.zeros(self.n)
         self._y_full = np.empty((self.n, 10 * self.n))
+        self.chain = self._chain()
+
+    def _chain(self) -> chain.Chain:
+        """The compiled arithmetic's constants of this planar chain (``formation_mj.chain``), read
+        from Pinocchio's model at q = 0 and checked against its regressor and kinematics."""
+        model, data, n = self.model, self.data, self.n
+        pin.forwardKinematics(model, data, np.zeros(n))
+        origins = [data.oMi[k].translation.copy() for k in range(1, n + 1)]
+        origins.append(pin.updateFramePlacement(model, data, self._ee).translation.copy())
+        rows = self._task_rows
+        frames = np.array([rows @ data.oMi[k].rotation for k in range(1, n + 1)])
+        normals = [data.oMi[k].rotation.T @ self._normal for k in range(1, n + 1)]
+        weights = np.array(
+            [[x * x, 2 * x * y, y * y, 2 * x * z, 2 * y * z, z * z] for x, y, z in normals]
+        )  # n^T I n over (I_xx, I_xy, I_yy, I_xz, I_yz, I_zz)
+        out = chain.Chain(
+            S=np.array(self._link_rates),
+            links=np.array([rows @ (origins[k + 1] - origins[k]) for k in range(n)]),
+            base=rows @ (origins[0] - self._base_pos),
+            frames=frames,
+            axis_inertia=weights,
+            gravity=rows @ self.gravity_acceleration,
+            columns=np.array(self.columns, dtype=np.int64),
+            theta_full=self.theta_full.copy(),
+        )
+        rng = np.random.default_rng(_BASIS_SEED)
+        for _ in range(4):  # the structure holds at other states too (tests/test_chain.py: more)
+            q, v, w, a = rng.uniform(-np.pi, np.pi, (4, n))
+            Y = self.full_regressor(q, v, w, a)
+            ok = np.allclose(chain.regressor(out.S, out.links, out.frames, out.axis_inertia,
+                                             out.gravity, q, v, w, a, True), Y,
+                             rtol=0, atol=1e-9 * (1 + np.abs(Y).max()))  # fmt: skip
+            if not ok or not np.allclose(chain.end_effector(out.S, out.links, out.base, q),
+                                         self.end_effector(q), atol=1e-12):  # fmt: skip
+                raise ValueError(f"{self.path}: not a planar chain the compiled dynamics can hold")
+        return out
 
     # ------------------------------------------------------------------ dynamics (model (1b))
 

@@ -117,7 +117,7 @@ def test_the_sample_lands_every_period_on_the_recording(tmp_path):
     law, plant = setup(spec.load(path), "ideal", 0)
     law.estimate(0.05)
     t_eval = np.array([0.0, 0.013, 0.02, 0.0345])
-    z, done = loop.run_arm(0, law, plant.stepper(0), t_eval, law.timing)
+    z, _, done = loop.run_arm(0, law, plant.stepper(0), t_eval, law.timing)
     assert z.shape[0] == 4 and done.steps >= 35
     np.testing.assert_array_equal(z[0, :2], plant.q[0])
 

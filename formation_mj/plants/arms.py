@@ -11,7 +11,8 @@ with task coordinates x_i = h_i(q_i) of (1a): the paper's (x, y) are the world (
 ``mjcf/arm2.xml`` and ``mjcf/arm3.xml``. A team may mix arms of different dof n_i, so joint
 quantities are tuples of per-robot arrays, task quantities (N, 2) arrays.
 
-- :class:`IdealArms` integrates (1b) with Pinocchio's forward dynamics (:class:`ArmModel`) by
+- :class:`IdealArms` integrates (1b) with the arm's compiled dynamics (``formation_mj.chain``, the
+  structure Pinocchio reads from the arm's MJCF file, :class:`ArmModel`) by
   classical RK4: the oracle.
 - :class:`MujocoArms` drives the arms of a scene composed by :func:`formation_mj.plants.scene.compose`
   (``freejoint=False``) through their torque motors, and writes mu_i into ``qfrc_applied``.
@@ -24,15 +25,18 @@ Units: angles [rad], rates [rad/s], accelerations [rad/s^2], torques [N m], posi
 velocities [m/s], times [s].
 """
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 
+from formation_mj import chain
+from formation_mj.chain import Chain
 from formation_mj.dynamics import ArmModel, arm_model
 from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.observations import ArmObservation
+from formation_mj.plants import capi
 from formation_mj.plants.base import (
     MujocoTeam,
     check_state,
@@ -46,21 +50,20 @@ from formation_mj.resources import mjcf_path
 Joints = Sequence[np.ndarray] | Sequence[Sequence[float]]
 
 
-@dataclass(frozen=True)
-class ArmDynamics:
-    """Robot i of a plant as a continuous-time system, for a law integrated with it.
+class ArmDynamics(NamedTuple):
+    """Robot i of a plant as a continuous-time system, for a law integrated with it (compiled).
 
     Attributes:
         q, dq: (n,) its joint angles [rad] and rates [rad/s] now.
-        sense: (q, dq) -> (x, dx) [m, m/s], the plant's measurement of the end effector (1a).
-        accelerate: (q, dq, u) -> ddq [rad/s^2], the plant's dynamics (1b) under torque u [N m],
-            its disturbance mu added.
+        mu: (n,) its constant disturbance [N m], added to the torque in (1b).
+        chain: its kinematics (1a) and dynamics (1b) (``formation_mj.chain``, Pinocchio's
+            structure).
     """
 
     q: np.ndarray
     dq: np.ndarray
-    sense: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
-    accelerate: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
+    mu: np.ndarray
+    chain: Chain
 
 
 def _per_robot(values: Joints | None, dofs: Sequence[int], what: str) -> list[np.ndarray]:
@@ -110,9 +113,10 @@ class IdealArms:
     """The paper's rigid-arm model (1b), integrated by classical RK4: the oracle plant.
 
     Each control period is ``substeps`` RK4 steps of h = period / substeps of the first-order
-    system (q, dq)' = (dq, aba(q, dq, u + mu)), with the torque u held and mu constant; the
-    forward dynamics is Pinocchio's articulated-body algorithm on the arm's own MJCF file
-    (:meth:`ArmModel.forward_dynamics`). RK4's global error is O(h^4); there is no friction,
+    system (q, dq)' = (dq, H^-1 (u + mu - C dq - g)), with the torque u held and mu constant;
+    the dynamics is compiled from the structure Pinocchio reads from the arm's own MJCF file
+    (:attr:`ArmModel.chain`, checked against Pinocchio's forward dynamics in
+    tests/test_chain.py). RK4's global error is O(h^4); there is no friction,
     damping or motor model, exactly as (1b).
 
     Attributes:
@@ -196,9 +200,9 @@ class IdealArms:
         return np.ones(self.n)
 
     def sense(self, i: int, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """End effector x = h(q) and dx = J(q) dq of robot i at (q, dq), (1a)."""
-        arm = self.arms[i]
-        return arm.end_effector(q), arm.jacobian(q) @ dq
+        """End effector x = h(q) and dx = J(q) dq of robot i at (q, dq), (1a) (compiled)."""
+        c = self.arms[i].chain
+        return chain.end_effector(c.S, c.links, c.base, q), chain.jacobian(c.S, c.links, q) @ dq
 
     @property
     def timestep(self) -> float:
@@ -206,12 +210,10 @@ class IdealArms:
         return self.period / self.substeps
 
     def dynamics(self, i: int) -> ArmDynamics:
-        """Robot i as a continuous-time system: (1b) with Pinocchio's forward dynamics."""
-        arm, mu = self.arms[i], self.disturbances[i]
+        """Robot i as a continuous-time system: (1b) of its chain (Pinocchio's structure)."""
         return ArmDynamics(
-            self.q[i], self.dq[i], lambda q, dq: self.sense(i, q, dq),
-            lambda q, dq, u: arm.forward_dynamics(q, dq, u + mu),
-        )  # fmt: skip
+            self.q[i].copy(), self.dq[i].copy(), self.disturbances[i].copy(), self.arms[i].chain
+        )
 
     def stepper(self, i: int) -> "IdealArm":
         """Robot i as a digital controller's plant: (1b) by RK4 over each period, torque held."""
@@ -231,7 +233,7 @@ class IdealArms:
             tau = self.torque[i] + self.disturbances[i]  # right-hand side u + mu of (1b)
             q, dq = self.q[i], self.dq[i]
             for _ in range(self.substeps):
-                q, dq = _rk4_step(arm, q, dq, tau, h)
+                q, dq = chain.rk4_step(arm.chain, q, dq, tau, h)
             self.q[i], self.dq[i] = q, dq
         self.physics_steps += self.substeps
         self.time += self.period
@@ -241,22 +243,6 @@ class IdealArms:
                     f"ideal plant diverged at RK4 step {self.physics_steps}, "
                     f"t = {self.time:.4f} s, robot R{i + 1}: non-finite state"
                 )
-
-
-def _rk4_step(
-    arm: ArmModel, q: np.ndarray, dq: np.ndarray, tau: np.ndarray, h: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """One classical RK4 step of (q, dq)' = (dq, H^-1 (tau - C dq - g)) over h [s]."""
-    a1 = arm.forward_dynamics(q, dq, tau)
-    v2 = dq + 0.5 * h * a1
-    a2 = arm.forward_dynamics(q + 0.5 * h * dq, v2, tau)
-    v3 = dq + 0.5 * h * a2
-    a3 = arm.forward_dynamics(q + 0.5 * h * v2, v3, tau)
-    v4 = dq + h * a3
-    a4 = arm.forward_dynamics(q + h * v3, v4, tau)
-    q_next = q + (h / 6.0) * (dq + 2.0 * v2 + 2.0 * v3 + v4)
-    dq_next = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-    return q_next, dq_next
 
 
 class MujocoArms(MujocoTeam):
@@ -443,25 +429,48 @@ class MujocoArms(MujocoTeam):
         return np.ones(self.n)
 
 
-#: A stepper checks its state (and MuJoCo's warnings) every this many steps.
-CHECK_EVERY = 64
+class IdealViews(NamedTuple):
+    """What a compiled loop steps of an ideal arm: its state (q, dq, written in place), its
+    disturbance mu and the chain's constants (:class:`formation_mj.chain.Chain`)."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    mu: np.ndarray
+    chain: Chain
+
+
+class MujocoViews(NamedTuple):
+    """What a compiled loop steps of a MuJoCo arm: the ``mjModel*`` and ``mjData*`` as integers,
+    the (1,) view of ``opt.timestep`` (:func:`capi.timestep`), and views into MjData: qpos, qvel,
+    qacc, ctrl, the end-effector site's position, the hinges' anchors and axes (n, 3), and the
+    chassis frame (world -> task rows (2, 3), origin (3,))."""
+
+    model: int
+    data: int
+    timestep: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    qacc: np.ndarray
+    ctrl: np.ndarray
+    tip: np.ndarray
+    anchors: np.ndarray
+    axes: np.ndarray
+    rows: np.ndarray
+    origin: np.ndarray
 
 
 class _Stepper:
-    """One arm stepped by a digital controller: ``read()`` the state, ``step(u, h, t)`` hold u
-    over h; every ``CHECK_EVERY`` steps the state is checked, and a bad one raises naming the
-    robot and the time window."""
+    """One arm stepped by a compiled digital controller (``views()``); the loop hands control back
+    at every sample, where :meth:`check` looks at the state the steps made."""
 
     def __init__(self, robot: int) -> None:
-        self.robot, self._count, self._checked_at = robot, 0, 0.0
+        self.robot, self._checked_at = robot, 0.0
 
-    def _tick(self, t: float, h: float) -> None:
-        self._count += 1
-        if self._count % CHECK_EVERY == 0:
-            self._check(t + h)
-
-    def _check(self, t: float) -> None:
-        problem = self._problem()
+    def check(self, t: float, beyond: bool = False) -> None:
+        """Raise when the state (or MuJoCo) went bad since the last check, naming the robot and
+        the window; ``t`` [s] is the time reached, ``beyond`` says that the compiled loop stopped
+        there at a value beyond MuJoCo's limit (1e10)."""
+        problem = self._problem() or beyond * "a joint angle, rate or acceleration beyond 1e10"
         if problem:
             raise DivergenceError(
                 f"{self.plant} plant diverged in [{self._checked_at:.6f}, {t:.6f}] s, "
@@ -471,37 +480,40 @@ class _Stepper:
 
 
 class IdealArm(_Stepper):
-    """(1b) of one arm by classical RK4 over each period, the torque held and mu added."""
+    """(1b) of one arm by classical RK4 over each period (``chain.rk4_step``: Pinocchio's
+    structure, compiled), the torque held and mu added."""
 
     plant = "ideal"
 
     def __init__(self, arm: ArmModel, q: np.ndarray, dq: np.ndarray, mu: np.ndarray,
                  robot: int) -> None:  # fmt: skip
         super().__init__(robot)
-        self.arm, self.q, self.dq, self.mu = arm, q.copy(), dq.copy(), mu.copy()
+        self.arm = arm
+        self._views = IdealViews(q.copy(), dq.copy(), mu.copy(), arm.chain)
 
-    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """q, dq and the end effector x = h(q), dx = J(q) dq (1a)."""
-        return self.q, self.dq, self.arm.end_effector(self.q), self.arm.jacobian(self.q) @ self.dq
+    def views(self) -> IdealViews:
+        """The arrays a compiled loop steps (its state changes in place)."""
+        return self._views
 
-    def step(self, u: np.ndarray, h: float, t: float) -> None:
-        """Hold torque u [N m] over h [s] from t [s]."""
-        self.q, self.dq = _rk4_step(self.arm, self.q, self.dq, u + self.mu, h)
-        self._tick(t, h)
+    @property
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """q [rad], dq [rad/s] now."""
+        return self._views.q.copy(), self._views.dq.copy()
 
     def _problem(self) -> str:
-        ok = np.isfinite(self.q).all() and np.isfinite(self.dq).all()
+        ok = np.isfinite(self._views.q).all() and np.isfinite(self._views.dq).all()
         return "" if ok else "non-finite state"
 
 
 class MujocoArm(_Stepper):
     """One arm in its own MuJoCo model, stepped in MuJoCo's loop with the period as timestep.
 
-    Each period is MuJoCo's split step: ``mj_step1`` (positions and velocities at the current
-    state, so the end-effector site is current), the controller's torque into ``ctrl``,
-    ``opt.timestep = h``, ``mj_step2`` (semi-implicit Euler, the integrator of the arm files; the
-    split step needs it). mu_i sits in ``qfrc_applied``. The task velocity dx = J dq uses the
-    site's true Jacobian (``mj_jacSite``): a measurement, never used for control.
+    Each period is MuJoCo's split step, called from compiled code (:mod:`capi`): ``mj_step1``
+    (positions and velocities at the current state, so the end-effector site is current), the
+    controller's torque into ``ctrl``, ``opt.timestep = h``, ``mj_step2`` (semi-implicit Euler, the
+    integrator of the arm files; the split step needs it). mu_i sits in ``qfrc_applied``. The
+    task velocity dx = sum_k dq_k axis_k x (p_ee - anchor_k) is the site's true Jacobian times dq:
+    a measurement, never used for control.
     """
 
     plant = "mujoco"
@@ -511,36 +523,31 @@ class MujocoArm(_Stepper):
         super().__init__(robot)
         model = mujoco.MjModel.from_xml_path(str(mjcf_path(name)))
         model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
-        if model.nq != model.nv or model.nv != model.nu:
+        if model.nq != model.nv or model.nv != model.nu or model.njnt != model.nv:
             raise ValueError(f"{name}: expected hinges with one motor each")
         if model.opt.integrator != mujoco.mjtIntegrator.mjINT_EULER:
             raise ValueError(f"{name}: the split step mj_step1/mj_step2 needs the Euler integrator")
         listen_to_mujoco()
         self.model, self.data = model, mujoco.MjData(model)
-        self.data.qpos[:], self.data.qvel[:], self.data.qfrc_applied[:] = q, dq, mu
-        self._site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
+        d = self.data
+        d.qpos[:], d.qvel[:], d.qfrc_applied[:] = q, dq, mu
+        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "end_effector")
         base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "chassis")
-        mujoco.mj_kinematics(model, self.data)
-        self._rows = self.data.xmat[base].reshape(3, 3).T[[0, 2]].copy()  # world -> task (x, y)
-        self._origin = self.data.xpos[base].copy()
-        self._tip = self.data.site_xpos[self._site]  # a view: current after each mj_step1
-        self._jacp = np.zeros((3, model.nv))
-        self._qpos, self._qvel = self.data.qpos, self.data.qvel  # views, fetched once
+        mujoco.mj_kinematics(model, d)
+        self._views = MujocoViews(
+            model._address, d._address, capi.timestep(model), d.qpos, d.qvel, d.qacc, d.ctrl,
+            d.site_xpos[site], d.xanchor, d.xaxis,
+            d.xmat[base].reshape(3, 3).T[[0, 2]].copy(), d.xpos[base].copy(),
+        )  # fmt: skip
 
-    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """q, dq from MuJoCo's state, x and dx = J dq from its end-effector site."""
-        m, d = self.model, self.data
-        mujoco.mj_step1(m, d)
-        mujoco.mj_jacSite(m, d, self._jacp, None, self._site)
-        q, dq = self._qpos.copy(), self._qvel.copy()
-        return q, dq, self._rows @ (self._tip - self._origin), self._rows @ (self._jacp @ dq)
+    def views(self) -> MujocoViews:
+        """The pointers and views a compiled loop steps (they alias this arm's MjData)."""
+        return self._views
 
-    def step(self, u: np.ndarray, h: float, t: float) -> None:
-        """Hold torque u [N m] over h [s] from t [s]: one MuJoCo step of h."""
-        self.data.ctrl[:] = u
-        self.model.opt.timestep = h
-        mujoco.mj_step2(self.model, self.data)
-        self._tick(t, h)
+    @property
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
+        """q [rad], dq [rad/s] now."""
+        return self.data.qpos.copy(), self.data.qvel.copy()
 
     def _problem(self) -> str:
         check_state(self.model, self.data)  # MuJoCo checks a state before it integrates, not after

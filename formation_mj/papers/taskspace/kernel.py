@@ -96,6 +96,9 @@ def _inv2(a):
 def reference(q, dq, x, dx, xh, vh, ah, theta_k, S, phi0, c):
     """Reference velocity (12), its exact derivative (13b) and the kinematic rate (14b).
 
+    The 2 x 2 products are written out as scalars: the call runs at every period of a digital
+    controller, where each small array numba allocates costs as much as the arithmetic.
+
     Args:
         q, dq: (n,) joint angles [rad] and rates [rad/s]; x, dx: (2,) end effector [m, m/s].
         xh, vh, ah: (2,) this robot's estimates x-hat, v-hat, a-hat.
@@ -108,43 +111,63 @@ def reference(q, dq, x, dx, xh, vh, ah, theta_k, S, phi0, c):
     """
     n = q.shape[0]
     alpha = c[ALPHA]
-    phi = _mv(S, q) + phi0
-    U = np.empty((2, n))
     R = np.empty((2, n))  # rot90(u_k): d(tip of link k)/d(its angle), per unit length
+    Sd = np.zeros(n)  # link rates S dq
     for k in range(n):
-        U[0, k], U[1, k] = np.cos(phi[k]), np.sin(phi[k])
-        R[0, k], R[1, k] = -U[1, k], U[0, k]
-    Rt = np.empty((2, n))
+        phi = phi0[k]
+        for j in range(n):
+            phi += S[k, j] * q[j]
+            Sd[k] += S[k, j] * dq[j]
+        R[0, k], R[1, k] = -np.sin(phi), np.cos(phi)
+    J = np.zeros((2, n))  # (3): J-hat y = Y_k(q, y) theta-hat_k = rot90(U) diag(theta-hat_k) S y
     for k in range(n):
-        Rt[0, k], Rt[1, k] = R[0, k] * theta_k[k], R[1, k] * theta_k[k]
-    J = _mm(Rt, S)  # (3): J-hat y = Y_k(q, y) theta-hat_k
-    x_err = x - xh  # x-tilde
-    dx_err = dx - vh  # x-tilde dot
-    w = vh - alpha * x_err  # x-hat dot - alpha x-tilde
-    dw = ah - alpha * dx_err  # x-hat ddot - alpha x-tilde dot
+        for j in range(n):
+            J[0, j] += R[0, k] * theta_k[k] * S[k, j]
+            J[1, j] += R[1, k] * theta_k[k] * S[k, j]
+    ex, ey = x[0] - xh[0], x[1] - xh[1]  # x-tilde
+    dex, dey = dx[0] - vh[0], dx[1] - vh[1]  # x-tilde dot
+    w0, w1 = vh[0] - alpha * ex, vh[1] - alpha * ey  # x-hat dot - alpha x-tilde
+    dw0, dw1 = ah[0] - alpha * dex, ah[1] - alpha * dey  # x-hat ddot - alpha x-tilde dot
     redundant = n > 2
-    if redundant:
-        M_inv = _inv2(_mm(J, J.T.copy()))
-        J_pinv = _mm(J.T.copy(), M_inv)  # J-hat^+ = J-hat^T (J-hat J-hat^T)^-1
-    else:
-        M_inv = np.zeros((2, 2))
-        J_pinv = _inv2(J)  # nonredundant: J-hat^+ = J-hat^-1
-    dq_r = _mv(J_pinv, w)  # (12)
+    Jp = np.empty((n, 2))  # J-hat^+
+    if redundant:  # J-hat^+ = J-hat^T (J-hat J-hat^T)^-1
+        a00, a01, a11 = 0.0, 0.0, 0.0
+        for j in range(n):
+            a00 += J[0, j] * J[0, j]
+            a01 += J[0, j] * J[1, j]
+            a11 += J[1, j] * J[1, j]
+        det = a00 * a11 - a01 * a01
+        m00, m01, m11 = a11 / det, -a01 / det, a00 / det  # M^-1 = (J-hat J-hat^T)^-1
+        for j in range(n):
+            Jp[j, 0] = J[0, j] * m00 + J[1, j] * m01
+            Jp[j, 1] = J[0, j] * m01 + J[1, j] * m11
+    else:  # nonredundant: J-hat^+ = J-hat^-1
+        m00 = m01 = m11 = 0.0
+        det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+        Jp[0, 0], Jp[0, 1] = J[1, 1] / det, -J[0, 1] / det
+        Jp[1, 0], Jp[1, 1] = -J[1, 0] / det, J[0, 0] / det
+    dq_r = np.empty(n)
+    for j in range(n):
+        dq_r[j] = Jp[j, 0] * w0 + Jp[j, 1] * w1  # (12)
     lam = np.zeros(n)
     dlam = np.zeros(n)
-    if redundant:  # lambda_i = [0; 0.9 (pi/3 - q_i2); 0], §4
+    if redundant:  # lambda_i = [0; 0.9 (pi/3 - q_i2); 0], §4: + (I - J-hat^+ J-hat) lambda
         lam[1] = c[KAPPA] * (c[Q_TARGET] - q[1])
         dlam[1] = -c[KAPPA] * dq[1]
-        dq_r += lam - _mv(J_pinv, _mv(J, lam))  # + (I - J-hat^+ J-hat) lambda
-    rates = dq if c[MEASURED] > 0 else dq_r  # Y_k(q, dq) (Corollary 1) or Y_k(q, dq_r) (14b)
-    Sr = _mv(S, rates)
-    e = dx_err / alpha + 2.0 * x_err
+        jl0, jl1 = J[0, 1] * lam[1], J[1, 1] * lam[1]
+        for j in range(n):
+            dq_r[j] += lam[j] - (Jp[j, 0] * jl0 + Jp[j, 1] * jl1)
+    measured = c[MEASURED] > 0  # Y_k(q, dq) (Corollary 1) or Y_k(q, dq_r) (14b)
+    e0, e1 = dex / alpha + 2.0 * ex, dey / alpha + 2.0 * ey
     dtheta_k = np.empty(n)
     yk2 = 0.0
     for k in range(n):  # Y_k = rot90(U) diag(S rates)
-        y0, y1 = R[0, k] * Sr[k], R[1, k] * Sr[k]
+        sr = 0.0
+        for j in range(n):
+            sr += S[k, j] * (dq[j] if measured else dq_r[j])
+        y0, y1 = R[0, k] * sr, R[1, k] * sr
         yk2 += y0 * y0 + y1 * y1
-        dtheta_k[k] = c[GAMMA_K] * (y0 * e[0] + y1 * e[1])  # (14b)
+        dtheta_k[k] = c[GAMMA_K] * (y0 * e0 + y1 * e1)  # (14b)
     if c[BOUNDED] > 0:  # projection: an outward rate fades to zero across a layer inside each face
         for k in range(n):
             if dtheta_k[k] < 0:
@@ -153,23 +176,45 @@ def reference(q, dq, x, dx, xh, vh, ah, theta_k, S, phi0, c):
                 dtheta_k[k] *= min(max((c[HIGH] - theta_k[k]) / PROJECTION_LAYER, 0.0), 1.0)
     # dJ-hat/dt: the link directions turn, d rot90(u_k)/dt = -u_k (S dq)_k, and (optionally)
     # the length estimates move.
-    Sd = _mv(S, dq)
-    G = np.empty((2, n))
+    dJ = np.zeros((2, n))
     for k in range(n):
         turn = -theta_k[k] * Sd[k]
         grow = dtheta_k[k] if c[JDOT] > 0 else 0.0
-        G[0, k] = U[0, k] * turn + R[0, k] * grow
-        G[1, k] = U[1, k] * turn + R[1, k] * grow
-    dJ = _mm(G, S)
-    if redundant:  # (13b)'s formula for d(J-hat^+)/dt
-        dJ_pinv = _mm(dJ.T.copy(), M_inv) - _mm(
-            J_pinv, _mm(_mm(dJ, J.T.copy()) + _mm(J, dJ.T.copy()), M_inv)
-        )
-    else:
-        dJ_pinv = -_mm(_mm(J_pinv, dJ), J_pinv)
-    ddq_r = _mv(dJ_pinv, w) + _mv(J_pinv, dw)  # (13b)
+        g0 = R[1, k] * turn + R[0, k] * grow  # u_k = (R[1, k], -R[0, k])
+        g1 = -R[0, k] * turn + R[1, k] * grow
+        for j in range(n):
+            dJ[0, j] += g0 * S[k, j]
+            dJ[1, j] += g1 * S[k, j]
+    dJp = np.empty((n, 2))
+    if redundant:  # (13b)'s formula: d(J^+)/dt = dJ^T M^-1 - J^+ (dJ J^T + J dJ^T) M^-1
+        p00, p01, p11 = 0.0, 0.0, 0.0
+        for j in range(n):
+            p00 += 2.0 * dJ[0, j] * J[0, j]
+            p01 += dJ[0, j] * J[1, j] + J[0, j] * dJ[1, j]
+            p11 += 2.0 * dJ[1, j] * J[1, j]
+        q00, q01 = p00 * m00 + p01 * m01, p00 * m01 + p01 * m11  # P M^-1
+        q10, q11 = p01 * m00 + p11 * m01, p01 * m01 + p11 * m11
+        for j in range(n):
+            dJp[j, 0] = dJ[0, j] * m00 + dJ[1, j] * m01 - (Jp[j, 0] * q00 + Jp[j, 1] * q10)
+            dJp[j, 1] = dJ[0, j] * m01 + dJ[1, j] * m11 - (Jp[j, 0] * q01 + Jp[j, 1] * q11)
+    else:  # -J^+ dJ J^+
+        for j in range(2):
+            for col in range(2):
+                acc = 0.0
+                for k in range(2):
+                    acc += Jp[j, k] * (dJ[k, 0] * Jp[0, col] + dJ[k, 1] * Jp[1, col])
+                dJp[j, col] = -acc
+    ddq_r = np.empty(n)
+    for j in range(n):
+        ddq_r[j] = dJp[j, 0] * w0 + dJp[j, 1] * w1 + Jp[j, 0] * dw0 + Jp[j, 1] * dw1  # (13b)
     if redundant:  # + d/dt((I - J-hat^+ J-hat) lambda)
-        ddq_r += dlam - _mv(dJ_pinv, _mv(J, lam)) - _mv(J_pinv, _mv(dJ, lam) + _mv(J, dlam))
+        jl0, jl1 = J[0, 1] * lam[1], J[1, 1] * lam[1]
+        r0 = dJ[0, 1] * lam[1] + J[0, 1] * dlam[1]
+        r1 = dJ[1, 1] * lam[1] + J[1, 1] * dlam[1]
+        for j in range(n):
+            ddq_r[j] += (
+                dlam[j] - (dJp[j, 0] * jl0 + dJp[j, 1] * jl1) - (Jp[j, 0] * r0 + Jp[j, 1] * r1)
+            )
     return dq_r, ddq_r, dtheta_k, yk2
 
 

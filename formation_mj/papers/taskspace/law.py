@@ -50,6 +50,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from formation_mj import chain
 from formation_mj.graph import containment_weights
 from formation_mj.kinds import Law
 from formation_mj.leaders import CircularOrbit
@@ -337,7 +338,7 @@ class ArmController:
             q, dq, x, dx, xh, vh, ah, theta_k, self.S, self.phi0, self.constants
         )
         s = dq - dq_r  # (13a)
-        Y_d = self.arm.regressor(q, dq, dq_r, ddq_r)  # Y_d(q, dq, ddq_r, dq_r) of (14a), Pinocchio
+        Y_d = chain.base_regressor(self.arm.chain, q, dq, dq_r, ddq_r)  # Y_d of (14a), Property 4
         u, dtheta_d, dmu, yd2 = kernel.torque(Y_d, s, theta_d, mu, self.constants)
         return u, s, dtheta_k, dtheta_d, dmu, Y_d, yk2, yd2
 
