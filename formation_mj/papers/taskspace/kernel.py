@@ -3,8 +3,8 @@
 The law is evaluated hundreds of thousands of times per arm and run, at every integrator stage
 (the continuous oracle) or every self-chosen period (the digital controller); in NumPy each
 evaluation of these few 2 x 3 products cost about 0.25 ms of interpreter overhead. The arithmetic
-is the same, line for line, as the equations it is numbered with; Pinocchio still supplies the
-terms that depend on the arm's inertia (Y_d), between the two kernels:
+is the same as the equations it is numbered with; the terms that depend on the arm's inertia
+(Y_d) come from ``formation_mj.chain`` between the two kernels:
 
 1. :func:`reference`: q-dot_r (12), its exact derivative q-ddot_r (13b) and theta-hat_k' (14b), from the
    link directions of a planar chain, u_k = (cos phi_k, sin phi_k) with phi = S q + phi_0 (S and
@@ -58,19 +58,6 @@ def constants(c: dict) -> np.ndarray:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _mm(a, b):
-    """a @ b for small matrices (no BLAS call)."""
-    out = np.zeros((a.shape[0], b.shape[1]))
-    for i in range(a.shape[0]):
-        for j in range(b.shape[1]):
-            acc = 0.0
-            for k in range(a.shape[1]):
-                acc += a[i, k] * b[k, j]
-            out[i, j] = acc
-    return out
-
-
-@numba.njit(cache=True, error_model="numpy")
 def _mv(a, v):
     """a @ v for a small matrix and vector."""
     out = np.zeros(a.shape[0])
@@ -79,16 +66,6 @@ def _mv(a, v):
         for k in range(a.shape[1]):
             acc += a[i, k] * v[k]
         out[i] = acc
-    return out
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _inv2(a):
-    """Inverse of a 2 x 2 matrix."""
-    det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-    out = np.empty((2, 2))
-    out[0, 0], out[0, 1] = a[1, 1] / det, -a[0, 1] / det
-    out[1, 0], out[1, 1] = -a[1, 0] / det, a[0, 0] / det
     return out
 
 
@@ -223,7 +200,7 @@ def torque(Y_d, s, theta_d, mu, c):
     """Torque (14a) with the adaptation (14c)-(14d), or the baseline (24).
 
     Args:
-        Y_d: (n, p) the dynamic regressor at (q, dq, dq_r, ddq_r) (Pinocchio).
+        Y_d: (n, p) the dynamic regressor at (q, dq, dq_r, ddq_r) (``chain.base_regressor``).
         s: (n,) the sliding vector (13a) [rad/s].
         theta_d, mu: the estimates theta-hat_d, mu-hat.
         c: the constants (:data:`CONSTANTS`).

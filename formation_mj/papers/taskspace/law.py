@@ -32,7 +32,8 @@ so they are stepped on their own grid (``estimator_step``), either
   beta h d_i (h the step, d_i the in-degree), while the gains of (10) grow with the chattering
   (beta' ~ Gamma (beta h d_i)^2) and escape at coarse steps.
 
-The arm law's arithmetic is compiled (``kernel.py``); Pinocchio supplies Y_d. This paper's own
+The arm law's arithmetic is compiled (``kernel.py``), Y_d too (``formation_mj.chain``, from the
+structure Pinocchio gives once per arm, checked against Pinocchio). This paper's own
 loops (``loop.py``) either integrate each arm closed by :meth:`TaskspaceLaw.rates` (``continuous``,
 the paper's law, the estimates interpolated between estimator steps), or run it as each arm's
 digital controller (``digital``: (14b)-(14d) advanced by forward Euler over a period the

@@ -2,11 +2,12 @@
 the law as each arm's own digital controller stepping the plant.
 
 - :func:`continuous`: the plant supplies each arm's sensing and forward dynamics at any state
-  (``plants.arms`` :meth:`dynamics`); LSODA integrates (1b) closed by the law with error control:
-  the oracle.
+  (``plants.arms`` :meth:`dynamics`); LSODA integrates (1b) closed by the law with error control,
+  its right-hand side one compiled call (:func:`periods.closed_loop`): the oracle.
 - :func:`digital`: the plant supplies each arm as a stepper (:meth:`stepper`: read the state,
   hold a torque over h); each controller picks its own period (:class:`Timing`), so a MuJoCo arm
-  runs in MuJoCo's own loop, one ``mj_step`` per period.
+  runs in MuJoCo's own loop, one ``mj_step`` per period, the periods between two samples one
+  compiled call (:mod:`periods`).
 
 Either hands each arm's final state back (:meth:`place`). The plant never sees the law.
 """
