@@ -176,7 +176,10 @@ def _drop_stale_cache() -> None:
     """
     sources = [Path(m.__file__) for m in (kernel, chain, capi)] + [Path(__file__)]
     stamp = hashlib.sha256(b"".join(p.read_bytes() for p in sources)).hexdigest()
-    folder = Path(closed_loop._cache._cache_path)
+    where = getattr(getattr(closed_loop, "_cache", None), "_cache_path", None)  # numba's own
+    if where is None:
+        return
+    folder = Path(where)
     mark = folder / f"{Path(__file__).stem}.sources"
     try:
         if mark.exists() and mark.read_text() == stamp:
