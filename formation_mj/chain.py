@@ -88,15 +88,25 @@ def jacobian(S, links, q):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _link_rates(S, y):
+    """(n,) S y: the frames' angular rates for joint rates y."""
+    n = y.shape[0]
+    out = np.zeros(n)
+    for k in range(n):
+        for j in range(n):
+            out[k] += S[k, j] * y[j]
+    return out
+
+
+@numba.njit(cache=True, error_model="numpy")
 def jacobian_dot(S, links, q, dq):
     """dJ/dt (2, n) along dq: d rot90(d_k)/dt = -d_k (S dq)_k."""
     n = q.shape[0]
     d = link_vectors(S, links, q)
+    rates = _link_rates(S, dq)
     J = np.zeros((2, n))
     for k in range(n):
-        w = 0.0
-        for j in range(n):
-            w += S[k, j] * dq[j]
+        w = rates[k]
         for j in range(n):
             J[0, j] -= d[k, 0] * w * S[k, j]
             J[1, j] -= d[k, 1] * w * S[k, j]
@@ -108,11 +118,10 @@ def kinematic_regressor(S, links, q, y):
     """Y_k(q, y) (2, n) of Property 2: column k = rot90(u_k) (S y)_k, u_k = d_k / |d_k|."""
     n = q.shape[0]
     d = link_vectors(S, links, q)
+    rates = _link_rates(S, y)
     Y = np.empty((2, n))
     for k in range(n):
-        w = 0.0
-        for j in range(n):
-            w += S[k, j] * y[j]
+        w = rates[k]
         length = np.sqrt(d[k, 0] ** 2 + d[k, 1] ** 2)
         Y[0, k] = -d[k, 1] / length * w
         Y[1, k] = d[k, 0] / length * w
