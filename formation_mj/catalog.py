@@ -113,10 +113,11 @@ def in_order(drawn: set[str] | tuple[str, ...]) -> tuple[str, ...]:
 
 
 def team_draws(robots: Mapping[str, Any]) -> tuple[str, ...]:
-    """The seed streams a ``[robots]`` table draws from: random or jittered initial poses, bounded
-    joint disturbances, and a track team's phases and sonar noise."""
+    """The seed streams a ``[robots]`` table draws from: random or jittered initial poses (or
+    spread joint angles), bounded joint disturbances, and a track team's phases and sonar noise."""
     track = robots.get("track") is not None
     poses = track or robots.get("random") is not None or (robots.get("jitter") or 0) > 0
+    poses = poses or (robots.get("initial_q_spread") or 0) > 0
     return (
         ("initial_poses",) * poses
         + ("sensors",) * track

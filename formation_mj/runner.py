@@ -175,8 +175,9 @@ def prepare(spec: ScenarioSpec, plant: str, seed: int) -> tuple[Law, np.ndarray,
     period = spec.run.period(plant)
     rngs = seed_streams(seed)
     try:
-        law = paper.build(spec.law, spec.robots, period, rngs["network"])
         state = team.initial_state(spec.robots, rngs)
+        robots = getattr(team, "at_start", lambda r, _: r)(spec.robots, state)  # as drawn
+        law = paper.build(spec.law, robots, period, rngs["network"])
         state = paper.arrange(spec.law, spec.robots, state, rngs["initial_poses"])
     except ConfigError as exc:
         raise ScenarioError(spec.source, exc.key, exc.message) from None

@@ -270,6 +270,9 @@ class Robots(Frozen):
         models: one MJCF file name per robot, for a team of arms.
         initial_q: N rows of initial joint angles [rad], one per arm (with ``models``).
         initial_dq: N rows of initial joint rates [rad/s] (arms; default rest).
+        initial_q_spread: arms: every initial joint angle moved by a draw uniform in
+            [-spread, spread] [rad] from the seed (a sweep of starts around ``initial_q``); 0
+            keeps them exact.
         disturbance_bound: arms (required): the elements of each arm's constant joint
             disturbance mu_i of (1b) are drawn uniformly from [-bound, bound] [N m], from the
             seed; 0 for none.
@@ -284,6 +287,7 @@ class Robots(Frozen):
     models: tuple[str, ...] | None = Field(None, min_length=1)
     initial_q: tuple[tuple[Finite, ...], ...] | None = Field(None, min_length=1)
     initial_dq: tuple[tuple[Finite, ...], ...] | None = None
+    initial_q_spread: NonNegative = 0.0
     disturbance_bound: NonNegative | None = None
     track: Track | None = None
 
@@ -330,6 +334,8 @@ class Robots(Frozen):
         if self.models is None:
             if self.initial_q is not None or self.initial_dq is not None:
                 raise ConfigError("robots", "initial_q and initial_dq are for arms: give models")
+            if self.initial_q_spread:
+                raise ConfigError("robots.initial_q_spread", "a spread of joint angles is for arms")
             if self.disturbance_bound is not None:
                 raise ConfigError("robots.disturbance_bound", "a joint disturbance is for arms")
             if (self.initial_poses is None) == (self.random is None):

@@ -95,20 +95,28 @@ def test_update_then_apply_uses_the_advanced_estimates():
     before = theta_k.copy(), theta_d.copy(), mu.copy()
     h = 1e-4
     plan = np.array([h, 1e-3, 1e-9, 0.5])  # fixed period h
-    u, taken, chosen, floored = kernel.advance(
+    u, taken, chosen, floored, asked = kernel.advance(
         Y, s, dk, 1.0, theta_k, theta_d, mu, c.constants, plan, 1.0
     )
-    assert taken == h and chosen == 0 and not floored
+    assert taken == h and chosen == 0 and asked == 0 and not floored
     np.testing.assert_allclose(theta_k, before[0] + h * dk, rtol=1e-14)
     np.testing.assert_allclose(theta_d, before[1] - h * c.gamma_d * Y.T @ s, rtol=1e-14)
     np.testing.assert_allclose(mu, before[2] + h * c.gamma_mu * s, rtol=1e-14)
     np.testing.assert_allclose(u, -c.K * s + Y @ theta_d - mu, rtol=1e-13, atol=1e-13)
     # the rule: h = safety K / (Gamma_d ||Y_d||^2) when that is the smallest limit
     plan = np.array([0.0, 1.0, 1e-12, 0.5])
-    _, taken, chosen, _ = kernel.advance(
+    _, taken, chosen, _, asked = kernel.advance(
         Y, s, dk, 0.0, theta_k, theta_d, mu, c.constants, plan, 1.0
     )
     assert chosen == pytest.approx(0.5 * c.K / (c.gamma_d * (Y * Y).sum()), rel=1e-14)
+    assert asked == chosen  # above the floor, the rule's choice is taken
+    # below the floor: the floor is taken and counted, the rule's own demand kept
+    plan = np.array([0.0, 1.0, 10 * chosen, 0.5])
+    _, taken, raised, floored, asked_again = kernel.advance(
+        Y, s, dk, 0.0, theta_k, theta_d, mu, c.constants, plan, 1.0
+    )
+    assert floored and raised == taken == 10 * chosen
+    assert asked_again == chosen  # the limits depend on the regressors alone
 
 
 def test_the_sample_lands_every_period_on_the_recording(tmp_path):
@@ -265,3 +273,39 @@ def test_an_oracle_that_grinds_is_stopped_and_named(tmp_path):
         match=r"oracle stalled near t = [0-9.]+ s, robot R[12]: 4990 right-hand sides by then",
     ):
         run(spec.load(path, ["law.rhs_limit=1000.0"]), "ideal", duration=5.0)
+
+
+def test_a_spread_of_starts_moves_every_joint_within_it_and_the_law_sees_the_start():
+    """robots.initial_q_spread: each joint angle moved by a draw in [-spread, spread] from the
+    seed (the same draw for the same seed, another for another seed), and the redundancy target
+    (the nearest pi/3 + 2 pi k) chosen from the angle the arm starts at, not the file's."""
+    from formation_mj.papers.taskspace.law import nearest_target
+
+    base = spec.load("taskspace-case-a")
+    moved = spec.load("taskspace-case-a", ["robots.initial_q_spread=1.0"])
+    (law, plant), twin = setup(moved, "ideal", 3), setup(moved, "ideal", 3)[1]
+    other = setup(moved, "ideal", 4)[1]
+    for i, row in enumerate(base.robots.initial_q):
+        shift = plant.q[i] - np.array(row)
+        assert np.all(np.abs(shift) <= 1.0) and np.any(shift != 0)
+        np.testing.assert_array_equal(plant.q[i], twin.q[i])
+        assert not np.array_equal(plant.q[i], other.q[i])
+        if len(row) > 2:
+            want = nearest_target(base.law.redundancy_target, plant.q[i][1])
+            assert law.controllers[i].constants[kernel.Q_TARGET] == want
+    assert "initial_poses" in moved.robots.seed_draws
+    assert "initial_poses" not in base.robots.seed_draws
+
+
+def test_a_digital_controller_held_at_its_floor_says_so_when_it_diverges():
+    """Seed 3's R2 starts 0.05 rad from the stretched posture: the rule asks for periods of about
+    1e-16 s at once (||Y_d||^2 ~ 6e14), the floor (1e-7 s) is taken, and the arm diverges within
+    10 ms; the error names the floor and what the rule asked for (far below it)."""
+    from formation_mj.errors import DivergenceError
+
+    moved = spec.load("taskspace-case-a", ["robots.initial_q_spread=1.0"])
+    with pytest.raises(
+        DivergenceError,
+        match=r"robot R2: .*held at law.step_floor = 1e-07 s .* down to [0-9.]+e-[1-9][0-9] s",
+    ):
+        run(moved, "mujoco", seed=3, duration=0.02)

@@ -574,13 +574,25 @@ def _task_state(
 
 
 def initial_state(robots, rngs: dict[str, np.random.Generator]):
-    """(q, dq): N rows of initial joint angles [rad] and rates [rad/s] (rest where not given)."""
-    dq = (
-        robots.initial_dq
-        if robots.initial_dq is not None
-        else [[0.0] * len(q) for q in robots.initial_q]
+    """(q, dq): N rows of initial joint angles [rad] and rates [rad/s] (rest where not given),
+    the angles moved by draws uniform in [-initial_q_spread, initial_q_spread] from the
+    ``initial_poses`` stream where the spread is positive."""
+    q = robots.initial_q
+    if robots.initial_q_spread > 0:
+        rng, spread = rngs["initial_poses"], robots.initial_q_spread
+        q = [tuple(np.add(row, rng.uniform(-spread, spread, len(row))).tolist()) for row in q]
+    dq = robots.initial_dq if robots.initial_dq is not None else [[0.0] * len(row) for row in q]
+    return q, dq
+
+
+def at_start(robots, state):
+    """``robots`` with ``initial_q`` where the arms start (the drawn spread applied), so that a law
+    built from it (seed 004's redundancy target) sees the start the plant has."""
+    if robots.initial_q_spread == 0:
+        return robots
+    return robots.model_copy(
+        update={"initial_q": tuple(map(tuple, state[0])), "initial_q_spread": 0.0}
     )
-    return robots.initial_q, dq
 
 
 def draw_disturbances(robots, rng: np.random.Generator) -> list[np.ndarray]:

@@ -280,12 +280,12 @@ def advance(Y_d, s, dtheta_k, yk2, theta_k, theta_d, mu, c, timing, gap):
         gap: time to the next sample [s].
 
     Returns:
-        u (n,) [N m], h [s], the rule's own choice of h [s] (0 when fixed), and whether it was
-        raised to the floor.
+        u (n,) [N m], h [s], the rule's choice of h [s] (0 when fixed), whether it was raised to
+        the floor, and what the rule asked for before the floor [s] (0 when fixed).
     """
     _, dtheta_d, dmu, yd2 = torque(Y_d, s, theta_d, mu, c)  # the rates at t
     floored = False
-    chosen = 0.0
+    chosen = asked = 0.0
     if timing[0] > 0:
         h = timing[0]
     else:
@@ -294,6 +294,7 @@ def advance(Y_d, s, dtheta_k, yk2, theta_k, theta_d, mu, c, timing, gap):
             h = min(h, timing[3] * c[K_GAIN] / (c[GAMMA_D] * yd2))
         if yk2 > 0:
             h = min(h, timing[3] * 2.0 * c[ALPHA] / (c[GAMMA_K] * yk2))
+        asked = h
         if h < timing[2]:
             h = timing[2]
             floored = True
@@ -307,4 +308,4 @@ def advance(Y_d, s, dtheta_k, yk2, theta_k, theta_d, mu, c, timing, gap):
     theta_d += h * dtheta_d  # (14c)
     mu += h * dmu  # (14d) (zero for the baseline)
     u = torque(Y_d, s, theta_d, mu, c)[0]  # (14a) or (24) from the advanced estimates
-    return u, h, chosen, floored
+    return u, h, chosen, floored, asked

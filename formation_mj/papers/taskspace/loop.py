@@ -143,6 +143,18 @@ def _run(law: TaskspaceLaw, plant, rec: Recording, progress: Progress | None, so
         rec.write(k, {**columns(obs), "demand_ratio": np.ones(n), **signals})
 
 
+def _below_floor(counts: np.ndarray, floored: float, timing: Timing) -> str:
+    """The tail of a divergence's message where the self-timed rule was held at its floor in the
+    window that diverged: the loop was faster there than any period the controller may take."""
+    if not floored:
+        return ""
+    return (
+        f"; its self-timed rule was held at law.step_floor = {timing.floor:g} s for "
+        f"{int(floored)} periods of that window (it asked for periods down to {counts[4]:.1e} s "
+        "in the run): the closed loop is faster there than the controller may sample"
+    )
+
+
 def _sensed(plant, i: int, z: np.ndarray, n: int) -> np.ndarray:
     """(K, 4) x, dx of robot i at the states z (K, 2 n + c), as the plant measures them."""
     return np.array([np.concatenate(plant.sense(i, row[:n], row[n : 2 * n])) for row in z])
@@ -225,9 +237,15 @@ def run_arm(i: int, law: TaskspaceLaw, arm, t_eval: np.ndarray,
     seen = np.empty((len(t_eval), 4))
     t = float(t_eval[0])
     for k, target in enumerate(t_eval):
+        floored = counts[1]
         t, bad = advance(views, terms, t, float(target), counts, seen[k])
-        arm.check(t, bad)
+        try:
+            arm.check(t, bad)
+        except DivergenceError as exc:  # say so where the rule wanted periods below its floor
+            raise DivergenceError(
+                f"{exc}{_below_floor(counts, counts[1] - floored, timing)}"
+            ) from None
         q, dq = arm.state
         out[k] = np.concatenate([q, dq, theta_k, theta_d, mu])
-    steps, floored, smallest, smallest_at = counts
+    steps, floored, smallest, smallest_at, _ = counts
     return out, seen, ArmSteps(int(steps), float(smallest), float(smallest_at), int(floored))

@@ -30,13 +30,13 @@ from formation_mj.plants import capi
 LIMIT = 1e10
 
 #: Slots of a digital loop's counts: periods, periods at the floor, the shortest period the rule
-#: chose [s] and when [s].
-COUNTS = ("steps", "floored", "smallest", "smallest_at")
+#: chose [s] and when [s], and the shortest it asked for before the floor [s].
+COUNTS = ("steps", "floored", "smallest", "smallest_at", "asked")
 
 
 def new_counts() -> np.ndarray:
     """The counts array of a digital loop before its first period (see :data:`COUNTS`)."""
-    return np.array([0.0, 0.0, np.inf, 0.0])
+    return np.array([0.0, 0.0, np.inf, 0.0, np.inf])
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -59,12 +59,14 @@ def _period(law, t, q, dq, x, dx, gap, counts):
     dq_r, ddq_r, dk, yk2, s = kernel.at(grid, t0, step, i, t, q, dq, x, dx, theta_k, S, phi0,
                                         c)  # (12)-(13b), (14b) # fmt: skip
     Y_d = chain.base_regressor(ch, q, dq, dq_r, ddq_r)  # Property 4
-    u, h, chosen, floored = kernel.advance(Y_d, s, dk, yk2, theta_k, theta_d, mu, c, plan, gap)
+    u, h, chosen, floored, asked = kernel.advance(Y_d, s, dk, yk2, theta_k, theta_d, mu, c, plan,
+                                                  gap)  # fmt: skip
     counts[0] += 1
     if chosen > 0:
         counts[1] += floored
         if chosen < counts[2]:
             counts[2], counts[3] = chosen, t
+        counts[4] = min(counts[4], asked)
     return u, h
 
 
