@@ -144,16 +144,17 @@ def short_run(s, plant: str):
 
 def declared(outcome) -> list[str]:
     """The run's series, metrics and constants are the paper's declared ones."""
-    from formation_mj.metrics import common
+    from formation_mj.evaluate import names
 
     r = outcome.result
     paper, where = PAPERS[r.spec.law.kind], f"{r.spec.source} on {r.plant}"
+    series, metrics = names(r.spec)  # the paper's, and a task's where the scenario has one
     out = []
-    if set(outcome.series) != paper.signal_names:
+    if set(outcome.series) != series:
         out.append(f"{where}: signals gives {sorted(outcome.series)}, declares "
-                   f"{sorted(paper.signal_names)} (@produces)")  # fmt: skip
-    if set(outcome.metrics) != paper.metric_names | common.produces:
-        extra = set(outcome.metrics) ^ (paper.metric_names | common.produces)
+                   f"{sorted(series)} (@produces)")  # fmt: skip
+    if set(outcome.metrics) != metrics:
+        extra = set(outcome.metrics) ^ metrics
         out.append(f"{where}: metrics and their @produces differ in {sorted(extra)}")
     if set(r.constants) != set(paper.constants):
         out.append(f"{where}: the law's constants {sorted(r.constants)} are not the kind's "

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from formation_mj import __version__
+from formation_mj import __version__, tasks
 from formation_mj.claims import evaluate_all
 from formation_mj.errors import ScenarioError
 from formation_mj.metrics import common
@@ -28,7 +28,10 @@ def json_safe(x):
 def names(spec: ScenarioSpec) -> tuple[frozenset[str], frozenset[str]]:
     """The claim series and the metrics a run of this scenario has."""
     paper = PAPERS[spec.law.kind]
-    return paper.signal_names, paper.metric_names | common.produces
+    signals_, metrics_ = paper.signal_names, paper.metric_names | common.produces
+    if spec.task is not None:  # a task's own series and costs, whatever the law
+        signals_, metrics_ = signals_ | tasks.signals.produces, metrics_ | tasks.metrics.produces
+    return signals_, metrics_
 
 
 def check_names(spec: ScenarioSpec) -> None:
@@ -62,13 +65,17 @@ def metrics(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float
     for produce in PAPERS[result.spec.law.kind].metrics:
         out.update(produce(result, series))
     out.update(common(result))
+    if result.spec.task is not None:
+        out.update(tasks.metrics(result, series))
     out.update({k: float(v) for k, v in result.constants.items()})
     return out
 
 
 def judge(result: RunResult) -> Outcome:
-    """Claim series, metrics and claims of a run."""
+    """Claim series, metrics and claims of a run (a task's series and costs beside the law's)."""
     series = PAPERS[result.spec.law.kind].signals(result)
+    if result.spec.task is not None:
+        series = {**series, **tasks.signals(result)}
     values = metrics(result, series)
     claims = evaluate_all(result.spec.claims, result.recording.t, series, values)
     return Outcome(result, series, values, claims)

@@ -148,7 +148,7 @@ class PaperKind:
     """Everything the generic modules need to know of one paper.
 
     Attributes:
-        name: the ``kind`` of its scenarios' ``[law]`` table, e.g. ``"consensus"``.
+        name: the ``kind`` of its scenarios' ``[law]`` table, e.g. ``"mylaw"``.
         config: pydantic model of the ``[law]`` table (a ``schema.LawConfig``), with its own checks.
         build: ``(config, robots, period, rng) -> Law``: a fresh law for one run; ``robots`` is the
             validated ``[robots]`` table, ``period`` the control period [s], ``rng`` the seed

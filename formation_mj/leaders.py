@@ -71,3 +71,81 @@ class CircularOrbit:
         """(K, 2) x_0(t) at times ts [s]."""
         c, r, w = self.center, self.radius, self.rate
         return np.column_stack([c[0] + r * np.sin(w * ts), c[1] - r * np.cos(w * ts)])
+
+
+@dataclass(frozen=True)
+class Circle:
+    """A unicycle's circle from a start pose: p(t) = start + r [sin(th) - sin(th_s), cos(th_s) -
+    cos(th)], th = th_s + w t, r = v / w (the centre on the left for w > 0); seed 002's leader.
+
+    Attributes:
+        start: x [m], y [m], heading th_s [rad] at t = 0.
+        speed: v [m/s].
+        turn_rate: w [rad/s], not 0.
+    """
+
+    start: tuple[float, float, float]
+    speed: float
+    turn_rate: float
+
+    @property
+    def rate(self) -> float:
+        """|w| [rad/s]: the circle is traced once in 2 pi / |w|."""
+        return abs(self.turn_rate)
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """p, dp/dt, d2p/dt2 at t."""
+        x, y, th0 = self.start
+        v, w = self.speed, self.turn_rate
+        th, r = th0 + w * t, v / w
+        c, s = math.cos(th), math.sin(th)
+        return (
+            np.array([x + r * (s - math.sin(th0)), y + r * (math.cos(th0) - c)]),
+            np.array([v * c, v * s]),
+            np.array([-v * w * s, v * w * c]),
+        )
+
+    def path(self, ts: np.ndarray) -> np.ndarray:
+        """(K, 2) p(t) at times ts [s]."""
+        return np.array([self(t)[0] for t in ts]).reshape(-1, 2)
+
+
+@dataclass(frozen=True)
+class Shifted:
+    """A path moved by a constant offset: p(t) + offset (a place of a formation about it).
+
+    Attributes:
+        base: the path (``rate``, a call and ``path``).
+        offset: [m].
+    """
+
+    base: "Quadrifolium | Circle"
+    offset: tuple[float, float]
+
+    @property
+    def rate(self) -> float:
+        """The base path's rate [rad/s]."""
+        return self.base.rate
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """p + offset, dp/dt, d2p/dt2 at t."""
+        p, dp, ddp = self.base(t)
+        return p + np.asarray(self.offset), dp, ddp
+
+    def path(self, ts: np.ndarray) -> np.ndarray:
+        """(K, 2) positions at times ts [s]."""
+        return self.base.path(ts) + np.asarray(self.offset)
+
+
+def unicycle(leader, t: float) -> tuple[float, float, float, float, float]:
+    """x [m], y [m], heading [rad], speed v [m/s] and turn rate omega [rad/s] of a unicycle that
+    follows the path ``leader`` (never at rest) at t: heading along dp/dt, omega its rate."""
+    p, dp, ddp = leader(t)
+    speed2 = float(dp @ dp)
+    return (
+        float(p[0]),
+        float(p[1]),
+        math.atan2(dp[1], dp[0]),
+        math.sqrt(speed2),
+        float(dp[0] * ddp[1] - dp[1] * ddp[0]) / speed2,
+    )

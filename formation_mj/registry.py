@@ -4,7 +4,8 @@ A new paper is a new folder ``formation_mj/papers/<paper>/`` and one line below,
 its own, installed separately, that names itself in the entry-point group ``formation_mj.papers``
 (``name = "package"``): the same folder in the user's own package, its scenario files in its own
 ``scenarios/`` folder (:func:`Registry.discover`). The folder's
-``config.py`` names its ``[law]`` model ``CONFIG`` and its ``kind.py`` its PaperKind ``KIND``; each
+``config.py`` names its ``[law]`` model ``CONFIG`` (and, for a law that runs on shared tasks, its
+mapping of a task into its ``[law]`` table, ``TASK``) and its ``kind.py`` its PaperKind ``KIND``; each
 is imported on first use, so reading a scenario imports its paper's config alone, and running it
 imports that one paper. A law that draws from the seed says which streams, from its ``[law]``
 table, in the package's own ``__init__.py`` (``seed_draws(table)``): ``list`` reads it there,
@@ -132,6 +133,14 @@ class Registry(Mapping[str, "PaperKind"]):
             )
         return config
 
+    def task(self, name: str):
+        """Paper ``name``'s mapping of a shared task into its own ``[law]`` table, ``(task, law
+        table, robots) -> law table`` (its config module's ``TASK``), or None: a law that runs on
+        no task. A paper registered built has none."""
+        if name in self._kinds and name not in self._packages:
+            return None
+        return getattr(self._import(name, "config"), "TASK", None)
+
     def seed_draws(self, name: str, law: Mapping[str, Any]) -> tuple[str, ...]:
         """The seed streams paper ``name``'s law draws from, given its ``[law]`` table: its
         package's ``seed_draws(table)``, where it has one; none otherwise (or for a paper
@@ -171,5 +180,6 @@ PAPERS = Registry(
     taskspace="formation_mj.papers.taskspace",
     pausego="formation_mj.papers.pausego",
     observer="formation_mj.papers.observer",
+    consensus="formation_mj.papers.consensus",
 )
 PAPERS.discover()

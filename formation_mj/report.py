@@ -6,7 +6,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from formation_mj import __version__, throughput
+from formation_mj import __version__, tasks, throughput
 from formation_mj.degradation import Study
 from formation_mj.evaluate import summary
 from formation_mj.formatting import cell, fmt
@@ -276,10 +276,12 @@ def write(
             first_trials(outcomes), pngs.get(name, []), out, trials_line(outcomes)
         )
         data.append({"scenario": name, "runs": [summary(o) for o in outcomes]})
-    for kind in dict.fromkeys(g[0].result.spec.law.kind for g in groups):  # in suite order
+    lines += tasks.comparison(everything)
+    own = [g for g in groups if g[0].result.spec.task is None]  # a paper's tables: its own tasks
+    for kind in dict.fromkeys(g[0].result.spec.law.kind for g in own):  # in suite order
         tables = PAPERS[kind].report_tables
         if tables is not None:
-            lines += tables([g for g in groups if g[0].result.spec.law.kind == kind])
+            lines += tables([g for g in own if g[0].result.spec.law.kind == kind])
     for study in studies:
         lines += study.section(out, figures, workers)
         (out / f"{study.spec.name}-sweep.json").write_text(

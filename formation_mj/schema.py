@@ -587,6 +587,88 @@ class Published(Frozen):
     metric: str
 
 
+class TaskPath(Frozen):
+    """The path of a task's leader (a virtual point every law is told of).
+
+    Attributes:
+        path: ``orbit`` (a unicycle's circle from ``start`` at ``speed`` and ``turn_rate``) or
+            ``quadrifolium`` (m(t) = a sin(2 w t) [cos w t, sin w t] about ``start``'s point).
+        start: x [m], y [m], heading [rad] at t = 0 (the quadrifolium: its centre; 0 heading).
+        speed, turn_rate: the orbit's v [m/s] and omega [rad/s].
+        amplitude, period: the quadrifolium's lobe length a [m] and 2 pi / w [s].
+    """
+
+    path: Literal["orbit", "quadrifolium"]
+    start: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)
+    speed: Positive | None = None
+    turn_rate: Finite | None = None
+    amplitude: Positive | None = None
+    period: Positive | None = None
+
+    @model_validator(mode="after")
+    def _its_keys(self) -> "TaskPath":
+        keys = {"orbit": ("speed", "turn_rate"), "quadrifolium": ("amplitude", "period")}
+        for key in keys[self.path]:
+            if getattr(self, key) is None:
+                raise ConfigError(f"task.leader.{key}", f"required for the {self.path}")
+        for other, names in keys.items():
+            for key in names:
+                if other != self.path and getattr(self, key) is not None:
+                    raise ConfigError(f"task.leader.{key}", f"not used by the {self.path}")
+        if self.path == "orbit" and self.turn_rate == 0:
+            raise ConfigError("task.leader.turn_rate", "0 is no orbit")
+        if self.path == "quadrifolium" and self.start[2] != 0:
+            raise ConfigError("task.leader.start", "the quadrifolium is not turned: heading 0")
+        return self
+
+    def leader(self):
+        """The path as a ``leaders`` callable."""
+        from formation_mj.leaders import Circle, Quadrifolium, Shifted
+
+        if self.path == "orbit":
+            return Circle(self.start, self.speed, self.turn_rate)
+        return Shifted(Quadrifolium(self.amplitude, 2 * math.pi / self.period), self.start[:2])
+
+
+class Task(Frozen):
+    """A formation task that several laws run on (``scenarios/tasks/``): the same robots, starts,
+    leader, formation, graph and claims meet every law; each law's ``task`` mapping
+    (``kinds.PaperKind.task``) fills in its own ``[law]`` table from it.
+
+    Attributes:
+        name: the task's name in the comparison tables.
+        leader: the leader's path.
+        formation: c_i, the place of robot i's axle midpoint about the leader's point, world
+            frame [m] (the task judges axle midpoints: where the robots are).
+        edges: who hears whom (``to`` hears ``from``).
+        pins: the robots that hear the leader, 1-based.
+    """
+
+    name: str
+    leader: TaskPath
+    formation: tuple[Vec2, ...] = Field(min_length=1, max_length=MAX_ROBOTS)
+    edges: tuple[WeightedEdge, ...] = ()
+    pins: tuple[Count, ...] = Field(min_length=1)
+
+    def check(self, n: int) -> None:
+        """The formation fits the team; the graph has a spanning tree rooted at the leader."""
+        if len(self.formation) != n:
+            raise ConfigError("task.formation", f"{len(self.formation)} places for {n} robots")
+        check_edges(self.edges, n)
+        for k, p in enumerate(self.pins):
+            if p > n:
+                raise ConfigError(f"task.pins.{k}", f"robot {p} does not exist (N = {n})")
+        heard, todo = set(), [p - 1 for p in self.pins]
+        while todo:
+            i = todo.pop()
+            if i not in heard:
+                heard.add(i)
+                todo += [e.to - 1 for e in self.edges if e.source - 1 == i]
+        if missing := sorted(set(range(n)) - heard):
+            names = ", ".join(f"R{i + 1}" for i in missing)
+            raise ConfigError("task.edges", f"no spanning tree rooted at the leader: {names}")
+
+
 class ScenarioSpec(Frozen):
     """A named scenario, validated and frozen.
 
@@ -602,6 +684,7 @@ class ScenarioSpec(Frozen):
     paper: Paper
     run: Run
     robots: Robots
+    task: Task | None = None
     law: SerializeAsAny[LawConfig]
     faults: Faults = Faults()
     claims: tuple[Claim, ...] = ()
@@ -617,6 +700,13 @@ class ScenarioSpec(Frozen):
             raise ValueError("no paper to validate the law with (use spec.load)")
         if isinstance(value, config):
             return value
+        task, robots = info.data.get("task"), info.data.get("robots")
+        if task is not None and robots is not None and isinstance(value, dict):
+            mapping = (info.context or {}).get("task")
+            if mapping is None:
+                raise ConfigError("law.kind", f"law kind {value.get('kind')!r} takes no task")
+            task.check(robots.n)
+            value = mapping(task, value, robots)  # the law's own table, from the task
         return config.model_validate(value, context=info.context)
 
     @model_validator(mode="after")

@@ -89,8 +89,9 @@ def load(
         _apply(raw, key, value, f"{source} (--set {text})")
         overridden[key] = text
     config = _paper_of(raw, source, overridden)
+    context = {"config": config, "task": PAPERS.task(raw["law"]["kind"])}
     try:
-        spec = ScenarioSpec.model_validate(raw, context={"config": config})
+        spec = ScenarioSpec.model_validate(raw, context=context)
     except ValidationError as exc:
         raise _scenario_error(exc, source, overridden) from None
     if study and spec.degradation is not None:

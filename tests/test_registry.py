@@ -13,7 +13,7 @@ import pytest
 from formation_mj import spec
 from formation_mj.check import BLOCKED, leaves, toml_value
 from formation_mj.cli import main
-from formation_mj.evaluate import judge
+from formation_mj.evaluate import judge, names
 from formation_mj.kinds import PaperKind
 from formation_mj.metrics import common
 from formation_mj.registry import PAPERS, Registry
@@ -47,8 +47,9 @@ def test_every_paper_has_scenarios_and_a_unique_name():
 
 def test_series_metrics_and_constants_are_the_ones_declared(outcome):
     paper = PAPERS[outcome.result.spec.law.kind]
-    assert set(outcome.series) == paper.signal_names
-    assert set(outcome.metrics) == paper.metric_names | common.produces
+    series, metrics = names(outcome.result.spec)  # a task's own beside the paper's
+    assert set(outcome.series) == series and series >= paper.signal_names
+    assert set(outcome.metrics) == metrics and metrics >= paper.metric_names | common.produces
     assert set(outcome.result.constants) == set(paper.constants)
     assert set(outcome.result.recording.columns) >= {paper.points, "demand_ratio"}
     points = outcome.result.recording.columns[paper.points]

@@ -1,6 +1,8 @@
 """``formation-mj new NAME``: a small working package of a paper of one's own, found through the
 entry-point group ``formation_mj.papers``. The templates beside this file are copied with
-``{{name}}`` replaced by the paper's name (its package's and its ``[law]`` kind's)."""
+``{{name}}`` replaced by the paper's name (its package's and its ``[law]`` kind's); the law's own
+modules are the built-in example law's (``papers/consensus``), its kind renamed, so that the
+package starts as a law that runs on the shared tasks too."""
 
 import re
 from pathlib import Path
@@ -11,13 +13,14 @@ from formation_mj.errors import FormationError
 FILES = {
     "pyproject.toml.tmpl": "pyproject.toml",
     "init.py.tmpl": "{{name}}/__init__.py",
-    "config.py.tmpl": "{{name}}/config.py",
-    "law.py.tmpl": "{{name}}/law.py",
-    "metrics.py.tmpl": "{{name}}/metrics.py",
-    "kind.py.tmpl": "{{name}}/kind.py",
+    "config.py": "{{name}}/config.py",
+    "law.py": "{{name}}/law.py",
+    "metrics.py": "{{name}}/metrics.py",
+    "kind.py": "{{name}}/kind.py",
     "scenario.toml.tmpl": "{{name}}/scenarios/{{name}}-consensus.toml",
     "test.py.tmpl": "tests/test_{{name}}.py",
 }
+EXAMPLE = "consensus"  # the built-in example law's kind, renamed in a new package
 NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
 TEAMS = ("mobile",)  # the example law commands planar velocities: points, or wheels' front points
 
@@ -42,10 +45,15 @@ def write(name: str, folder: Path, team: str = "mobile") -> list[Path]:
     if folder.exists():
         raise FormationError(f"new: --out {folder} exists already: name a new folder")
     here = Path(__file__).parent
+    example = here.parent / "papers" / "consensus"
     written = []
     for template, target in FILES.items():
         path = folder / target.replace("{{name}}", name)
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text((here / template).read_text().replace("{{name}}", name))
+        if template.endswith(".tmpl"):
+            text = (here / template).read_text().replace("{{name}}", name)
+        else:  # the example law's module, its kind's name the package's
+            text = (example / template).read_text().replace(f'"{EXAMPLE}"', f'"{name}"')
+        path.write_text(text)
         written.append(path)
     return written

@@ -23,6 +23,7 @@ from formation_mj.schema import (
     Positive,
     Robots,
     Run,
+    Task,
     Vec2,
     WeightedEdge,
     check_edges,
@@ -64,6 +65,7 @@ USED = {
     "circle": {"path", "start", "speed", "turn_rate"},
     "line": {"path", "start", "speed"},
     "eight": {"path", "start", "size", "period"},
+    "quadrifolium": {"path", "start", "size", "period"},
 }
 
 
@@ -72,17 +74,19 @@ class Leader(Frozen):
 
     Attributes:
         path: ``circle`` (v_0, omega_0 constant), ``eight`` (a lemniscate of Gerono,
-            x = a sin(w t), y = a sin(w t) cos(w t): omega_0 changes sign twice a lap) or ``line``
-            (omega_0 = 0: not persistently exciting).
+            x = a sin(w t), y = a sin(w t) cos(w t): omega_0 changes sign twice a lap), ``line``
+            (omega_0 = 0: not persistently exciting) or ``quadrifolium`` (seed 001's
+            m(t) = a sin(2 w t) [cos w t, sin w t] about ``start``, beyond the text: a shared
+            task's leader).
         start: x_0 [m], y_0 [m], theta_0 [rad] at t = 0 (the eight: its centre and the heading of
             its axis; the leader starts there heading pi / 4 off the axis).
         speed: v_0 of the circle and the line [m/s].
         turn_rate: omega_0 of the circle [rad/s] (not 0: that is the line).
-        size: a, the eight's half-width [m].
-        period: 2 pi / w, the time of one lap of the eight [s].
+        size: a, the eight's half-width (the quadrifolium's lobe length) [m].
+        period: 2 pi / w, the time of one lap of the eight (or the quadrifolium) [s].
     """
 
-    path: Literal["circle", "eight", "line"]
+    path: Literal["circle", "eight", "line", "quadrifolium"]
     start: tuple[Finite, Finite, Finite] = (0.0, 0.0, 0.0)
     speed: Positive = 1.0
     turn_rate: Finite = 0.5
@@ -178,6 +182,34 @@ class ObserverConfig(LawConfig):
             raise ConfigError("law.leader.turn_rate", "0 is the line: use path = 'line'")
         if unused := sorted(lead.model_fields_set - USED[lead.path]):
             raise ConfigError(f"law.leader.{unused[0]}", f"not used by the {lead.path}")
+        if lead.path == "quadrifolium" and lead.start[2] != 0:
+            raise ConfigError("law.leader.start", "the quadrifolium is not turned: heading 0")
+
+
+def task(task: Task, law: dict, robots: Robots) -> dict:
+    """The task as this law's table: the task's graph as a ``custom`` topology with its pins, the
+    places about their centroid as the offsets (3.6), and the leader moved to that centroid (the
+    law's virtual leader is the formation's centre); the file gives the gains."""
+    for key in ("topology", "edges", "pins", "offsets", "leader", "edge_weight", "pin_weight"):
+        if key in law:
+            raise ConfigError(f"law.{key}", "stated by the task ([task]): give it there")
+    places = np.array(task.formation, dtype=float)
+    centre = places.mean(axis=0)
+    path = task.leader
+    x, y, heading = path.start
+    if path.path == "orbit":
+        leader = {"path": "circle", "speed": path.speed, "turn_rate": path.turn_rate}
+    else:
+        leader = {"path": "quadrifolium", "size": path.amplitude, "period": path.period}
+    leader["start"] = [x + centre[0], y + centre[1], heading]
+    return {
+        **law,
+        "topology": "custom",
+        "edges": [{"from": e.source, "to": e.to, "w": e.w} for e in task.edges],
+        "pins": list(task.pins),
+        "offsets": (places - centre).tolist(),
+        "leader": leader,
+    }
 
 
 def unreachable(a: np.ndarray, b: np.ndarray) -> list[int]:
@@ -190,3 +222,4 @@ def unreachable(a: np.ndarray, b: np.ndarray) -> list[int]:
 
 
 CONFIG = ObserverConfig
+TASK = task

@@ -1,5 +1,6 @@
 """The virtual leader's reference q_0(t) = (x_0, y_0, theta_0) and its inputs (v_0, omega_0),
-which satisfy (3.10) exactly: a circle, a lemniscate of Gerono (a figure-eight) and a line.
+which satisfy (3.10) exactly: a circle, a lemniscate of Gerono (a figure-eight), a line and seed
+001's quadrifolium.
 
 Scalar functions of t (Python floats, ``math``): the law evaluates one per sample for a whole batch
 of runs, so a run's bits do not depend on the runs beside it.
@@ -7,6 +8,8 @@ of runs, so a run's bits do not depend on the runs beside it.
 
 import math
 from typing import TYPE_CHECKING
+
+from formation_mj.leaders import Quadrifolium, Shifted, unicycle
 
 if TYPE_CHECKING:  # the law needs no schema: a Leader is read by attribute
     from formation_mj.papers.observer.config import Leader
@@ -29,6 +32,9 @@ def reference(leader: "Leader", t: float) -> tuple[float, float, float, float, f
             v,
             w,
         )
+    if leader.path == "quadrifolium":  # m(t) about start, heading along dm/dt
+        return unicycle(Shifted(Quadrifolium(leader.size, 2 * math.pi / leader.period),
+                                (xs, ys)), t)  # fmt: skip
     # eight: X = a sin(w t), Y = a sin(w t) cos(w t) in the frame of its axis, turned by theta_s.
     a, w = leader.size, 2 * math.pi / leader.period
     s1, c1 = math.sin(w * t), math.cos(w * t)
@@ -49,8 +55,8 @@ def reference(leader: "Leader", t: float) -> tuple[float, float, float, float, f
 
 def turn_rate(leader: "Leader") -> float:
     """The leader's omega_0 the linearised prediction uses: constant on the circle and the line,
-    the RMS over one lap on the eight [rad/s]."""
-    if leader.path != "eight":
+    the RMS over one lap on the eight and the quadrifolium [rad/s]."""
+    if leader.path not in ("eight", "quadrifolium"):
         return leader.turn_rate if leader.path == "circle" else 0.0
     laps = [reference(leader, leader.period * k / 2000)[4] for k in range(2000)]
     return math.sqrt(sum(w * w for w in laps) / len(laps))

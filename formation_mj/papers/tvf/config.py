@@ -17,6 +17,8 @@ from formation_mj.schema import (
     Positive,
     Robots,
     Run,
+    Task,
+    TaskPath,
     Vec2,
     check_edges,
 )
@@ -49,6 +51,12 @@ class TvfConfig(LawConfig):
         edges: formation graph with labels c_ji.
         quadrifolium_amplitude: a in m(t) = a sin(2 w t) [cos w t, sin w t] (a lobe's length) [m].
         quadrifolium_period: 2 pi / w [s].
+        leader_path: instead of the quadrifolium keys, m(t) as a shared task's path moved by
+            ``leader_offset`` (the leader robot's place about the task's leader).
+        leader_offset: [m], with ``leader_path``.
+        formation_frame: ``leader`` (C_ji = mu R(theta_n) c_ji, eq. (7): the formation turns with
+            the leader robot) or ``world`` (C_ji = mu c_ji: R(theta_n) replaced by I, beyond the
+            paper, for a task whose formation is fixed in the world; eq. (9) then has no w_n term).
         mu_amplitude: mu(t) = 1 + mu_amplitude sin(w t).
     """
 
@@ -60,9 +68,20 @@ class TvfConfig(LawConfig):
     epsilon_factor: NonNegative
     leader: Count
     edges: tuple[Edge, ...] = Field(min_length=1)
-    quadrifolium_amplitude: Positive
-    quadrifolium_period: Positive
+    quadrifolium_amplitude: Positive | None = None
+    quadrifolium_period: Positive | None = None
+    leader_path: TaskPath | None = None
+    leader_offset: Vec2 = (0.0, 0.0)
+    formation_frame: Literal["leader", "world"] = "leader"
     mu_amplitude: Annotated[float, Strict(), Field(ge=0, lt=1, allow_inf_nan=False)]
+
+    def reference(self):
+        """m(t), the leader robot's reference (a ``leaders`` callable)."""
+        from formation_mj.leaders import Quadrifolium, Shifted
+
+        if self.leader_path is not None:
+            return Shifted(self.leader_path.leader(), self.leader_offset)
+        return Quadrifolium(self.quadrifolium_amplitude, 2 * np.pi / self.quadrifolium_period)
 
     def graph(self, n: int) -> FormationGraph:
         """The formation graph, 0-based."""
@@ -73,6 +92,15 @@ class TvfConfig(LawConfig):
     def check(self, robots: Robots, run: Run) -> None:
         """Consistency with the team: edges, spanning tree, labels, Remark 1, Assumption 2."""
         n = robots.n
+        quadrifolium = (self.quadrifolium_amplitude, self.quadrifolium_period)
+        if self.leader_path is None:
+            for key, value in zip(("amplitude", "period"), quadrifolium, strict=True):
+                if value is None:
+                    raise ConfigError(f"law.quadrifolium_{key}", "required (or law.leader_path)")
+            if self.leader_offset != (0.0, 0.0):
+                raise ConfigError("law.leader_offset", "only with law.leader_path")
+        elif quadrifolium != (None, None):
+            raise ConfigError("law.leader_path", "give it or the quadrifolium keys, not both")
         if self.leader > n:
             raise ConfigError("law.leader", f"robot {self.leader} does not exist (N = {n})")
         check_edges(
@@ -109,4 +137,32 @@ class TvfConfig(LawConfig):
                 )
 
 
+def task(task: Task, law: dict, robots: Robots) -> dict:
+    """The task as this law's table: its one pinned robot leads, tracking the task's path moved
+    to its place (m(t) = p_0(t) + c_n); every other edge j -> i carries c_ji = c_i - c_j, in the
+    world frame, and mu(t) = 1 (a task's formation neither turns nor breathes); the file gives
+    the gains, the front point and d."""
+    for key in ("leader", "edges", "quadrifolium_amplitude", "quadrifolium_period",
+                "leader_path", "leader_offset", "formation_frame", "mu_amplitude"):  # fmt: skip
+        if key in law:
+            raise ConfigError(f"law.{key}", "stated by the task ([task]): give it there")
+    if len(task.pins) != 1:
+        raise ConfigError("task.pins", "seed 001's law has one leader robot: pin exactly one")
+    (lead,) = task.pins
+    places = task.formation
+    edges = [
+        {"from": e.source, "to": e.to,
+         "c": [places[e.to - 1][0] - places[e.source - 1][0],
+               places[e.to - 1][1] - places[e.source - 1][1]]}
+        for e in task.edges
+        if e.to != lead
+    ]  # fmt: skip
+    if "front_point" not in law and robots.front_point is not None:  # the task's steered point
+        law = {**law, "front_point": robots.front_point}
+    return {**law, "leader": lead, "edges": edges, "leader_path": task.leader.model_dump(),
+            "leader_offset": list(places[lead - 1]), "formation_frame": "world",
+            "mu_amplitude": 0.0}  # fmt: skip
+
+
 CONFIG = TvfConfig
+TASK = task

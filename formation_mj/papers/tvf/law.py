@@ -20,7 +20,7 @@ import numpy as np
 
 from formation_mj.graph import FormationGraph
 from formation_mj.kinds import Law
-from formation_mj.leaders import Quadrifolium
+from formation_mj.leaders import Quadrifolium, Shifted
 from formation_mj.network import Network
 from formation_mj.observations import PoseObservation
 
@@ -64,8 +64,9 @@ class TvfParams:
     k_f: float
     d: float
     epsilon_factor: float
-    leader: Quadrifolium  # m(t)
+    leader: "Quadrifolium | Shifted"  # m(t)
     mu_amplitude: float
+    rotating: bool = True  # C_ji turns with the leader robot, eq. (7); False: the world frame
 
     def mu(self, t: float) -> tuple[float, float]:
         """Scaling mu(t) = 1 + a sin(wt) of §5 and its derivative."""
@@ -97,8 +98,9 @@ def params(law: "TvfConfig", n: int) -> TvfParams:
         k_f=law.k_f,
         d=law.d,
         epsilon_factor=law.epsilon_factor,
-        leader=Quadrifolium(law.quadrifolium_amplitude, 2 * np.pi / law.quadrifolium_period),
+        leader=law.reference(),
         mu_amplitude=law.mu_amplitude,
+        rotating=law.formation_frame == "leader",
     )
 
 
@@ -131,7 +133,7 @@ def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
     """
     a_inv = np.linalg.inv(p.graph.pinned_laplacian)
     norm_a_inv = float(np.sqrt(np.max(np.abs(np.linalg.eigvals(a_inv.T @ a_inv)))))
-    eta_m, eta_c = _reference_rates(p.leader, p.mu_amplitude, p.c_max, samples)
+    eta_m, eta_c = _reference_rates(p.leader, p.mu_amplitude, p.c_max, p.rotating, samples)
     n = p.graph.n
     k_star = max(p.k_f, p.k_m)
     value = norm_a_inv * (k_star * np.sqrt(2 * n) + max(eta_m, eta_c) * np.sqrt(n))
@@ -139,16 +141,17 @@ def eta_hat(p: TvfParams, samples: int = 20001) -> dict[str, float]:
 
 
 @functools.lru_cache(maxsize=64)
-def _reference_rates(leader: Quadrifolium, mu_amplitude: float, c_max: float,
-                     samples: int) -> tuple[float, float]:  # fmt: skip
+def _reference_rates(leader: "Quadrifolium | Shifted", mu_amplitude: float, c_max: float,
+                     rotating: bool, samples: int) -> tuple[float, float]:  # fmt: skip
     """eta_m and eta_c of :func:`eta_hat`, over one period of m(t) on ``samples`` points (the
-    references alone: computed once per reference, not once per run of a sweep)."""
+    references alone: computed once per reference, not once per run of a sweep); in the world
+    frame C_ji does not turn, and eta_c has no turn-rate term."""
     w = leader.rate
     ts = np.linspace(0.0, 2 * np.pi / w, samples)
     dm = np.array([leader(t)[1] for t in ts])
     ddm = np.array([leader(t)[2] for t in ts])
     speed = np.linalg.norm(dm, axis=1)
-    turn_rate = np.abs(dm[:, 0] * ddm[:, 1] - dm[:, 1] * ddm[:, 0]) / speed**2
+    turn_rate = np.abs(dm[:, 0] * ddm[:, 1] - dm[:, 1] * ddm[:, 0]) / speed**2 * rotating
     mu = 1 + mu_amplitude * np.sin(w * ts)
     dmu = np.abs(mu_amplitude * w * np.cos(w * ts))
     # ||dC/dt|| = ||dmu R c + mu dR c|| <= (|dmu| + mu |w_n|) ||c||: R and dR/w_n are isometries.
@@ -199,8 +202,10 @@ class TvfLaw(Law):
         """
         first = laws[0]
         for law in laws:
-            if (law.p.graph.n, law.leader, law.h) != (first.p.graph.n, first.leader, first.h):
-                raise ValueError("a batch of seed 001 needs one team size, leader and period")
+            mine, theirs = (law.p.graph.n, law.leader, law.h, law.p.rotating), (
+                first.p.graph.n, first.leader, first.h, first.p.rotating)  # fmt: skip
+            if mine != theirs:
+                raise ValueError("a batch of seed 001 needs one team size, leader, period, frame")
         law = cls.__new__(cls)
         law.p, law.h, law.eta, law.epsilon = first.p, first.h, first.eta, first.epsilon
         law.leader, law.constants = first.leader, first.constants
@@ -278,6 +283,8 @@ class TvfLaw(Law):
         # R(theta_n) as each follower heard it, and dR/dt = R(theta_n) [[0, -1], [1, 0]] w_n (10)
         cn, sn, wn = np.cos(heard[:, :, n, 4]), np.sin(heard[:, :, n, 4]), heard[:, :, n, 5]
         cn[:, n], sn[:, n], wn[:, n] = c[:, n], s[:, n], w[:, n]  # the leader knows its own
+        if not self.p.rotating:  # the world frame: R = I, dR/dt = 0
+            cn, sn, wn = np.ones_like(cn), np.zeros_like(sn), np.zeros_like(wn)
         rc = rotated(a["c_bar"], cn, sn)
         drc = np.empty_like(rc)
         drc[..., 0], drc[..., 1] = -rc[..., 1] * wn, rc[..., 0] * wn
@@ -292,9 +299,8 @@ class TvfLaw(Law):
         # alpha_i* of every robot's state at this sample, what Theorem 1's limit is about; the law
         # acts on what it heard, the same without faults, stale under loss or delay (the claims
         # judge the recorded truth: metrics.true_errors)
-        alpha_star_true = formation_targets(
-            a["averaging"], a["c_bar"], mu, alpha, c[:, n, None], s[:, n, None]
-        )
+        turned = (c[:, n, None], s[:, n, None]) if self.p.rotating else (1.0, 0.0)
+        alpha_star_true = formation_targets(a["averaging"], a["c_bar"], mu, alpha, *turned)
         alpha_star_true[:, n] = m
         e_true = alpha - alpha_star_true
         beta, delta = repulsion(alpha, a["d"], a["epsilon"])  # eqs. (20)-(22)

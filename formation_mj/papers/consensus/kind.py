@@ -1,4 +1,4 @@
-"""{{name}} as a formation-mj paper: what the benchmark needs to know of it."""
+"""The example law as a formation-mj paper: what the benchmark needs to know of it."""
 
 import numpy as np
 
@@ -13,11 +13,14 @@ def build(config, robots, period, rng):
     a = np.zeros((robots.n, robots.n))
     for e in config.edges:
         a[e.to - 1, e.source - 1] = e.w
-    return law.Consensus(a, np.array(config.offsets), config.gain)
+    pins = np.zeros(robots.n)
+    pins[[p - 1 for p in config.pins]] = 1.0
+    leader = config.leader.leader() if config.leader is not None else None
+    return law.Consensus(a, np.array(config.offsets), config.gain, pins, leader)
 
 
 KIND = PaperKind(
-    name="{{name}}",
+    name="consensus",
     config=Config,
     build=build,
     signals=metrics.signals,

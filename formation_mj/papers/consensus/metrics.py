@@ -1,4 +1,4 @@
-"""{{name}}'s claim series and metrics, each declared with ``produces``."""
+"""The example law's claim series and metrics, each declared with ``produces``."""
 
 import numpy as np
 
