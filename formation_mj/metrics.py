@@ -6,6 +6,7 @@ paper (a promised time, a tolerance) come from its scenario file's claims, never
 
 import numpy as np
 
+from formation_mj.geometry import closest_on_arcs, front_points, pair_distances
 from formation_mj.kinds import produces
 from formation_mj.recording import RunResult
 
@@ -60,3 +61,44 @@ def common(result: RunResult) -> dict[str, float]:
         "max_acceleration_m_s2": float(result.max_acceleration),
         "max_speed_limit_m_s": float(result.max_speed),
     }
+
+
+def as_unicycle(u: np.ndarray, theta: np.ndarray, ell: float) -> np.ndarray:
+    """(..., 2) (v [m/s], w [rad/s]) of wheeled robots at headings theta whose front point, ell
+    ahead of the axle, moves at the planar velocity u (..., 2): v = e . u, w = n . u / ell, the
+    inverse of eq. (3) of seed 001 (the front-point mapping of ``plants.mobile``)."""
+    c, s = np.cos(theta), np.sin(theta)
+    out = np.empty(u.shape)
+    out[..., 0] = c * u[..., 0] + s * u[..., 1]
+    out[..., 1] = (c * u[..., 1] - s * u[..., 0]) / ell
+    return out
+
+
+def commanded_unicycle(result: RunResult) -> np.ndarray:
+    """(K, N, 2) every robot's command as (v, w): a law that commands a front point's planar
+    velocity (it observes ``positions``) mapped through :func:`as_unicycle`."""
+    cols = result.recording.columns
+    if "positions" not in cols:
+        return cols["commands"]
+    return as_unicycle(cols["commands"], cols["poses"][..., 2], result.spec.robots.front_point)
+
+
+def closest_between_samples(result: RunResult, ell: float) -> np.ndarray:
+    """(K,) the smallest distance of any two robots' points ell ahead of their axles over each
+    period [t_k, t_k+1] [m] (the last row: at the last sample), where samples alone could miss a
+    pass-through. Each robot moves along the arc of a (v, w) held over the period
+    (``geometry.closest_on_arcs``): on the ideal plant the command it was given, which it follows
+    exactly; on MuJoCo the velocity it had at the sample (the physics' own motion within a period
+    leaves that arc by at most a_max h^2 / 2, 0.24 mm for the diff-drive robots at 10 ms)."""
+    cols, h = result.recording.columns, result.period
+    poses = cols["poses"]
+    if result.plant == "ideal":
+        vw = commanded_unicycle(result)
+    elif "positions" in cols:  # measured front-point velocities
+        vw = as_unicycle(cols["velocities"], poses[..., 2], result.spec.robots.front_point)
+    else:
+        vw = cols["velocities"]
+    if poses.shape[1] < 2:
+        return np.full(len(poses), np.inf)
+    last = pair_distances(front_points(poses[-1], ell)[None]).min(axis=1)
+    return np.concatenate([closest_on_arcs(poses, vw, h, ell), last])

@@ -10,7 +10,7 @@ commands the plant got, the demand on its motors), never from the law's own sign
 import numpy as np
 
 from formation_mj.kinds import produces
-from formation_mj.metrics import claim_on, settling
+from formation_mj.metrics import claim_on, closest_between_samples, commanded_unicycle, settling
 
 #: Columns of the comparison: (heading, metric, format).
 COLUMNS = (
@@ -18,7 +18,8 @@ COLUMNS = (
     ("formation (shape) error at the end [m]", "task_formation_error_final_m", ".3g"),
     ("tracking error at the end [m]", "task_tracking_error_final_m", ".3g"),
     ("settling [s]", "task_settling_s", ".3g"),
-    ("closest bodies [m]", "task_min_pair_distance_m", ".3g"),
+    ("closest bodies at the samples [m]", "task_min_pair_distance_m", ".3g"),
+    ("and between them [m]", "task_min_pair_distance_between_m", ".3g"),
     ("effort: integral of sum v^2 [m^2/s]", "task_effort_v", ".3g"),
     ("integral of sum w^2 [rad^2/s]", "task_effort_w", ".3g"),
     ("saturated share", "task_saturated_share", ".3g"),
@@ -35,11 +36,12 @@ def _places(result) -> tuple[np.ndarray, np.ndarray]:
 
 
 @produces("task_place_error", "task_formation_error", "task_tracking_error",
-          "task_min_pair_distance")  # fmt: skip
+          "task_min_pair_distance", "task_min_pair_distance_between")  # fmt: skip
 def signals(result) -> dict[str, np.ndarray]:
     """A task's series, (K,) each [m]: the largest distance of a robot from its place, of the
     shape (places and robots about their centroids), of the centroid from the places' centroid,
-    and the closest pair of robots (axle midpoints, at the samples)."""
+    and the closest pair of robots (axle midpoints) at the samples and over each period
+    (``metrics.closest_between_samples``)."""
     points, places = _places(result)
     gap = points - places
     shape = gap - gap.mean(axis=1, keepdims=True)
@@ -51,26 +53,13 @@ def signals(result) -> dict[str, np.ndarray]:
         "task_formation_error": np.linalg.norm(shape, axis=-1).max(axis=1),
         "task_tracking_error": np.linalg.norm(gap.mean(axis=1), axis=-1),
         "task_min_pair_distance": pairs.min(axis=(1, 2)) if n > 1 else np.full(len(gap), np.inf),
+        "task_min_pair_distance_between": closest_between_samples(result, 0.0),
     }
-
-
-def _unicycle(result) -> np.ndarray:
-    """(K, N, 2) the commands as (v [m/s], w [rad/s]): a law that commands a front point's planar
-    velocity u (it observes ``positions``) maps through v = e . u, w = n . u / l, eq. (3)."""
-    cols, robots = result.recording.columns, result.spec.robots
-    u = cols["commands"]
-    if "positions" not in cols:
-        return u
-    theta = cols["poses"][..., 2]
-    c, s = np.cos(theta), np.sin(theta)
-    out = np.empty(u.shape)
-    out[..., 0] = c * u[..., 0] + s * u[..., 1]
-    out[..., 1] = (c * u[..., 1] - s * u[..., 0]) / robots.front_point
-    return out
 
 
 @produces("task_place_error_final_m", "task_formation_error_final_m",
           "task_tracking_error_final_m", "task_settling_s", "task_min_pair_distance_m",
+          "task_min_pair_distance_between_m",
           "task_effort_v", "task_effort_w", "task_saturated_share", "task_broadcasts")  # fmt: skip
 def metrics(result, series: dict[str, np.ndarray]) -> dict[str, float]:
     """A task's costs: the errors at the end [m], the settling of the place error below its
@@ -80,7 +69,7 @@ def metrics(result, series: dict[str, np.ndarray]) -> dict[str, float]:
     a law without one broadcasts every robot's state every period)."""
     t, h = result.recording.t, result.period
     claim = claim_on(result, "task_place_error")
-    vw = _unicycle(result)
+    vw = commanded_unicycle(result)
     sent = result.counts.get("transmissions")
     ratio = result.recording.columns["demand_ratio"]
     return {
@@ -91,6 +80,7 @@ def metrics(result, series: dict[str, np.ndarray]) -> dict[str, float]:
         if claim
         else float("nan"),
         "task_min_pair_distance_m": float(series["task_min_pair_distance"].min()),
+        "task_min_pair_distance_between_m": float(series["task_min_pair_distance_between"].min()),
         "task_effort_v": float((vw[..., 0] ** 2).sum() * h),
         "task_effort_w": float((vw[..., 1] ** 2).sum() * h),
         "task_saturated_share": float((ratio > 1).mean()) if result.limited else float("nan"),

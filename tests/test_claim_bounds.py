@@ -33,10 +33,11 @@ def test_the_no_collision_bound_does_not_depend_on_the_run_it_judges():
     """Seed 001's allowance is the same for the shipped law and for one without its repulsive
     field (epsilon = 0), whose pairs close faster and nearer (the old allowance grew with the
     closing speed the run showed, so such a run loosened its own bound): without the field,
-    no-collision fails on the ideal plant, and on MuJoCo the bodies touch."""
+    the allowance claim fails on the ideal plant, and on MuJoCo the bodies touch."""
     shipped = spec.load("tvf-quadrifolium")
     unfielded = spec.load("tvf-quadrifolium", ["law.epsilon_factor=0"])
-    for plant, fails in (("ideal", "no-collision"), ("mujoco", "bodies-apart")):
+    allowed = "no-collision-less-sampling-allowance"
+    for plant, fails in (("ideal", allowed), ("mujoco", "bodies-apart")):
         a, b = (judge(run(s, plant, duration=3.0)) for s in (shipped, unfielded))
         assert a.metrics["entry_allowance_m"] == b.metrics["entry_allowance_m"] > 0
         assert b.metrics["min_pair_distance"] < a.metrics["min_pair_distance"]  # nearer passes
@@ -44,6 +45,6 @@ def test_the_no_collision_bound_does_not_depend_on_the_run_it_judges():
             assert b.metrics["entry_closing_speed_m_s"] != a.metrics["entry_closing_speed_m_s"]
         claims = {c.id: c for c in b.claims}
         assert claims[fails].passed is False, plant
-        assert claims["no-collision"].bound == pytest.approx(
+        assert claims[allowed].bound == pytest.approx(
             0.3 - a.metrics["entry_allowance_m"], abs=1e-15
         )

@@ -128,3 +128,26 @@ def test_bench_compares_the_laws_of_a_task_on_each_plant(tmp_path, capsys):
     data = json.loads((out / "report.json").read_text())
     names = {s["scenario"] for s in data["scenarios"]}
     assert names == {f"task-circle-{law}" for law in LAWS}
+
+
+def test_the_closest_approach_between_samples_follows_the_exact_arcs():
+    """geometry.closest_on_arcs against a 20001-point search of the same arcs (which can only
+    find more), to 1e-9 m; and two robots that pass through each other between two samples are
+    found to meet (at the samples alone they are 1 m and 3 m apart)."""
+    from formation_mj.geometry import along_arc, closest_on_arcs
+
+    rng = np.random.default_rng(5)
+    k, n, h, ell = 40, 4, 0.05, 0.1
+    poses = np.concatenate([rng.uniform(-1, 1, (k, n, 2)), rng.uniform(-3, 3, (k, n, 1))], -1)
+    vw = np.concatenate([rng.uniform(-3, 3, (k, n, 1)), rng.uniform(-40, 40, (k, n, 1))], -1)
+    found = closest_on_arcs(poses, vw, h, ell)
+    tau = np.linspace(0.0, h, 20001)
+    i, j = np.triu_indices(n, 1)
+    for row in range(k - 1):
+        pts = along_arc(poses[row][None], vw[row][None], tau[:, None], ell)  # (S, N, 2)
+        brute = np.linalg.norm(pts[:, i] - pts[:, j], axis=-1).min()
+        assert found[row] <= brute + 1e-12 and brute - found[row] < 1e-9
+    # head on at 10 m/s from 1 m apart: they cross at t = 0.05 s, 3 m apart at t = h = 0.2 s
+    crossing = np.array([[[-0.5, 0.0, 0.0], [0.5, 0.0, np.pi]]] * 2)
+    straight = np.array([[[10.0, 0.0], [10.0, 0.0]]] * 2)
+    assert closest_on_arcs(crossing, straight, 0.2)[0] == pytest.approx(0.0, abs=1e-9)

@@ -47,7 +47,11 @@ KIND = PaperKind(
             ("max_command_speed_m_s", "max_command_turn_rate_rad_s"),
         ),
         ("closing speed entering a field [m/s]", ("entry_closing_speed_m_s",)),
-        ("no-collision allowance [m]", ("entry_allowance_m",)),
+        (
+            "closest front points at the samples, between them [m]",
+            ("min_pair_distance", "min_pair_distance_between_m"),
+        ),
+        ("no-collision-less-sampling-allowance's allowance [m]", ("entry_allowance_m",)),
         ("time inside a repulsive field [s]", ("field_active_time_s",)),
     ),
     batched=True,

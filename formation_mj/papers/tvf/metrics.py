@@ -4,16 +4,18 @@ import numpy as np
 
 from formation_mj.geometry import pair_distances
 from formation_mj.kinds import produces
-from formation_mj.metrics import max_or_nan
+from formation_mj.metrics import closest_between_samples, max_or_nan
 from formation_mj.papers.tvf.law import formation_targets, params
 from formation_mj.recording import RunResult
 
 
-@produces("leader_error", "formation_error", "min_pair_distance", "min_axle_distance")
+@produces("leader_error", "formation_error", "min_pair_distance", "min_pair_distance_between",
+          "min_axle_distance")  # fmt: skip
 def signals(result: RunResult) -> dict[str, np.ndarray]:
     """``leader_error`` ||alpha_n - m||, ``formation_error`` (worst follower) ||alpha_i - alpha_i*||,
-    ``min_pair_distance`` of the front points and ``min_axle_distance`` of the axle midpoints (the
-    bodies) [m]."""
+    ``min_pair_distance`` of the front points at the samples and ``min_pair_distance_between``
+    over each period (``metrics.closest_between_samples``: Theorems 3-5 are for all t), and
+    ``min_axle_distance`` of the axle midpoints (the bodies) [m]."""
     cols = result.recording.columns
     leader = result.spec.law.leader - 1
     error = true_errors(result)
@@ -22,6 +24,7 @@ def signals(result: RunResult) -> dict[str, np.ndarray]:
         "leader_error": error[:, leader],
         "formation_error": followers.max(axis=1),
         "min_pair_distance": pair_distances(cols["front_points"]).min(axis=1),
+        "min_pair_distance_between": closest_between_samples(result, result.spec.law.front_point),
         "min_axle_distance": pair_distances(cols["poses"][..., :2]).min(axis=1),
     }
 
@@ -40,10 +43,11 @@ def true_errors(result: RunResult) -> np.ndarray:
     # every recorded sample as a run of one, the law's own arithmetic (to the bit)
     mu = np.array([p.mu(float(tk))[0] for tk in t])[:, None, None]
     rows = len(t)
+    turned = (c[:, n, None], s[:, n, None]) if p.rotating else (1.0, 0.0)  # R(theta_n) or I
     star = formation_targets(
         np.repeat(p.graph.averaging[None], rows, axis=0),
         np.repeat(p.c_bar[None], rows, axis=0),
-        mu, alpha, c[:, n, None], s[:, n, None],
+        mu, alpha, *turned,
     )  # fmt: skip
     star[:, n] = np.array([p.leader(float(tk))[0] for tk in t])
     e = alpha - star
@@ -76,13 +80,14 @@ def entry_allowance(result: RunResult) -> float:
 @produces(
     "leader_error_final_m", "formation_error_final_m", "leader_error_max_after_settling_m",
     "formation_error_max_after_settling_m", "max_error_after_settling", "min_pair_distance",
-    "min_pair_distance_time_s", "entry_closing_speed_m_s", "entry_allowance_m",
+    "min_pair_distance_time_s", "min_pair_distance_between_m", "entry_closing_speed_m_s",
+    "entry_allowance_m",
     "max_command_speed_m_s", "max_command_turn_rate_rad_s", "field_active_time_s",
     "field_activations",
 )  # fmt: skip
 def tracking(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, float]:
-    """Errors after the claims' settling time, the closest pass, the no-collision allowance, the
-    commands and the field's use."""
+    """Errors after the claims' settling time, the closest pass (at the samples and between them),
+    the allowance of no-collision-less-sampling-allowance, the commands and the field's use."""
     t = result.recording.t
     h = result.period
     cols = result.recording.columns
@@ -103,6 +108,7 @@ def tracking(result: RunResult, series: dict[str, np.ndarray]) -> dict[str, floa
         ),
         "min_pair_distance": float(series["min_pair_distance"][k_min]),
         "min_pair_distance_time_s": float(t[k_min]),
+        "min_pair_distance_between_m": float(series["min_pair_distance_between"].min()),
         "entry_closing_speed_m_s": float(closing_speed.max(initial=0.0)),
         "entry_allowance_m": entry_allowance(result),
         "max_command_speed_m_s": float(np.abs(cols["commands"][..., 0]).max()),
