@@ -125,6 +125,7 @@ def cmd_new(args: argparse.Namespace) -> int:
         f"  pip install -e {folder}\n"
         f"  formation-mj list                           # {args.name}-consensus, external\n"
         f"  formation-mj run {args.name}-consensus --plant ideal\n"
+        f"  formation-mj bench --suite task-circle      # beside the papers' laws on a task\n"
         f"  python -m pytest {folder / 'tests'}"
     )
     return 0

@@ -18,6 +18,7 @@ FILES = {
     "metrics.py": "{{name}}/metrics.py",
     "kind.py": "{{name}}/kind.py",
     "scenario.toml.tmpl": "{{name}}/scenarios/{{name}}-consensus.toml",
+    "task.toml.tmpl": "{{name}}/scenarios/{{name}}-task-circle.toml",
     "test.py.tmpl": "tests/test_{{name}}.py",
 }
 EXAMPLE = "consensus"  # the built-in example law's kind, renamed in a new package
