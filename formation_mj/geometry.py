@@ -6,10 +6,10 @@ import numpy as np
 
 
 def front_points(poses: np.ndarray, ell: float) -> np.ndarray:
-    """(N, 2) points l ahead of the axle midpoints of (N, 3) poses along their headings [m]
-    (seed 001, eq. (2))."""
-    th = poses[:, 2]
-    return poses[:, :2] + ell * np.stack([np.cos(th), np.sin(th)], 1)
+    """(..., N, 2) points l ahead of the axle midpoints of (..., N, 3) poses along their headings
+    [m] (seed 001, eq. (2))."""
+    th = poses[..., 2]
+    return poses[..., :2] + ell * np.stack([np.cos(th), np.sin(th)], axis=-1)
 
 
 def pair_distances(points: np.ndarray) -> np.ndarray:

@@ -83,22 +83,34 @@ def commanded_unicycle(result: RunResult) -> np.ndarray:
     return as_unicycle(cols["commands"], cols["poses"][..., 2], result.spec.robots.front_point)
 
 
+#: The suffix of a series judged between samples: a scenario with a claim on one has MuJoCo's
+#: wheeled robots keep every physics step's poses (``runner.build_plant``).
+BETWEEN = "_between"
+
+
 def closest_between_samples(result: RunResult, ell: float) -> np.ndarray:
     """(K,) the smallest distance of any two robots' points ell ahead of their axles over each
     period [t_k, t_k+1] [m] (the last row: at the last sample), where samples alone could miss a
-    pass-through. Each robot moves along the arc of a (v, w) held over the period
-    (``geometry.closest_on_arcs``): on the ideal plant the command it was given, which it follows
-    exactly; on MuJoCo the velocity it had at the sample (the physics' own motion within a period
-    leaves that arc by at most a_max h^2 / 2, 0.24 mm for the diff-drive robots at 10 ms)."""
+    pass-through. The ideal plant: each robot on the exact arc of the command it was given
+    (``geometry.closest_on_arcs``). MuJoCo: the poses of every physics step of the period (the
+    plant's trace, ``between``), where the run kept them; else the arcs of the velocities each
+    robot had at the sample (the physics' own motion within a period leaves that arc by about
+    a_max h^2 / 2, 0.24 mm for the diff-drive robots at 10 ms)."""
     cols, h = result.recording.columns, result.period
     poses = cols["poses"]
+    if poses.shape[1] < 2:
+        return np.full(len(poses), np.inf)
+    at = pair_distances(front_points(poses, ell)).min(axis=1)
+    if result.plant != "ideal" and "between" in cols:  # (K, S, N, 3): steps up to sample k
+        steps = cols["between"][1:]  # the physics steps of [t_k, t_k+1], k < K - 1
+        flat = steps.reshape(-1, *steps.shape[2:])
+        inside = pair_distances(front_points(flat, ell)).min(axis=1)
+        inside = inside.reshape(steps.shape[:2]).min(axis=1)
+        return np.minimum(at, np.concatenate([inside, at[-1:]]))
     if result.plant == "ideal":
         vw = commanded_unicycle(result)
     elif "positions" in cols:  # measured front-point velocities
         vw = as_unicycle(cols["velocities"], poses[..., 2], result.spec.robots.front_point)
     else:
         vw = cols["velocities"]
-    if poses.shape[1] < 2:
-        return np.full(len(poses), np.inf)
-    last = pair_distances(front_points(poses[-1], ell)[None]).min(axis=1)
-    return np.concatenate([closest_on_arcs(poses, vw, h, ell), last])
+    return np.concatenate([closest_on_arcs(poses, vw, h, ell), at[-1:]])

@@ -15,10 +15,13 @@ class PoseObservation:
     Attributes:
         poses: (N, 3) x [m], y [m], theta [rad] of each wheel-axle midpoint.
         velocities: (N, 2) v [m/s] (forward speed of the axle midpoint), w [rad/s] (yaw rate).
+        between: (S, N, 3) the poses at each physics step of the period that ended here, where
+            the MuJoCo plant traces them (ground truth for the metrics, not for the law).
     """
 
     poses: np.ndarray
     velocities: np.ndarray
+    between: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -29,11 +32,13 @@ class PointObservation:
         positions: (N, 2) x [m], y [m] of each controlled point.
         velocities: (N, 2) their velocity in the world frame [m/s].
         poses: (N, 3) axle-midpoint poses of wheeled robots (None for point robots).
+        between: as :class:`PoseObservation`'s, for wheeled robots.
     """
 
     positions: np.ndarray
     velocities: np.ndarray
     poses: np.ndarray | None = None
+    between: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

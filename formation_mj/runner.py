@@ -17,6 +17,7 @@ from formation_mj.catalog import SEED_STREAMS, in_order
 from formation_mj.errors import ConfigError, DivergenceError, ScenarioError
 from formation_mj.faults import Injector
 from formation_mj.kinds import Law, Plant, Progress
+from formation_mj.metrics import BETWEEN
 from formation_mj.observations import columns
 from formation_mj.recording import Recording, RecordingSizeError, RunResult
 from formation_mj.registry import PAPERS
@@ -202,10 +203,13 @@ def build_plant(specs: list[ScenarioSpec], plant: str, states: list, command: st
     first = specs[0]
     team = plants.team(PAPERS[first.law.kind].team)
     period, key = first.run.period(plant), first.run.period_key(plant)
+    # a claim on a series judged between samples (``metrics.BETWEEN``) asks MuJoCo's wheeled
+    # robots for every physics step's poses
+    traced = {"trace": True} if any(c.signal.endswith(BETWEEN) for c in first.claims) else {}
     try:
         if getattr(team, "BATCHED", False):
             return team.build([s.robots for s in specs], plant, period, key, states, command,
-                              rngs, threads)  # fmt: skip
+                              rngs, threads, **traced)  # fmt: skip
         (state,), (own,) = states, rngs
         return team.build(first.robots, plant, period, key, state, command, own)
     except ConfigError as exc:

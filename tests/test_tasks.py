@@ -151,3 +151,24 @@ def test_the_closest_approach_between_samples_follows_the_exact_arcs():
     crossing = np.array([[[-0.5, 0.0, 0.0], [0.5, 0.0, np.pi]]] * 2)
     straight = np.array([[[10.0, 0.0], [10.0, 0.0]]] * 2)
     assert closest_on_arcs(crossing, straight, 0.2)[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_traced_mujoco_period_is_the_same_steps_and_keeps_each_ones_poses():
+    """MuJoCo's wheeled robots stepped one physics step at a time with their poses kept (a claim
+    on a series judged between samples asks for it) give the same bits as the period at once,
+    and the trace's last step is the next sample's pose."""
+    from formation_mj.plants import mobile
+
+    poses = [np.array([[0.0, 0.0, 0.0], [1.0, 0.5, 1.0], [-1.0, 0.3, -2.0]])]
+    plants_ = [mobile.build([spec.load("task-circle-tvf").robots.model_copy(
+        update={"initial_poses": tuple(map(tuple, poses[0])), "jitter": 0.0})], "mujoco", 0.01,
+        "run.control_period", poses, "unicycle", [{}], trace=trace) for trace in (False, True)]  # fmt: skip
+    command = np.array([[[0.3, 0.5], [0.2, -1.0], [0.4, 2.0]]])
+    for _ in range(20):
+        for p in plants_:
+            p.actuate(command)
+            p.advance()
+    plain, traced = (p.observe() for p in plants_)
+    np.testing.assert_array_equal(plain.poses, traced.poses)
+    assert plain.between is None and traced.between.shape == (1, plants_[1].substeps, 3, 3)
+    np.testing.assert_array_equal(traced.between[0, -1], traced.poses[0])

@@ -129,7 +129,7 @@ class FrontPointDrive:
         positions[..., 0] = obs.poses[..., 0] + self.ell * c
         positions[..., 1] = obs.poses[..., 1] + self.ell * s
         velocities[..., 0], velocities[..., 1] = v * c - lw * s, v * s + lw * c
-        return PointObservation(positions, velocities, obs.poses)
+        return PointObservation(positions, velocities, obs.poses, obs.between)
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
         """(R, N, 2) front-point velocities [m/s] -> wheel or unicycle commands; returns ratios."""
@@ -197,9 +197,11 @@ class MujocoDiffDrive(MujocoBatch):
     """
 
     def __init__(self, model: mujoco.MjModel, poses: np.ndarray, period: float, substeps: int,
-                 threads: int = 1) -> None:  # fmt: skip
+                 threads: int = 1, trace: bool = False) -> None:  # fmt: skip
         runs, n = poses.shape[:2]
         self.period, self.substeps = period, substeps
+        # the poses at every physics step of the last period (trace): (R, S, N, 3), or None
+        self._trace = np.repeat(poses[:, None], substeps, axis=1) if trace else None
         self.physics_steps = 0
         ids = mujoco.mjtObj
         self._qpos = np.zeros((n, 7), dtype=int)
@@ -273,7 +275,20 @@ class MujocoDiffDrive(MujocoBatch):
             + 2 * (qy * qz + qw * qx) * v[..., 4]
             + (1 - 2 * (qx * qx + qy * qy)) * v[..., 5]
         )
-        return PoseObservation(poses, velocities)
+        between = None if self._trace is None else self._trace.copy()
+        return PoseObservation(poses, velocities, between)
+
+    def advance(self) -> dict[int, DivergenceError]:
+        """The period: its physics steps at once, or one at a time with each step's poses kept
+        (the trace: the same steps, so the same bits)."""
+        if self._trace is None:
+            return self.steps(self.substeps)
+        failed = {}
+        for k in range(self.substeps):
+            failed.update(self.steps(1))
+            q = self.qpos[:, self._qpos]
+            self._trace[:, k, :, :2], self._trace[:, k, :, 2] = q[..., :2], planar_yaw(q)
+        return failed
 
     def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(..., 2) [left, right] wheel speeds [rad/s] after scaling, and (...) demand/limit
@@ -368,7 +383,7 @@ def _random_poses(r, rng: np.random.Generator, tries: int = 10_000) -> np.ndarra
 
 
 def build(robots: list, plant: str, period: float, period_key: str, poses: list[np.ndarray],
-          command: str, rngs: list[dict], threads: int = 1):  # fmt: skip
+          command: str, rngs: list[dict], threads: int = 1, trace: bool = False):  # fmt: skip
     """The named plant holding R runs, run r's team at ``poses[r]``, taking the law's kind of
     command.
 
@@ -381,6 +396,8 @@ def build(robots: list, plant: str, period: float, period_key: str, poses: list[
             robots these drive the front point, ``robots.front_point`` ahead of the axle).
         rngs: each run's seed tree (unused: these plants have no noise of their own yet).
         threads: the MuJoCo batch's threads.
+        trace: MuJoCo's wheeled robots: keep every physics step's poses (``between`` in the
+            observation), for the closest approach between samples.
 
     Raises:
         ConfigError: the robots cannot take the command, the scene does not compile, or the period
@@ -401,7 +418,10 @@ def build(robots: list, plant: str, period: float, period_key: str, poses: list[
     else:
         model = scene(first.model, first.n, not point)
         substeps = period_ratio(period, model.opt.timestep, period_key)
-        sim = (MujocoPoint if point else MujocoDiffDrive)(model, state, period, substeps, threads)
+        if point:
+            sim = MujocoPoint(model, state, period, substeps, threads)
+        else:
+            sim = MujocoDiffDrive(model, state, period, substeps, threads, trace)
     if command == "velocity" and not point:
         sim = FrontPointDrive(sim, [r.front_point for r in robots])
     return sim
