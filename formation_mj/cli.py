@@ -539,7 +539,9 @@ def parser() -> argparse.ArgumentParser:
     sub.add_parser("list", help="named scenarios, their papers, plants and tags")
     n = sub.add_parser("new", help="write a small working package of a law of one's own")
     n.add_argument("name", help="the paper's name: its package's and its [law] kind's")
-    n.add_argument("--team", choices=["mobile"], default="mobile", help="the robots it drives")
+    n.add_argument(
+        "--team", choices=["mobile", "arms", "track"], default="mobile", help="the robots it drives"
+    )
     n.add_argument("--out", type=_path, default=None, help="its folder (default: ./NAME)")
     c = sub.add_parser("check", help="the registry's invariants on one paper, built-in or external")
     c.add_argument("name", help="the paper's name (the kind of its scenarios' [law] table)")

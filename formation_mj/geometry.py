@@ -12,6 +12,16 @@ def front_points(poses: np.ndarray, ell: float) -> np.ndarray:
     return poses[..., :2] + ell * np.stack([np.cos(th), np.sin(th)], axis=-1)
 
 
+def unicycle_of(u: np.ndarray, c: np.ndarray, s: np.ndarray, ell) -> np.ndarray:
+    """(..., 2) (v [m/s], w [rad/s]) of wheeled robots at headings of cosine c and sine s whose
+    front point, ell ahead of the axle, moves at the planar velocity u (..., 2): A(theta)^-1 u,
+    v = e . u, w = n . u / ell (seed 001, eq. (3); det A = ell, never singular)."""
+    vw = np.empty(u.shape)
+    vw[..., 0] = c * u[..., 0] + s * u[..., 1]
+    vw[..., 1] = (c * u[..., 1] - s * u[..., 0]) / ell
+    return vw
+
+
 def pair_distances(points: np.ndarray) -> np.ndarray:
     """(K, N(N-1)/2) distance of every unordered pair, from (K, N, 2) points [m]."""
     i, j = np.triu_indices(points.shape[1], 1)

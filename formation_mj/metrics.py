@@ -6,7 +6,7 @@ paper (a promised time, a tolerance) come from its scenario file's claims, never
 
 import numpy as np
 
-from formation_mj.geometry import closest_on_arcs, front_points, pair_distances
+from formation_mj.geometry import closest_on_arcs, front_points, pair_distances, unicycle_of
 from formation_mj.kinds import produces
 from formation_mj.recording import RunResult
 
@@ -63,24 +63,16 @@ def common(result: RunResult) -> dict[str, float]:
     }
 
 
-def as_unicycle(u: np.ndarray, theta: np.ndarray, ell: float) -> np.ndarray:
-    """(..., 2) (v [m/s], w [rad/s]) of wheeled robots at headings theta whose front point, ell
-    ahead of the axle, moves at the planar velocity u (..., 2): v = e . u, w = n . u / ell, the
-    inverse of eq. (3) of seed 001 (the front-point mapping of ``plants.mobile``)."""
-    c, s = np.cos(theta), np.sin(theta)
-    out = np.empty(u.shape)
-    out[..., 0] = c * u[..., 0] + s * u[..., 1]
-    out[..., 1] = (c * u[..., 1] - s * u[..., 0]) / ell
-    return out
-
-
 def commanded_unicycle(result: RunResult) -> np.ndarray:
     """(K, N, 2) every robot's command as (v, w): a law that commands a front point's planar
-    velocity (it observes ``positions``) mapped through :func:`as_unicycle`."""
+    velocity (it observes ``positions``) mapped through ``geometry.unicycle_of``."""
     cols = result.recording.columns
     if "positions" not in cols:
         return cols["commands"]
-    return as_unicycle(cols["commands"], cols["poses"][..., 2], result.spec.robots.front_point)
+    theta = cols["poses"][..., 2]
+    return unicycle_of(
+        cols["commands"], np.cos(theta), np.sin(theta), result.spec.robots.front_point
+    )
 
 
 #: The suffix of a series judged between samples: a scenario with a claim on one has MuJoCo's
@@ -95,7 +87,8 @@ def closest_between_samples(result: RunResult, ell: float) -> np.ndarray:
     (``geometry.closest_on_arcs``). MuJoCo: the poses of every physics step of the period (the
     plant's trace, ``between``), where the run kept them; else the arcs of the velocities each
     robot had at the sample (the physics' own motion within a period leaves that arc by about
-    a_max h^2 / 2, 0.24 mm for the diff-drive robots at 10 ms)."""
+    a_max h^2 / 2, 0.24 mm for the diff-drive robots at 10 ms, and a front point by l times the
+    angular acceleration's share more)."""
     cols, h = result.recording.columns, result.period
     poses = cols["poses"]
     if poses.shape[1] < 2:
@@ -110,7 +103,8 @@ def closest_between_samples(result: RunResult, ell: float) -> np.ndarray:
     if result.plant == "ideal":
         vw = commanded_unicycle(result)
     elif "positions" in cols:  # measured front-point velocities
-        vw = as_unicycle(cols["velocities"], poses[..., 2], result.spec.robots.front_point)
+        c, s = np.cos(poses[..., 2]), np.sin(poses[..., 2])
+        vw = unicycle_of(cols["velocities"], c, s, result.spec.robots.front_point)
     else:
         vw = cols["velocities"]
     return np.concatenate([closest_on_arcs(poses, vw, h, ell), at[-1:]])

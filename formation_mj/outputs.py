@@ -210,7 +210,8 @@ def trajectory(outcome: Outcome) -> dict[str, np.ndarray]:
     r = outcome.result
     k = decimation(r)
     cols = {"t": r.recording.t[k]}
-    cols.update({name: v[k] for name, v in r.recording.columns.items()})
+    # every column but the physics steps' trace (ground truth for the metrics, between the rows)
+    cols.update({name: v[k] for name, v in r.recording.columns.items() if name != "between"})
     cols.update({name: v[k] for name, v in outcome.series.items()})
     return cols
 

@@ -203,9 +203,11 @@ def build_plant(specs: list[ScenarioSpec], plant: str, states: list, command: st
     first = specs[0]
     team = plants.team(PAPERS[first.law.kind].team)
     period, key = first.run.period(plant), first.run.period_key(plant)
-    # a claim on a series judged between samples (``metrics.BETWEEN``) asks MuJoCo's wheeled
-    # robots for every physics step's poses
-    traced = {"trace": True} if any(c.signal.endswith(BETWEEN) for c in first.claims) else {}
+    # a task (whose costs include the closest approach between samples) or a claim on a series
+    # judged between samples (``metrics.BETWEEN``) asks MuJoCo's wheeled robots for every
+    # physics step's poses
+    between = first.task is not None or any(c.signal.endswith(BETWEEN) for c in first.claims)
+    traced = {"trace": True} if between else {}
     try:
         if getattr(team, "BATCHED", False):
             return team.build([s.robots for s in specs], plant, period, key, states, command,

@@ -380,20 +380,20 @@ class WeightedEdge(Frozen):
     w: Positive = 1.0
 
 
-def check_edges(edges, n: int, rule=None) -> None:
+def check_edges(edges, n: int, rule=None, key: str = "law.edges") -> None:
     """Endpoints among robots 1..n, no self-loops or duplicates, and a law's own ``rule``: an edge
-    -> None, or (key suffix, message) for an edge the law forbids."""
+    -> None, or (key suffix, message) for an edge the law forbids; errors name ``key``.k."""
     pairs = set()
     for k, e in enumerate(edges):
         for end, v in (("from", e.source), ("to", e.to)):
             if v > n:
-                raise ConfigError(f"law.edges.{k}.{end}", f"robot {v} does not exist (N = {n})")
+                raise ConfigError(f"{key}.{k}.{end}", f"robot {v} does not exist (N = {n})")
         if e.source == e.to:
-            raise ConfigError(f"law.edges.{k}", "self-loop")
+            raise ConfigError(f"{key}.{k}", "self-loop")
         if rule is not None and (bad := rule(e)) is not None:
-            raise ConfigError(f"law.edges.{k}{bad[0]}", bad[1])
+            raise ConfigError(f"{key}.{k}{bad[0]}", bad[1])
         if (e.source, e.to) in pairs:
-            raise ConfigError(f"law.edges.{k}", "duplicate edge")
+            raise ConfigError(f"{key}.{k}", "duplicate edge")
         pairs.add((e.source, e.to))
 
 
@@ -605,21 +605,20 @@ class TaskPath(Frozen):
     amplitude: Positive | None = None
     period: Positive | None = None
 
-    @model_validator(mode="after")
-    def _its_keys(self) -> "TaskPath":
+    def check(self, key: str) -> None:
+        """Its path's keys, and no other path's; errors name ``key`` (where the path sits)."""
         keys = {"orbit": ("speed", "turn_rate"), "quadrifolium": ("amplitude", "period")}
-        for key in keys[self.path]:
-            if getattr(self, key) is None:
-                raise ConfigError(f"task.leader.{key}", f"required for the {self.path}")
+        for name in keys[self.path]:
+            if getattr(self, name) is None:
+                raise ConfigError(f"{key}.{name}", f"required for the {self.path}")
         for other, names in keys.items():
-            for key in names:
-                if other != self.path and getattr(self, key) is not None:
-                    raise ConfigError(f"task.leader.{key}", f"not used by the {self.path}")
+            for name in names:
+                if other != self.path and getattr(self, name) is not None:
+                    raise ConfigError(f"{key}.{name}", f"not used by the {self.path}")
         if self.path == "orbit" and self.turn_rate == 0:
-            raise ConfigError("task.leader.turn_rate", "0 is no orbit")
+            raise ConfigError(f"{key}.turn_rate", "0 is no orbit")
         if self.path == "quadrifolium" and self.start[2] != 0:
-            raise ConfigError("task.leader.start", "the quadrifolium is not turned: heading 0")
-        return self
+            raise ConfigError(f"{key}.start", "the quadrifolium is not turned: heading 0")
 
     def leader(self):
         """The path as a ``leaders`` callable."""
@@ -632,8 +631,8 @@ class TaskPath(Frozen):
 
 class Task(Frozen):
     """A formation task that several laws run on (``scenarios/tasks/``): the same robots, starts,
-    leader, formation, graph and claims meet every law; each law's ``task`` mapping
-    (``kinds.PaperKind.task``) fills in its own ``[law]`` table from it.
+    leader, formation, graph and claims meet every law; each law's mapping (``TASK`` in its
+    config module, ``registry.Registry.task``) fills in its own ``[law]`` table from it.
 
     Attributes:
         name: the task's name in the comparison tables.
@@ -650,21 +649,31 @@ class Task(Frozen):
     edges: tuple[WeightedEdge, ...] = ()
     pins: tuple[Count, ...] = Field(min_length=1)
 
-    def check(self, n: int) -> None:
-        """The formation fits the team; the graph has a spanning tree rooted at the leader."""
+    def check(self, robots: "Robots") -> None:
+        """Wheeled robots (the task judges their axle midpoints), the places fit the team, the
+        leader's path has its keys, every robot is pinned once at most, and the graph has a
+        spanning tree rooted at the leader."""
+        n = robots.n
+        if robots.team != "mobile" or robots.model == "point":
+            raise ConfigError("robots.model", "a task's robots are wheeled (it judges their axles)")
         if len(self.formation) != n:
             raise ConfigError("task.formation", f"{len(self.formation)} places for {n} robots")
-        check_edges(self.edges, n)
+        self.leader.check("task.leader")
+        check_edges(self.edges, n, key="task.edges")
         for k, p in enumerate(self.pins):
             if p > n:
                 raise ConfigError(f"task.pins.{k}", f"robot {p} does not exist (N = {n})")
-        heard, todo = set(), [p - 1 for p in self.pins]
-        while todo:
-            i = todo.pop()
-            if i not in heard:
-                heard.add(i)
-                todo += [e.to - 1 for e in self.edges if e.source - 1 == i]
-        if missing := sorted(set(range(n)) - heard):
+        if len(set(self.pins)) != len(self.pins):
+            raise ConfigError("task.pins", "a robot is pinned twice")
+        import numpy as np  # here: reading a scenario list-wise needs no numerics
+
+        from formation_mj.graph import FormationGraph
+
+        heard = np.zeros((n + 1, n + 1))  # the leader as node n, heard by the pinned robots
+        for e in self.edges:
+            heard[e.to - 1, e.source - 1] = 1.0
+        heard[[p - 1 for p in self.pins], n] = 1.0
+        if missing := FormationGraph(heard, leader=n).unreachable():
             names = ", ".join(f"R{i + 1}" for i in missing)
             raise ConfigError("task.edges", f"no spanning tree rooted at the leader: {names}")
 
@@ -705,7 +714,7 @@ class ScenarioSpec(Frozen):
             mapping = (info.context or {}).get("task")
             if mapping is None:
                 raise ConfigError("law.kind", f"law kind {value.get('kind')!r} takes no task")
-            task.check(robots.n)
+            task.check(robots)
             value = mapping(task, value, robots)  # the law's own table, from the task
         return config.model_validate(value, context=info.context)
 

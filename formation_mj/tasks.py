@@ -9,6 +9,7 @@ commands the plant got, the demand on its motors), never from the law's own sign
 
 import numpy as np
 
+from formation_mj.geometry import pair_distances
 from formation_mj.kinds import produces
 from formation_mj.metrics import claim_on, closest_between_samples, commanded_unicycle, settling
 
@@ -46,13 +47,13 @@ def signals(result) -> dict[str, np.ndarray]:
     gap = points - places
     shape = gap - gap.mean(axis=1, keepdims=True)
     n = points.shape[1]
-    pairs = np.linalg.norm(points[:, :, None] - points[:, None], axis=-1)
-    pairs[:, np.arange(n), np.arange(n)] = np.inf
     return {
         "task_place_error": np.linalg.norm(gap, axis=-1).max(axis=1),
         "task_formation_error": np.linalg.norm(shape, axis=-1).max(axis=1),
         "task_tracking_error": np.linalg.norm(gap.mean(axis=1), axis=-1),
-        "task_min_pair_distance": pairs.min(axis=(1, 2)) if n > 1 else np.full(len(gap), np.inf),
+        "task_min_pair_distance": pair_distances(points).min(axis=1)
+        if n > 1
+        else np.full(len(gap), np.inf),
         "task_min_pair_distance_between": closest_between_samples(result, 0.0),
     }
 
@@ -89,9 +90,14 @@ def metrics(result, series: dict[str, np.ndarray]) -> dict[str, float]:
 
 
 def comparison(outcomes: list) -> list[str]:
-    """The report's section "Laws on shared tasks": per task and plant, one row per law with the
-    claims passed, the task's costs and the wall time; empty where no outcome ran on a task."""
-    on = [o for o in outcomes if o.result.spec.task is not None]
+    """The report's section "Laws on shared tasks": per task and plant, one row per law (its
+    first trial) with the claims passed, the task's costs and the wall time; empty where no
+    outcome ran on a task."""
+    firsts = {}  # a scenario's first trial on each plant (a task's claims judge one start)
+    for o in outcomes:
+        if o.result.spec.task is not None:
+            firsts.setdefault((o.result.spec.name, o.result.plant), o)
+    on = list(firsts.values())
     if not on:
         return []
     lines = [

@@ -19,8 +19,8 @@ def test_new_writes_a_package_and_refuses_bad_names(tmp_path, capsys):
     files = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
     assert files == [
         "mylaw/__init__.py", "mylaw/config.py", "mylaw/kind.py", "mylaw/law.py",
-        "mylaw/metrics.py", "mylaw/scenarios/mylaw-consensus.toml", "pyproject.toml",
-        "tests/test_mylaw.py",
+        "mylaw/metrics.py", "mylaw/scenarios/mylaw-consensus.toml",
+        "mylaw/scenarios/mylaw-task-circle.toml", "pyproject.toml", "tests/test_mylaw.py",
     ]  # fmt: skip
     assert (
         '[project.entry-points."formation_mj.papers"]\nmylaw = "mylaw"'
@@ -147,6 +147,21 @@ def test_a_scaffold_installs_in_a_fresh_environment_and_passes_its_own_tests(tmp
     assert own.returncode == 0, own.stdout[-2000:]
 
 
+@pytest.mark.parametrize(("team", "soft"), [("arms", "law.gain=0.5"), ("track", "law.gain=0.02")])
+def test_new_for_arms_and_for_a_track_runs_and_keeps_every_invariant(plugins, capsys, team, soft):
+    """--team arms (Jacobian-transpose consensus of the end effectors, torques) and --team track
+    (midpoint consensus of sonar robots on the taped circle, phase moves): each package keeps the
+    registry's invariants, its claim passes, and a gain too small fails it."""
+    assert main(["new", "mylaw", "--team", team, "--out", str(plugins / "src")]) == 0
+    (plugins / "src" / "mylaw").rename(plugins / "mylaw")
+    _dist(plugins, "mylaw", {"mylaw": "mylaw"})
+    PAPERS.discover()
+    assert main(["check", "mylaw"]) == 0
+    assert main(["run", "mylaw-consensus", "--plant", "ideal"]) == 0
+    assert main(["run", "mylaw-consensus", "--plant", "ideal", "--set", soft]) == 1
+    assert main(["new", "other", "--team", "legs", "--out", str(plugins / "x")]) == 2
+
+
 def test_check_passes_a_sound_paper_and_names_each_broken_invariant(plugins, capsys):
     """The scaffold keeps every invariant; a law that imports mujoco and a metric it does not
     declare are a line each, naming the module or file, and exit 1."""
@@ -156,7 +171,7 @@ def test_check_passes_a_sound_paper_and_names_each_broken_invariant(plugins, cap
     PAPERS.discover()
     capsys.readouterr()
     assert main(["check", "mylaw"]) == 0
-    assert "1 scenario file(s): every invariant holds" in capsys.readouterr().out
+    assert "2 scenario file(s): every invariant holds" in capsys.readouterr().out
     package = plugins / "mylaw"
     law = package / "law.py"
     law.write_text("import mujoco  # a law that needs the simulator\n" + law.read_text())

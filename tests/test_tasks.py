@@ -48,9 +48,11 @@ def test_every_law_on_a_task_meets_the_same_robots_reference_and_claims(task):
 def _fake(points: np.ndarray, t: np.ndarray, task):
     """A result whose recording holds the given axle midpoints (K, N, 2) only."""
     poses = np.concatenate([points, np.zeros((*points.shape[:2], 1))], axis=-1)
+    still = np.zeros((*points.shape[:2], 2))  # (v, w) = 0 between the samples
     return SimpleNamespace(
-        spec=SimpleNamespace(task=task), recording=SimpleNamespace(t=t, columns={"poses": poses})
-    )
+        spec=SimpleNamespace(task=task), plant="ideal", period=float(t[1] - t[0]),
+        recording=SimpleNamespace(t=t, columns={"poses": poses, "commands": still}),
+    )  # fmt: skip
 
 
 def test_the_task_series_are_zero_at_the_places_and_split_a_shift_from_a_shape():
@@ -64,6 +66,7 @@ def test_the_task_series_are_zero_at_the_places_and_split_a_shift_from_a_shape()
     for name in ("task_place_error", "task_formation_error", "task_tracking_error"):
         np.testing.assert_allclose(at[name], 0.0, atol=1e-12)
     np.testing.assert_allclose(at["task_min_pair_distance"], 1.0, atol=1e-12)  # the square's side
+    np.testing.assert_allclose(at["task_min_pair_distance_between"], 1.0, atol=1e-12)
     d = np.array([0.03, -0.04])
     moved = tasks.signals(_fake(places + d, t, task))
     np.testing.assert_allclose(moved["task_place_error"], 0.05, atol=1e-12)
@@ -92,13 +95,17 @@ def test_a_front_point_laws_offset_is_its_own_price_on_the_task():
         (["task.formation=[[0.5, 0.5]]"], "task.formation"),
         (["task.pins=[7]"], "task.pins.0"),
         (["task.edges=[]"], "task.edges"),
+        (["task.edges.0.to=9"], "task.edges.0.to"),
+        (["task.pins=[1, 1]"], "task.pins"),
+        (["robots.model='point'"], "robots.model"),
         (["task.leader.amplitude=2.0"], "task.leader.amplitude"),
         (["law.kind='circle'"], "law.kind"),
     ],
 )
 def test_a_bad_task_names_the_file_and_key(sets, key, capsys):
     """One line, exit 2, naming the key: a key the task owns restated, places that do not fit, a
-    pin beyond N, no spanning tree, a key of another path, a law that runs on no task."""
+    pin beyond N, no spanning tree, an edge to no robot, a robot pinned twice, robots without
+    axles, a key of another path, a law that runs on no task."""
     args = ["run", "task-circle-consensus", "--duration", "0.1"]
     for s in sets:
         args += ["--set", s]
@@ -110,6 +117,19 @@ def test_a_bad_task_names_the_file_and_key(sets, key, capsys):
 def test_seed_001s_law_refuses_a_task_with_two_pins(capsys):
     assert main(["run", "task-circle-tvf", "--set", "task.pins=[1, 3]", "--duration", "0.1"]) == 2
     assert "task.pins: seed 001's law has one leader robot" in capsys.readouterr().err
+
+
+def test_a_path_names_the_key_where_it_sits():
+    """The path model of a task is also seed 001's law.leader_path and the example law's
+    law.leader: its errors name the key of the table it sits in."""
+    from formation_mj.errors import ConfigError
+    from formation_mj.schema import TaskPath
+
+    orbit = TaskPath(path="orbit", speed=1.0)
+    for key in ("task.leader", "law.leader_path", "law.leader"):
+        with pytest.raises(ConfigError) as err:
+            orbit.check(key)
+        assert err.value.key == f"{key}.turn_rate"
 
 
 def test_bench_compares_the_laws_of_a_task_on_each_plant(tmp_path, capsys):

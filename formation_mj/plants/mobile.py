@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from formation_mj.errors import ConfigError, DivergenceError
+from formation_mj.geometry import unicycle_of
 from formation_mj.observations import PointObservation, PoseObservation
 from formation_mj.plants.base import MujocoBatch, nonfinite_runs, period_ratio, planar_yaw
 from formation_mj.plants.scene import compile_scene, compose
@@ -133,11 +134,7 @@ class FrontPointDrive:
 
     def actuate(self, u: np.ndarray) -> np.ndarray:
         """(R, N, 2) front-point velocities [m/s] -> wheel or unicycle commands; returns ratios."""
-        c, s = self._heading
-        vw = np.empty(u.shape)
-        vw[..., 0] = c * u[..., 0] + s * u[..., 1]
-        vw[..., 1] = (c * u[..., 1] - s * u[..., 0]) / self.ell
-        return self.inner.actuate(vw)
+        return self.inner.actuate(unicycle_of(u, *self._heading, self.ell))
 
     def advance(self) -> dict[int, DivergenceError]:
         """The wheeled plant's period."""

@@ -9,21 +9,39 @@ from pathlib import Path
 
 from formation_mj.errors import FormationError
 
-# The files of a new package: template -> path in the package folder ({{name}} in both replaced).
-FILES = {
+# The files of a new package: template -> path in the package folder ({{name}} in both replaced);
+# a plain name is the built-in example law's module (mobile), a team's folder holds its own.
+COMMON = {
     "pyproject.toml.tmpl": "pyproject.toml",
     "init.py.tmpl": "{{name}}/__init__.py",
-    "config.py": "{{name}}/config.py",
-    "law.py": "{{name}}/law.py",
-    "metrics.py": "{{name}}/metrics.py",
-    "kind.py": "{{name}}/kind.py",
-    "scenario.toml.tmpl": "{{name}}/scenarios/{{name}}-consensus.toml",
-    "task.toml.tmpl": "{{name}}/scenarios/{{name}}-task-circle.toml",
-    "test.py.tmpl": "tests/test_{{name}}.py",
+}
+FILES = {
+    "mobile": {
+        **COMMON,
+        "config.py": "{{name}}/config.py",
+        "law.py": "{{name}}/law.py",
+        "metrics.py": "{{name}}/metrics.py",
+        "kind.py": "{{name}}/kind.py",
+        "scenario.toml.tmpl": "{{name}}/scenarios/{{name}}-consensus.toml",
+        "task.toml.tmpl": "{{name}}/scenarios/{{name}}-task-circle.toml",
+        "test.py.tmpl": "tests/test_{{name}}.py",
+    },
+    **{
+        team: {
+            **COMMON,
+            **{
+                f"{team}/{m}.py.tmpl": f"{{{{name}}}}/{m}.py"
+                for m in ("config", "law", "metrics", "kind")
+            },
+            f"{team}/scenario.toml.tmpl": "{{name}}/scenarios/{{name}}-consensus.toml",
+            f"{team}/test.py.tmpl": "tests/test_{{name}}.py",
+        }
+        for team in ("arms", "track")
+    },
 }
 EXAMPLE = "consensus"  # the built-in example law's kind, renamed in a new package
 NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
-TEAMS = ("mobile",)  # the example law commands planar velocities: points, or wheels' front points
+TEAMS = tuple(FILES)  # mobile: points or wheeled robots' front points; arms: torques; track: phases
 
 
 def write(name: str, folder: Path, team: str = "mobile") -> list[Path]:
@@ -42,13 +60,13 @@ def write(name: str, folder: Path, team: str = "mobile") -> list[Path]:
     if name in PAPERS:
         raise FormationError(f"new: {name!r} is a registered paper's name already")
     if team not in TEAMS:
-        raise FormationError(f"new: --team {team}: the example law drives {', '.join(TEAMS)}")
+        raise FormationError(f"new: --team {team}: one of {', '.join(TEAMS)}")
     if folder.exists():
         raise FormationError(f"new: --out {folder} exists already: name a new folder")
     here = Path(__file__).parent
     example = here.parent / "papers" / "consensus"
     written = []
-    for template, target in FILES.items():
+    for template, target in FILES[team].items():
         path = folder / target.replace("{{name}}", name)
         path.parent.mkdir(parents=True, exist_ok=True)
         if template.endswith(".tmpl"):

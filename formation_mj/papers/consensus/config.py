@@ -34,6 +34,8 @@ class Config(LawConfig):
         check_edges(self.edges, robots.n)
         if bool(self.pins) != (self.leader is not None):
             raise ConfigError("law.pins", "pins and a leader go together: give both or neither")
+        if self.leader is not None:
+            self.leader.check("law.leader")
         for k, p in enumerate(self.pins):
             if p > robots.n:
                 raise ConfigError(f"law.pins.{k}", f"robot {p} does not exist (N = {robots.n})")

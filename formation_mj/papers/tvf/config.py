@@ -101,6 +101,8 @@ class TvfConfig(LawConfig):
                 raise ConfigError("law.leader_offset", "only with law.leader_path")
         elif quadrifolium != (None, None):
             raise ConfigError("law.leader_path", "give it or the quadrifolium keys, not both")
+        else:
+            self.leader_path.check("law.leader_path")
         if self.leader > n:
             raise ConfigError("law.leader", f"robot {self.leader} does not exist (N = {n})")
         check_edges(
@@ -141,7 +143,8 @@ def task(task: Task, law: dict, robots: Robots) -> dict:
     """The task as this law's table: its one pinned robot leads, tracking the task's path moved
     to its place (m(t) = p_0(t) + c_n); every other edge j -> i carries c_ji = c_i - c_j, in the
     world frame, and mu(t) = 1 (a task's formation neither turns nor breathes); the file gives
-    the gains, the front point and d."""
+    the gains, the front point and d. The edges into the leader and the edges' weights w are
+    dropped: (23) has the leader hear no one, and (7) averages its neighbours uniformly."""
     for key in ("leader", "edges", "quadrifolium_amplitude", "quadrifolium_period",
                 "leader_path", "leader_offset", "formation_frame", "mu_amplitude"):  # fmt: skip
         if key in law:
