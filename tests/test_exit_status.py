@@ -10,7 +10,7 @@ from formation_mj import batch, runner, sweep
 from formation_mj.cli import main
 from formation_mj.errors import DivergenceError
 
-LENGTH = "0.1"  # seed 001's windows open at 30 s: its two whole-run claims are judged, two are n/a
+LENGTH = "0.1"  # seed 001's windows open at 30 s: its three whole-run claims are judged, two n/a
 
 # A built-in suite of two scenarios, each on the ideal plant: tvf-quadrifolium as shipped, and the
 # same with a claim no run can keep (two axles 100 m apart in a formation of metres).
@@ -58,7 +58,7 @@ def test_run_bench_and_sweep_agree_on_kept_and_broken_claims(suite, capsys):
         assert codes == dict.fromkeys(codes, expected), name
     report = json.loads((suite / "bench-exit-kept" / "report.json").read_text())
     claims = report["scenarios"][0]["runs"][0]["claims"]
-    assert [c["passed"] for c in claims] == [None, None, True, True]
+    assert [c["passed"] for c in claims] == [None, None, True, True, True]
 
 
 def test_bad_input_exits_2_from_each(suite, capsys):
