@@ -51,7 +51,7 @@ def commands(name: str, out) -> dict[str, list[str]]:
 
 
 def test_run_bench_and_sweep_agree_on_kept_and_broken_claims(suite, capsys):
-    """The scenario whose judged claims pass exits 0 from all three, though half its claims are
+    """The scenario whose judged claims pass exits 0 from all three, though two of its claims are
     n/a; the one with a failing claim exits 1 from all three."""
     for name, expected in (("exit-kept", 0), ("exit-broken", 1)):
         codes = {cmd: main(argv) for cmd, argv in commands(name, suite).items()}
