@@ -70,6 +70,12 @@ def test_a_scaffold_on_the_path_is_listed_run_and_swept(plugins, capsys):
     bench = ["bench", "--suite", "mylaw", "--out", str(plugins / "b"), "--no-figures"]
     assert main([*bench, "--duration", "4"]) == 0  # its tag is a suite
     assert "mylaw-consensus" in (plugins / "b" / "report.md").read_text()
+    # and on the shared task, beside the papers' laws, in the comparison
+    task = ["bench", "--suite", "task-circle", "--out", str(plugins / "t"), "--no-figures"]
+    assert main([*task, "--duration", "1", "--no-batch-benchmark"]) in (0, 1)
+    compared = (plugins / "t" / "report.md").read_text().split("## Laws on shared tasks")[1]
+    for law in ("mylaw", "tvf", "observer", "consensus"):
+        assert f"| {law} | `" in compared, law
 
 
 def test_clashing_and_broken_plugins_are_one_line_and_break_nothing_else(plugins, capsys):
