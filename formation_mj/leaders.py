@@ -107,7 +107,10 @@ class Circle:
 
     def path(self, ts: np.ndarray) -> np.ndarray:
         """(K, 2) p(t) at times ts [s]."""
-        return np.array([self(t)[0] for t in ts]).reshape(-1, 2)
+        x, y, th0 = self.start
+        th, r = th0 + self.turn_rate * np.asarray(ts), self.speed / self.turn_rate
+        return np.column_stack([x + r * (np.sin(th) - math.sin(th0)),
+                                y + r * (math.cos(th0) - np.cos(th))])  # fmt: skip
 
 
 @dataclass(frozen=True)

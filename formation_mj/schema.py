@@ -649,6 +649,19 @@ class Task(Frozen):
     edges: tuple[WeightedEdge, ...] = ()
     pins: tuple[Count, ...] = Field(min_length=1)
 
+    def fill(self, law: dict, values: dict, also: tuple[str, ...] = ()) -> dict:
+        """A law's ``[law]`` table: the file's keys and ``values``, the keys the task states (so
+        that a task is stated once); a file that gives one of them, or one of ``also`` (keys the
+        task's values replace), is refused naming ``law.KEY``."""
+        for key in (*values, *also):
+            if key in law:
+                raise ConfigError(f"law.{key}", "stated by the task ([task]): give it there")
+        return {**law, **values}
+
+    def edge_tables(self) -> list[dict]:
+        """The graph's edges as ``[law]`` tables take them (``from``, ``to``, ``w``)."""
+        return [{"from": e.source, "to": e.to, "w": e.w} for e in self.edges]
+
     def check(self, robots: "Robots") -> None:
         """Wheeled robots (the task judges their axle midpoints), the places fit the team, the
         leader's path has its keys, every robot is pinned once at most, and the graph has a

@@ -43,12 +43,9 @@ class Config(LawConfig):
 
 def task(task: Task, law: dict, robots: Robots) -> dict:
     """The task's places, graph, pins and leader as this law's table; the file gives the gain."""
-    for key in ("offsets", "edges", "pins", "leader"):
-        if key in law:
-            raise ConfigError(f"law.{key}", "stated by the task ([task]): give it there")
-    edges = [{"from": e.source, "to": e.to, "w": e.w} for e in task.edges]
-    return {**law, "offsets": [list(c) for c in task.formation], "edges": edges,
-            "pins": list(task.pins), "leader": task.leader.model_dump()}  # fmt: skip
+    return task.fill(law, {"offsets": [list(c) for c in task.formation],
+                           "edges": task.edge_tables(), "pins": list(task.pins),
+                           "leader": task.leader.model_dump()})  # fmt: skip
 
 
 CONFIG = Config

@@ -190,9 +190,6 @@ def task(task: Task, law: dict, robots: Robots) -> dict:
     """The task as this law's table: the task's graph as a ``custom`` topology with its pins, the
     places about their centroid as the offsets (3.6), and the leader moved to that centroid (the
     law's virtual leader is the formation's centre); the file gives the gains."""
-    for key in ("topology", "edges", "pins", "offsets", "leader", "edge_weight", "pin_weight"):
-        if key in law:
-            raise ConfigError(f"law.{key}", "stated by the task ([task]): give it there")
     places = np.array(task.formation, dtype=float)
     centre = places.mean(axis=0)
     path = task.leader
@@ -202,14 +199,9 @@ def task(task: Task, law: dict, robots: Robots) -> dict:
     else:
         leader = {"path": "quadrifolium", "size": path.amplitude, "period": path.period}
     leader["start"] = [x + centre[0], y + centre[1], heading]
-    return {
-        **law,
-        "topology": "custom",
-        "edges": [{"from": e.source, "to": e.to, "w": e.w} for e in task.edges],
-        "pins": list(task.pins),
-        "offsets": (places - centre).tolist(),
-        "leader": leader,
-    }
+    values = {"topology": "custom", "edges": task.edge_tables(), "pins": list(task.pins),
+              "offsets": (places - centre).tolist(), "leader": leader}  # fmt: skip
+    return task.fill(law, values, also=("edge_weight", "pin_weight"))
 
 
 def unreachable(a: np.ndarray, b: np.ndarray) -> list[int]:

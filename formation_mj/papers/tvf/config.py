@@ -145,10 +145,6 @@ def task(task: Task, law: dict, robots: Robots) -> dict:
     world frame, and mu(t) = 1 (a task's formation neither turns nor breathes); the file gives
     the gains, the front point and d. The edges into the leader and the edges' weights w are
     dropped: (23) has the leader hear no one, and (7) averages its neighbours uniformly."""
-    for key in ("leader", "edges", "quadrifolium_amplitude", "quadrifolium_period",
-                "leader_path", "leader_offset", "formation_frame", "mu_amplitude"):  # fmt: skip
-        if key in law:
-            raise ConfigError(f"law.{key}", "stated by the task ([task]): give it there")
     if len(task.pins) != 1:
         raise ConfigError("task.pins", "seed 001's law has one leader robot: pin exactly one")
     (lead,) = task.pins
@@ -162,9 +158,10 @@ def task(task: Task, law: dict, robots: Robots) -> dict:
     ]  # fmt: skip
     if "front_point" not in law and robots.front_point is not None:  # the task's steered point
         law = {**law, "front_point": robots.front_point}
-    return {**law, "leader": lead, "edges": edges, "leader_path": task.leader.model_dump(),
-            "leader_offset": list(places[lead - 1]), "formation_frame": "world",
-            "mu_amplitude": 0.0}  # fmt: skip
+    values = {"leader": lead, "edges": edges, "leader_path": task.leader.model_dump(),
+              "leader_offset": list(places[lead - 1]), "formation_frame": "world",
+              "mu_amplitude": 0.0}  # fmt: skip
+    return task.fill(law, values, also=("quadrifolium_amplitude", "quadrifolium_period"))
 
 
 CONFIG = TvfConfig
