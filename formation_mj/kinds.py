@@ -181,6 +181,10 @@ class PaperKind:
             plants hold R runs (``plants.mobile``, ``plants.track``) and that has no loop of its
             own is ``batch.run``'s; a law without ``stack`` runs there one run at a time
             (``EachRun``).
+        hypotheses: ``(spec, initial state) -> list of str``: why a point of the scenario's
+            ``[domain]`` breaks the theorem's hypotheses that its ``[law]`` table's own checks
+            cannot see (a start near a singular posture, robots that start too close); empty
+            where it is inside; None: the generic checks alone (``domain.hypotheses``).
     """
 
     name: str
@@ -198,6 +202,7 @@ class PaperKind:
     report_tables: Callable[[list[list[Outcome]]], list[str]] | None = None
     sweep_report: Callable[[list[dict], dict, Path], list[str]] | None = None
     batched: bool = False
+    hypotheses: Callable[[Any, Any], list[str]] | None = None
 
     @property
     def team(self) -> Literal["mobile", "arms", "track"]:

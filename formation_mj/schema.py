@@ -691,6 +691,96 @@ class Task(Frozen):
             raise ConfigError("task.edges", f"no spanning tree rooted at the leader: {names}")
 
 
+# A domain variable's key: a --set path whose ``*`` segments span every row of a list (each robot).
+DOMAIN_KEY = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.([A-Za-z_][A-Za-z0-9_]*|[0-9]+|\*))*$")
+
+
+class Variable(Frozen):
+    """One input a paper's theorem quantifies over, as a range of scenario values.
+
+    Attributes:
+        name: its name in tables and in ``falsify.json``.
+        key: the scenario key it sets, as ``--set`` names it; a ``*`` segment spans every row of
+            the list there (``robots.initial_poses.*.0``: every robot's x), each a variable of its
+            own. ``robots.initial_poses`` of a team placed at random spans the poses its seed draws.
+        low, high: the range, in the key's unit (with ``offset``: around the shipped value).
+        distribution: ``uniform``, or ``log-uniform`` (a positive range, uniform in its log).
+        offset: the range is added to the shipped value (a neighbourhood of the paper's start).
+        source: where the range comes from: ``paper: ...`` (its text) or ``choice: ...`` (this
+            file's, and why).
+    """
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z_][A-Za-z0-9_-]*$")]
+    key: Annotated[str, Field(pattern=DOMAIN_KEY.pattern)]
+    low: Finite
+    high: Finite
+    distribution: Literal["uniform", "log-uniform"] = "uniform"
+    offset: bool = False
+    source: Annotated[str, Field(pattern=r"^(paper|choice): \S")]
+
+    def check(self, k: int) -> None:
+        """A range that holds points, and the shipped value among them where it is the origin."""
+        key = f"domain.variables.{k}"
+        if self.low >= self.high:
+            raise ConfigError(f"{key}.high", f"empty range [{self.low:g}, {self.high:g}]")
+        if self.offset and not self.low <= 0 <= self.high:
+            raise ConfigError(f"{key}.low", "an offset range must hold 0 (the shipped value)")
+        if self.distribution == "log-uniform" and (self.offset or self.low <= 0):
+            raise ConfigError(f"{key}.distribution", "log-uniform needs a positive range")
+
+
+class Region(Frozen):
+    """Where a domain's robots may start: positions within an annulus about a centre.
+
+    Attributes:
+        center: its centre [m]; radius_min, radius_max: its radii [m].
+    """
+
+    center: Vec2 = (0.0, 0.0)
+    radius_min: NonNegative = 0.0
+    radius_max: Positive
+
+    @model_validator(mode="after")
+    def _annulus(self) -> "Region":
+        if self.radius_min >= self.radius_max:
+            raise ConfigError("domain.within.radius_min", "must be below radius_max")
+        return self
+
+
+class Domain(Frozen):
+    """The set a paper's promise is stated over: the starts, gains, paths and disturbances its
+    theorem's hypotheses allow (``domain.py`` draws and searches it; the paper's own check of its
+    hypotheses is its ``PaperKind.hypotheses``).
+
+    Attributes:
+        variables: the inputs, each a range of one scenario key.
+        claims: the headline promises (claim ids) that hold for all of it: ``falsify``'s default.
+        why: the theorem's quantifier, in the paper's words.
+        min_separation: starts whose robots' positions are closer [m] are outside (bodies that
+            start inside each other; the scale of the team's own bodies).
+        within: starts whose robots' positions leave this annulus are outside.
+        fragility: bench's ensemble of runs a relative 1e-9 around the shipped point (``run
+            --fragility K``): how many.
+    """
+
+    variables: tuple[Variable, ...] = Field(min_length=1)
+    claims: tuple[str, ...] = ()
+    why: str = ""
+    min_separation: NonNegative = 0.0
+    within: Region | None = None
+    fragility: Annotated[int, Strict(), Field(ge=2, le=256)] = 4
+
+    @model_validator(mode="after")
+    def _variables(self) -> "Domain":
+        names = set()
+        for k, v in enumerate(self.variables):
+            v.check(k)
+            if v.name in names:
+                raise ConfigError(f"domain.variables.{k}.name", f"{v.name!r} is named twice")
+            names.add(v.name)
+        return self
+
+
 class ScenarioSpec(Frozen):
     """A named scenario, validated and frozen.
 
@@ -712,6 +802,7 @@ class ScenarioSpec(Frozen):
     claims: tuple[Claim, ...] = ()
     published: tuple[Published, ...] = ()
     degradation: Degradation | None = None
+    domain: Domain | None = None
     source: str = Field(default="", exclude=True)
 
     @field_validator("law", mode="wrap")
@@ -758,4 +849,9 @@ class ScenarioSpec(Frozen):
                 raise ConfigError(
                     f"claims.{k}.after", "settling time is not before the end of the run"
                 )
+        if self.domain is not None:
+            ids = [c.id for c in self.claims]
+            for k, claim in enumerate(self.domain.claims):
+                if claim not in ids:
+                    raise ConfigError(f"domain.claims.{k}", f"no claim {claim!r} in this file")
         return self

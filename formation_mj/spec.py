@@ -4,6 +4,7 @@ The ``[law]`` table is validated by the model of the paper its ``kind`` names (t
 Every error names the file and the dotted key, so the CLI can print one line and exit 2.
 """
 
+import math
 import tomllib
 from typing import Any
 
@@ -14,8 +15,13 @@ from formation_mj.errors import ConfigError, ScenarioError
 from formation_mj.registry import PAPERS
 from formation_mj.schema import ScenarioSpec
 
+# A team is placed one way: setting one placement of [robots] sets the other aside (a domain's
+# point, or --set robots.initial_poses=[...], places a team its file places at random).
+PLACEMENTS = {"robots.initial_poses": "random", "robots.random": "initial_poses"}
+
 __all__ = [
-    "ScenarioSpec", "builtin_names", "load", "parse_override", "read_tables", "resolve", "to_dict",
+    "ScenarioSpec", "builtin_names", "check_keys", "expand", "inline", "load", "parse_override",
+    "read_tables", "resolve", "tables", "to_dict",
 ]  # fmt: skip
 
 
@@ -51,6 +57,8 @@ def _apply(raw: dict, key: str, value: Any, source: str) -> None:
         node[int(last)] = value
     else:
         node[last] = value
+        if key in PLACEMENTS:
+            node.pop(PLACEMENTS[key], None)
 
 
 def _paper_of(raw: dict, source: str, overridden: dict[str, str]):
@@ -94,6 +102,12 @@ def load(
         spec = ScenarioSpec.model_validate(raw, context=context)
     except ValidationError as exc:
         raise _scenario_error(exc, source, overridden) from None
+    spec = spec.model_copy(update={"source": source})
+    if spec.domain is not None:
+        try:
+            check_keys(spec)
+        except ScenarioError as exc:
+            raise _named(exc, overridden) from None
     if study and spec.degradation is not None:
         d = spec.degradation
         for value in d.values:  # a key or value the scenario refuses is the table's fault
@@ -105,7 +119,7 @@ def load(
                 table = "degradation.key" if no_such else "degradation.values"
                 error = ScenarioError(source, table, f"{d.key} = {value}: {exc.key}: {exc.message}")
                 raise _named(error, overridden) from None
-    return spec.model_copy(update={"source": source})
+    return spec
 
 
 def _scenario_error(exc: ValidationError, source: str, overridden: dict[str, str]) -> ScenarioError:
@@ -140,3 +154,78 @@ def _named(error: ScenarioError, overridden: dict[str, str]) -> ScenarioError:
 def to_dict(spec: ScenarioSpec) -> dict:
     """JSON-ready dict of a spec (as it ran, overrides applied)."""
     return spec.model_dump(mode="json", by_alias=True)
+
+
+def expand(tree: dict, key: str) -> list[tuple[tuple, int]]:
+    """The concrete paths a domain key names in a scenario's tables, each with the length of its
+    prefix up to the first ``*`` (the whole path where it has none).
+
+    Raises:
+        ConfigError: the key names nothing there, or a table rather than a number.
+    """
+    parts = key.split(".")
+    found: list[tuple[tuple, int]] = []
+
+    def walk(node, depth: int, path: tuple, prefix: int | None) -> None:
+        if depth == len(parts):
+            if isinstance(node, bool) or not isinstance(node, int | float):
+                raise ConfigError(".".join(map(str, path)), "is not a number")
+            found.append((path, len(path) if prefix is None else prefix))
+            return
+        part = parts[depth]
+        if part == "*":
+            if not isinstance(node, list) or not node:
+                raise ConfigError(".".join(map(str, path)), "is not a list to span with *")
+            for i, child in enumerate(node):
+                walk(child, depth + 1, (*path, i), len(path) if prefix is None else prefix)
+        elif isinstance(node, list) and part.isdigit() and int(part) < len(node):
+            walk(node[int(part)], depth + 1, (*path, int(part)), prefix)
+        elif isinstance(node, dict) and node.get(part) is not None:
+            walk(node[part], depth + 1, (*path, part), prefix)
+        else:
+            raise ConfigError(".".join(map(str, (*path, part))), "names nothing in the scenario")
+
+    walk(tree, 0, (), None)
+    return found
+
+
+def tables(spec: ScenarioSpec, rows=None) -> dict:
+    """The scenario's tables as ``--set`` names them; a team placed at random gets the rows it
+    draws as ``robots.initial_poses`` (``rows``; placeholders where None, for the keys alone)."""
+    tree = to_dict(spec)
+    robots = tree["robots"]
+    if robots.get("initial_poses") is None and robots.get("random") is not None:
+        n = robots["random"]["count"]
+        robots["initial_poses"] = (
+            [[0.0, 0.0, 0.0]] * n if rows is None else [list(map(float, r)) for r in rows]
+        )
+    return tree
+
+
+def check_keys(spec: ScenarioSpec) -> None:
+    """Every domain key names numbers of the scenario.
+
+    Raises:
+        ScenarioError: naming ``domain.variables.K.key``.
+    """
+    tree = tables(spec)
+    for k, v in enumerate(spec.domain.variables):
+        try:
+            expand(tree, v.key)
+        except ConfigError as exc:
+            raise ScenarioError(
+                spec.source, f"domain.variables.{k}.key", f"{v.key}: {exc.key} {exc.message}"
+            ) from None
+
+
+def inline(value) -> str:
+    """A value as ``--set`` reads it (TOML): exact floats (repr), nested lists."""
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(inline(v) for v in value) + "]"
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise TypeError(f"not a number: {value!r}")
+    if isinstance(value, int):
+        return str(value)
+    return repr(float(value)) if math.isfinite(value) else ("inf" if value > 0 else "-inf")
+
+

@@ -4,7 +4,7 @@ import numpy as np
 
 from formation_mj.geometry import front_points
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.circle import metrics
+from formation_mj.papers.circle import hypotheses, metrics
 from formation_mj.papers.circle.config import CircleConfig
 from formation_mj.papers.circle.law import CircleFormation, CircleParams, label_anonymous
 from formation_mj.papers.circle.report import tables
@@ -61,5 +61,6 @@ KIND = PaperKind(
         ),
     ),
     report_tables=tables,
+    hypotheses=hypotheses.check,
     batched=True,
 )

@@ -1,0 +1,242 @@
+"""A scenario's ``[domain]``: the set its paper's promise is stated over, as a box of scenario
+values that points are drawn from, searched in and perturbed about.
+
+A point is a value for every element of the domain (a variable whose key has ``*`` segments is one
+element per row it spans). It becomes ``--set`` overrides (:meth:`Space.overrides`), so a point runs
+wherever a sweep's job runs, and a file written from it replays the same bits. A point is inside the
+domain when its values are in their ranges, the scenario validates with them (the paper's config
+checks its gains), the robots start ``min_separation`` apart, and the paper's own check of its
+theorem's hypotheses (``PaperKind.hypotheses``) finds nothing: a point outside is never a
+counterexample.
+"""
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from formation_mj import plants
+from formation_mj import spec as spec_mod
+from formation_mj.errors import FormationError, ScenarioError
+from formation_mj.registry import PAPERS
+from formation_mj.runner import seed_streams
+from formation_mj.schema import ScenarioSpec
+from formation_mj.spec import check_keys, expand, inline, tables
+
+# Draws of a sample that may fall outside the hypotheses before the domain is called empty.
+TRIES = 1000
+# The relative size of a fragility member's move about the shipped point.
+FRAGILITY = 1e-9
+
+
+@dataclass(frozen=True)
+class Element:
+    """One number of a domain point.
+
+    Attributes:
+        variable: the index of its variable in ``[domain].variables``.
+        name: ``name`` or ``name[i]`` (i: the rows its ``*`` segments span, 0-based).
+        path: where it sits in the scenario's tables (``spec.to_dict``'s keys and indices).
+        prefix: the length of the path up to its first ``*`` (the list set whole), or the path's.
+        integer: the scenario holds an integer there.
+    """
+
+    variable: int
+    name: str
+    path: tuple
+    prefix: int
+    integer: bool
+
+
+class Space:
+    """A scenario's domain as a box: its elements, their ranges and shipped values, and the
+    check that a point is inside.
+
+    Args:
+        spec: the scenario (with the overrides the command was given).
+        overrides: those overrides (``--set``), which every point's run repeats.
+        seed: the root seed of the runs (a team placed at random: its shipped rows are this
+            seed's draw).
+
+    Raises:
+        ScenarioError: the scenario has no domain, a key names nothing, or the shipped point is
+            outside its ranges (naming ``domain.variables.K``).
+    """
+
+    def __init__(self, spec: ScenarioSpec, overrides: tuple[str, ...] = (),
+                 seed: int | None = None) -> None:  # fmt: skip
+        if spec.domain is None:
+            raise ScenarioError(spec.source, "domain", "this scenario declares no [domain]")
+        self.spec, self.overrides_given = spec, tuple(overrides)
+        self.seed = spec.run.seed if seed is None else seed
+        self.team = plants.team(PAPERS[spec.law.kind].team)
+        drawn = None
+        if spec.robots.random is not None:
+            drawn = self.team.initial_state(spec.robots, seed_streams(self.seed))
+        self.tree = tables(spec, drawn)
+        elements, low, high, log, base = [], [], [], [], []
+        check_keys(spec)
+        for k, v in enumerate(spec.domain.variables):
+            paths = expand(self.tree, v.key)
+            for path, prefix in paths:
+                value = _at(self.tree, path)
+                rows = [p for p, part in zip(path, v.key.split("."), strict=True) if part == "*"]
+                name = v.name + "".join(f"[{i}]" for i in rows)
+                elements.append(Element(k, name, path, prefix, isinstance(value, int)))
+                lo, hi = (value + v.low, value + v.high) if v.offset else (v.low, v.high)
+                if not lo <= value <= hi:
+                    raise ScenarioError(
+                        spec.source, f"domain.variables.{k}",
+                        f"the shipped {'.'.join(map(str, path))} = {value:g} is outside "
+                        f"[{lo:g}, {hi:g}]",
+                    )  # fmt: skip
+                low.append(lo)
+                high.append(hi)
+                log.append(v.distribution == "log-uniform")
+                base.append(float(value))
+        self.elements = tuple(elements)
+        self.low, self.high = np.array(low), np.array(high)
+        self.log, self.shipped = np.array(log, dtype=bool), np.array(base)
+
+    @property
+    def names(self) -> list[str]:
+        """Every element's name, in point order."""
+        return [e.name for e in self.elements]
+
+    def values(self, unit: np.ndarray) -> np.ndarray:
+        """A point of the unit cube -> its values (log-uniform elements uniform in their log);
+        integer elements rounded."""
+        u = np.clip(np.asarray(unit, dtype=float), 0.0, 1.0)
+        lin = self.low + u * (self.high - self.low)
+        with np.errstate(all="ignore"):  # the log of a linear element's range: not used
+            logs = np.exp(np.log(self.low) + u * (np.log(self.high) - np.log(self.low)))
+        x = np.where(self.log, logs, lin)
+        ints = np.array([e.integer for e in self.elements], dtype=bool)
+        return np.where(ints, np.round(x), x)
+
+    def unit(self, values: np.ndarray) -> np.ndarray:
+        """Values -> their point of the unit cube (the inverse of :meth:`values`)."""
+        x = np.asarray(values, dtype=float)
+        lin = (x - self.low) / (self.high - self.low)
+        with np.errstate(all="ignore"):
+            logs = (np.log(x) - np.log(self.low)) / (np.log(self.high) - np.log(self.low))
+        return np.where(self.log, logs, lin)
+
+    def overrides(self, values: np.ndarray) -> tuple[str, ...]:
+        """The ``--set`` overrides that run the point (after the command's own): a list spanned
+        by ``*`` is set whole (the rows a random team drew place it there instead)."""
+        tree = copy.deepcopy(self.tree)
+        for e, x in zip(self.elements, values, strict=True):
+            _put(tree, e.path, int(x) if e.integer else float(x))
+        out: dict[tuple, str] = {}
+        for e in self.elements:
+            head = e.path[: e.prefix]
+            out[head] = f"{'.'.join(map(str, head))}={inline(_at(tree, head))}"
+        return (*self.overrides_given, *out.values())
+
+    def load(self, values: np.ndarray) -> ScenarioSpec:
+        """The scenario at a point (validated as a file with those overrides would be).
+
+        Raises:
+            ScenarioError: the scenario refuses a value (a gain its paper's check rejects).
+        """
+        return spec_mod.load(self.spec.source, self.overrides(values), study=False)
+
+    def violations(self, values: np.ndarray) -> list[str]:
+        """Why a point is outside the domain (empty: inside): a value out of its range, a value
+        the scenario refuses, robots that start closer than ``min_separation``, and the paper's
+        own hypotheses (``PaperKind.hypotheses(spec, initial state)``)."""
+        x = np.asarray(values, dtype=float)
+        out = [
+            f"{e.name} = {v:g} outside [{lo:g}, {hi:g}]"
+            for e, v, lo, hi in zip(self.elements, x, self.low, self.high, strict=True)
+            if not lo - 1e-12 * abs(lo) <= v <= hi + 1e-12 * abs(hi)
+        ]
+        if out:
+            return out
+        try:
+            s = self.load(x)
+        except ScenarioError as exc:
+            return [f"the scenario refuses it: {exc.key}: {exc.message}"]
+        return hypotheses(s, self.team, self.seed)
+
+    def sample(self, rng: np.random.Generator, n: int) -> list[np.ndarray]:
+        """``n`` points drawn from the domain's distribution: each element uniform (or
+        log-uniform) over its range, points outside the hypotheses drawn again (so the
+        distribution is that one restricted to the domain).
+
+        Raises:
+            FormationError: the hypotheses reject ``TRIES`` draws in a row.
+        """
+        points = []
+        while len(points) < n:
+            points.append(self.inside(lambda: rng.uniform(size=len(self.elements))))
+        return points
+
+    def inside(self, draw) -> np.ndarray:
+        """The values of the first unit-cube point ``draw()`` gives that is inside.
+
+        Raises:
+            FormationError: none of ``TRIES`` draws is.
+        """
+        why: list[str] = []
+        for _ in range(TRIES):
+            values = self.values(draw())
+            if not (why := self.violations(values)):
+                return values
+        raise FormationError(
+            f"{self.spec.source}: domain: {TRIES} draws in a row are outside its hypotheses "
+            f"(the last: {why[0]}): the domain is (nearly) empty"
+        )
+
+    def perturbed(self, rng: np.random.Generator, k: int, relative: float = FRAGILITY):
+        """``k`` points each moved from the shipped one by a relative ``relative`` per element
+        (uniform in [-relative, relative]; an integer element and a zero stay as shipped)."""
+        ints = np.array([e.integer for e in self.elements], dtype=bool)
+        return [
+            np.where(ints, self.shipped, self.shipped * (1 + relative * rng.uniform(-1, 1, ints.size)))
+            for _ in range(k)
+        ]
+
+
+def hypotheses(spec: ScenarioSpec, team, seed: int) -> list[str]:
+    """Why a scenario's start breaks its domain's hypotheses: robots closer than
+    ``min_separation`` or outside ``within``, and its paper's own check."""
+    state = team.initial_state(spec.robots, seed_streams(seed))
+    out = []
+    gap = spec.domain.min_separation
+    if gap > 0 and spec.robots.team == "mobile":
+        xy = np.asarray(state)[:, :2]
+        d = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))
+        d[np.diag_indices(len(xy))] = np.inf
+        if (closest := d.min()) < gap:
+            i, j = np.unravel_index(d.argmin(), d.shape)
+            out.append(f"R{i + 1} and R{j + 1} start {closest:.4g} m apart, below "
+                       f"domain.min_separation = {gap:g} m")  # fmt: skip
+    region = spec.domain.within
+    if region is not None and spec.robots.team == "mobile":
+        r = np.hypot(*(np.asarray(state)[:, :2] - np.array(region.center)).T)
+        for i in np.flatnonzero((r < region.radius_min) | (r > region.radius_max)):
+            out.append(f"R{i + 1} starts {r[i]:.4g} m from {tuple(region.center)}, outside "
+                       f"domain.within [{region.radius_min:g}, {region.radius_max:g}] m")  # fmt: skip
+    check = PAPERS[spec.law.kind].hypotheses
+    if check is not None:
+        out += list(check(spec, state))
+    return out
+
+
+def shipped_violations(spec: ScenarioSpec, seed: int | None = None) -> list[str]:
+    """Why the shipped scenario is not a point of its own domain (empty: it is)."""
+    space = Space(spec, seed=seed)
+    return space.violations(space.shipped)
+
+
+def _at(tree, path: tuple):
+    for p in path:
+        tree = tree[p]
+    return tree
+
+
+def _put(tree, path: tuple, value) -> None:
+    _at(tree, path[:-1])[path[-1]] = value
