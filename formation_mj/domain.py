@@ -11,7 +11,6 @@ counterexample.
 """
 
 import copy
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -195,7 +194,9 @@ class Space:
         (uniform in [-relative, relative]; an integer element and a zero stay as shipped)."""
         ints = np.array([e.integer for e in self.elements], dtype=bool)
         return [
-            np.where(ints, self.shipped, self.shipped * (1 + relative * rng.uniform(-1, 1, ints.size)))
+            np.where(
+                ints, self.shipped, self.shipped * (1 + relative * rng.uniform(-1, 1, ints.size))
+            )
             for _ in range(k)
         ]
 

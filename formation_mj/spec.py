@@ -227,5 +227,3 @@ def inline(value) -> str:
     if isinstance(value, int):
         return str(value)
     return repr(float(value)) if math.isfinite(value) else ("inf" if value > 0 else "-inf")
-
-

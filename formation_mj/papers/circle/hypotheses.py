@@ -13,4 +13,6 @@ def check(spec, poses: np.ndarray) -> list[str]:
     if spec.robots.model != "point" and spec.robots.front_point is not None:
         points = front_points(np.asarray(poses), spec.robots.front_point)
     r = np.hypot(*(points - np.array(spec.law.target)).T)
-    return [f"R{i + 1} starts at p_0: §II.B labels it by no direction" for i in np.flatnonzero(r == 0)]
+    return [
+        f"R{i + 1} starts at p_0: §II.B labels it by no direction" for i in np.flatnonzero(r == 0)
+    ]
