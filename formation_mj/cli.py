@@ -81,16 +81,21 @@ class SweepProgress:
 
 
 def claims_table(outcome: "Outcome") -> str:
-    """Plain-text table of a run's claims."""
-    rows = [("claim", "result", "measured", "bound", "margin", "source")]
+    """Plain-text table of a run's claims (with their robustness where an ensemble judged them)."""
+    from formation_mj.fragility import label
+
+    marked = any(c.robustness is not None for c in outcome.claims)
+    rows = [("claim", "result", "measured", "bound", "margin", *("robustness",) * marked, "source")]
     for c in outcome.claims:
         result = {True: "PASS", False: "FAIL", None: "n/a"}[c.passed]
         rows.append(
-            (c.id, result, f"{c.measured:.4g}", f"{c.bound:.4g}", f"{c.margin:+.4g}", c.source)
-        )
-    widths = [max(len(r[k]) for r in rows) for k in range(5)]
+            (c.id, result, f"{c.measured:.4g}", f"{c.bound:.4g}", f"{c.margin:+.4g}",
+             *(label(c) or "n/a",) * marked, c.source)
+        )  # fmt: skip
+    cols = len(rows[0]) - 1
+    widths = [max(len(r[k]) for r in rows) for k in range(cols)]
     return "\n".join(
-        "  ".join(cell.ljust(w) for cell, w in zip(r[:5], widths, strict=True)) + "  " + r[5]
+        "  ".join(cell.ljust(w) for cell, w in zip(r[:cols], widths, strict=True)) + "  " + r[-1]
         for r in rows
     )
 
@@ -169,6 +174,8 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
+    if args.fragility and s.domain is None:
+        raise ScenarioError(s.source, "domain", "--fragility moves a [domain]'s point: none here")
     if args.seed is not None and not runner.seed_draws(s):
         print(
             f"formation-mj: warning: --seed {args.seed} changes nothing: {s.name} draws nothing "
@@ -183,6 +190,8 @@ def cmd_run(args: argparse.Namespace) -> int:
         progress=Progress(f"{s.name} [{args.plant}]"),
     )
     outcome = judge(result)
+    if args.fragility:  # K members a relative 1e-9 about the point as run
+        outcome = _fragile(outcome, s, args.set, args.plant, args.fragility, args.duration)
     if args.out is not None:
         with outputs.staged(args.out) as folder:
             outputs.write_run(outcome, folder, figures=not args.no_figures)
@@ -208,6 +217,16 @@ def cmd_run(args: argparse.Namespace) -> int:
         if any(math.isfinite(v) for v in values):
             print(f"{label}: " + ", ".join("n/a" if math.isnan(v) else f"{v:.4g}" for v in values))
     return 0 if outcome.passed else 1
+
+
+def _fragile(outcome: "Outcome", s: "spec.ScenarioSpec", overrides, plant: str, k: int,
+             duration: float | None, workers: int | None = None) -> "Outcome":  # fmt: skip
+    """The outcome with each claim's robustness over ``k`` members about its point."""
+    from formation_mj import domain, fragility, sweep
+
+    space = domain.Space(s, tuple(overrides), outcome.result.seed)
+    rows = fragility.ensemble(space, plant, k, duration, workers or sweep.default_workers())
+    return fragility.judged(outcome, rows)
 
 
 def _bench_one(jobs: list[tuple[str, str, float | None, int]]) -> "list[Outcome | dict]":
@@ -361,6 +380,117 @@ def cmd_bench(args: argparse.Namespace) -> int:
         )  # fmt: skip
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
+
+
+def cmd_falsify(args: argparse.Namespace) -> int:
+    """Search a scenario's domain for a point where a claim fails; exit 1 when one is found."""
+    from formation_mj import domain, evaluate, falsify, outputs, spec, sweep
+
+    s = spec.load(args.scenario, args.set)
+    _check_run_args(s, args)
+    if s.domain is None:
+        raise ScenarioError(s.source, "domain", "this scenario declares no [domain] to search")
+    ids = [c.id for c in s.claims]
+    claims = args.claim or list(s.domain.claims) or ids
+    for c in claims:
+        if c not in ids:
+            raise ScenarioError(
+                "--claim", c, f"no such claim in {s.name} (known: {', '.join(ids)})"
+            )
+    if args.resume and args.out is None:
+        raise ScenarioError("--resume", "", "needs the --out of the interrupted falsify")
+    optimizers = list(dict.fromkeys(args.optimizer or ["cma"]))
+    space = domain.Space(s, tuple(args.set))
+    if why := space.violations(space.shipped):
+        raise ScenarioError(s.source, "domain", f"the shipped point is outside it: {why[0]}")
+    workers = args.workers or sweep.default_workers()
+    what = {k: v for k, v in spec.to_dict(s).items() if k not in sweep.DESCRIPTION}
+    plan = evaluate.json_safe({
+        "plant": args.plant, "claims": claims, "optimizers": optimizers, "budget": args.budget,
+        "seed": args.seed, "population": args.population, "duration": args.duration,
+        "overrides": list(args.set), "spec": what,
+    })  # fmt: skip
+    work = outputs.work_folder(args.out) if args.out is not None else None
+    ray = args.ray or args.ray_address is not None
+    backend = (
+        sweep.RayRunner(workers, args.ray_address) if ray else sweep.Pool(sweep._chunk, workers)
+    )
+    start = time.perf_counter()
+    with backend:
+        journal = sweep.Journal(work, plan, args.resume) if work is not None else None
+        finder = falsify.Falsifier(
+            space, args.plant, args.duration, workers, backend, args.population,
+            done=journal.rows if journal else None, on_row=journal.add if journal else None,
+            progress=lambda line: print(line, flush=True),
+        )  # fmt: skip
+        searches = []
+        try:
+            for claim in claims:
+                for optimizer in optimizers:
+                    searches.append(finder.search(claim, optimizer, args.budget, args.seed))
+        except KeyboardInterrupt:
+            kept = journal.kept() if journal else 0
+            where = (f"{kept} runs kept in {journal.folder}; continue with --resume" if journal
+                     else "no --out, nothing kept")  # fmt: skip
+            print(f"formation-mj: interrupted: {where}", file=sys.stderr)
+            return 130
+        finally:
+            if journal:
+                journal.close()
+    wall = time.perf_counter() - start
+    print(f"{s.name} on {args.plant}: {finder.used} runs in {wall:.1f} s wall")
+    print(falsify_table(searches))
+    if journal is not None:
+        folder = journal.folder
+        record = {"scenario": s.name, **plan, "elements": space.names,
+                  "low": space.low.tolist(), "high": space.high.tolist(),
+                  "shipped": space.shipped.tolist(),
+                  "searches": [x.as_dict() for x in searches]}  # fmt: skip
+        (folder / "falsify.json").write_text(
+            json.dumps(evaluate.json_safe(record), indent=1) + "\n"
+        )
+        if not args.no_figures:
+            falsify.draw_search(searches, folder / "search.png")
+        found = next((x for x in searches if x.found is not None), None)
+        if found is not None:
+            _replay(space, found, args, folder)
+        outputs.install(folder, args.out)
+    return 1 if any(x.found is not None for x in searches) else 0
+
+
+def _replay(space, found, args: argparse.Namespace, folder: Path) -> None:
+    """``counterexample.toml`` and its run's files: the file replayed, and checked to give the
+    search's margin bit for bit."""
+    from formation_mj import falsify, outputs, runner, spec
+    from formation_mj.evaluate import judge
+
+    point = found.points[found.found]
+    path = folder / "counterexample.toml"
+    path.write_text(falsify.counterexample(space, point), encoding="utf-8")
+    outcome = judge(runner.run(spec.load(str(path)), args.plant, duration=args.duration))
+    again = falsify.margin_of(
+        {"error": None, "job": 0, "claims": [c.as_dict() for c in outcome.claims]}, found.claim
+    )
+    if not (again == point["margin"] or (math.isnan(again) and math.isnan(point["margin"]))):
+        raise FormationError(
+            f"counterexample.toml replays {found.claim} with margin {again!r}, not the search's "
+            f"{point['margin']!r}"
+        )
+    outputs.write_run(outcome, folder, figures=not args.no_figures)
+
+
+def falsify_table(searches: list) -> str:
+    """Plain-text table of a falsify's searches: runs to falsify, or the smallest margin."""
+    lines = [f"{'claim':26s} {'optimizer':9s} {'runs':>6s}  result"]
+    for x in searches:
+        if x.found is not None:
+            p = x.points[x.found]
+            what = "diverged" if p["error"] else f"margin {p['margin']:+.4g}"
+            result = f"falsified in {x.found + 1} runs ({what})"
+        else:
+            result = f"not falsified in {x.runs} runs (smallest margin {x.best['margin']:+.4g})"
+        lines.append(f"{x.claim:26s} {x.optimizer:9s} {x.runs:6d}  {result}")
+    return "\n".join(lines)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -562,6 +692,11 @@ def parser() -> argparse.ArgumentParser:
     r.add_argument("--rerun", type=_path, metavar="FILE.rrd", help="write a rerun recording")
     r.add_argument("--no-figures", action="store_true", help="write the numbers, draw nothing")
     r.add_argument("--rerun-spawn", action="store_true", help="open the rerun viewer")
+    r.add_argument(
+        "--fragility", type=_count(2, 256), default=None, metavar="K",
+        help="judge each verdict on K runs a relative 1e-9 about the point ([domain]): robust or "
+        "fragile k/K",
+    )  # fmt: skip
     b = sub.add_parser(
         "bench", help="run a suite headless on every plant; write a report", **judged
     )
@@ -608,7 +743,51 @@ def parser() -> argparse.ArgumentParser:
         metavar="ADDRESS",
         help="run as Ray tasks on the Ray cluster at ADDRESS (host:port; implies --ray)",
     )
+    f = sub.add_parser(
+        "falsify", help="search a scenario's [domain] for a point where a claim fails",
+        epilog=FALSIFY_STATUS, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )  # fmt: skip
+    f.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
+    f.add_argument("--plant", choices=["ideal", "mujoco"], default="ideal")
+    f.add_argument(
+        "--claim",
+        action="append",
+        default=[],
+        metavar="ID",
+        help="a claim to falsify (repeat; default: the domain's headline claims)",
+    )
+    f.add_argument("--budget", type=_count(1, 1_000_000), default=200, help="runs per search")
+    f.add_argument(
+        "--optimizer",
+        action="append",
+        choices=["cma", "random"],
+        default=None,
+        help="cma (default) or random (the baseline); repeat for both",
+    )
+    f.add_argument("--population", type=_count(2, 4096), default=16, help="runs per generation")
+    f.add_argument("--seed", type=SEED, default=0, help="the search's seed")
+    f.add_argument("--duration", type=_duration, default=None, help="simulated seconds")
+    f.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")
+    f.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    f.add_argument(
+        "--out",
+        type=_path,
+        help="folder for counterexample.toml, falsify.json, "
+        "search.png and the counterexample's run",
+    )
+    f.add_argument("--no-figures", action="store_true", help="write the numbers, draw nothing")
+    f.add_argument("--resume", action="store_true", help="finish the falsify kept for --out")
+    f.add_argument("--ray", action="store_true", help="run as Ray tasks on --workers CPUs here")
+    f.add_argument("--ray-address", type=_address, metavar="ADDRESS",
+                   help="run as Ray tasks on the Ray cluster at ADDRESS (implies --ray)")  # fmt: skip
     return p
+
+
+FALSIFY_STATUS = """exit status (falsify):
+  0    not falsified within the budget
+  1    falsified: a run inside the domain failed a claim (or diverged)
+  2    bad input: one line naming the file and key; nothing is written
+  130  interrupted (Ctrl-C); --out keeps the finished runs for --resume"""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -618,7 +797,7 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exc:  # usage errors (one line, status 2) and --help (status 0)
         return int(exc.code or 0)
     commands = {"list": cmd_list, "new": cmd_new, "check": cmd_check, "run": cmd_run,
-                "bench": cmd_bench, "sweep": cmd_sweep}  # fmt: skip
+                "bench": cmd_bench, "sweep": cmd_sweep, "falsify": cmd_falsify}  # fmt: skip
     try:
         return commands[args.command](args)
     except DivergenceError as exc:  # the law or the plant broke down: a result, not bad input

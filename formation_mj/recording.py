@@ -166,6 +166,9 @@ class ClaimResult:
         source: the paper's result behind it.
         check: the kind of check (``below_after`` ...).
         after: the settling time of the check [s].
+        robustness: where a fragility ensemble judged it (``fragility.mark``): ``mark``
+            (``robust`` or ``fragile k/K``), ``members`` K, ``disagree`` k, and the members'
+            ``margin_min`` and ``margin_max``; None where none did.
     """
 
     id: str
@@ -176,10 +179,14 @@ class ClaimResult:
     source: str
     check: str
     after: float
+    robustness: dict | None = None
 
     def as_dict(self) -> dict:
-        """JSON-ready dict."""
-        return asdict(self)
+        """JSON-ready dict (``robustness`` only where an ensemble judged the claim)."""
+        out = asdict(self)
+        if self.robustness is None:
+            del out["robustness"]
+        return out
 
 
 @dataclass

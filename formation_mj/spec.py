@@ -21,7 +21,7 @@ PLACEMENTS = {"robots.initial_poses": "random", "robots.random": "initial_poses"
 
 __all__ = [
     "ScenarioSpec", "builtin_names", "check_keys", "expand", "inline", "load", "parse_override",
-    "read_tables", "resolve", "tables", "to_dict",
+    "raw", "read_tables", "resolve", "tables", "to_dict",
 ]  # fmt: skip
 
 
@@ -61,6 +61,25 @@ def _apply(raw: dict, key: str, value: Any, source: str) -> None:
             node.pop(PLACEMENTS[key], None)
 
 
+def raw(name_or_path: str, overrides: tuple[str, ...] | list[str] = ()) -> dict:
+    """A scenario's tables as read (``extends`` merged) with the overrides applied, unvalidated:
+    what a file that states the scenario whole holds (``falsify``'s counterexample)."""
+    return _read(name_or_path, overrides)[1]
+
+
+def _read(name_or_path: str, overrides) -> tuple[str, dict, dict[str, str]]:
+    """(source, the tables with the overrides applied, key -> the override that set it)."""
+    path = resolve(name_or_path)
+    source = str(path)
+    tables = read_tables(path, ())
+    overridden: dict[str, str] = {}
+    for text in overrides:
+        key, value = parse_override(text)
+        _apply(tables, key, value, f"{source} (--set {text})")
+        overridden[key] = text
+    return source, tables, overridden
+
+
 def _paper_of(raw: dict, source: str, overridden: dict[str, str]):
     """The ``[law]`` model of the registered paper that ``law.kind`` names."""
     law = raw.get("law")
@@ -88,14 +107,7 @@ def load(
     Raises:
         ScenarioError: naming the file (and ``--set`` when an override is at fault) and the key.
     """
-    path = resolve(name_or_path)
-    source = str(path)
-    raw = read_tables(path, ())
-    overridden: dict[str, str] = {}
-    for text in overrides:
-        key, value = parse_override(text)
-        _apply(raw, key, value, f"{source} (--set {text})")
-        overridden[key] = text
+    source, raw, overridden = _read(name_or_path, overrides)
     config = _paper_of(raw, source, overridden)
     context = {"config": config, "task": PAPERS.task(raw["law"]["kind"])}
     try:

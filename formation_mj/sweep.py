@@ -341,62 +341,100 @@ def parallel(
     if workers <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    context = multiprocessing.get_context("spawn")
-    todo = collections.deque(enumerate(items))  # (index, item) not yet given to a worker
-    pool: list[_Worker] = []
-    died: dict[int, str] = {}  # item index -> how its first worker died
-    finished: dict[int, tuple[bool, Any]] = {}  # ordered: (ok, value) waiting for earlier items
-    first = 0
-    try:
-        while todo and len(pool) < min(workers, len(items)):
-            pool.append(_Worker(context, fn, todo.popleft()))
-        while any(w.task is not None for w in pool):
-            ready = set(wait([w.conn for w in pool] + [w.process.sentinel for w in pool]))
-            for w in [w for w in pool if w.conn in ready or w.process.sentinel in ready]:
-                task, reply = w.task, w.reply()
-                if reply is not None and task is not None:  # a result (its worker may die next)
-                    w.task = None
-                    if todo and w.process.sentinel not in ready:  # fed before the result goes on
-                        w.give(todo.popleft())
-                elif reply is None:  # the worker died: its item goes to a fresh one, or is lost
-                    how = w.reap()
-                    pool.remove(w)
-                    if task is None:  # idle: a fresh one starts when there is work for it
+    with Pool(fn, workers) as pool:
+        yield from pool.map(fn, items, ordered, on_death)
+
+
+class Pool:
+    """Spawned worker processes that run ``fn`` and outlive one :meth:`map` (a falsifier's
+    generations reuse them: a spawned worker's imports cost seconds); a ``backend`` of
+    :func:`parallel` and :func:`execute`, as a started :class:`RayRunner` is."""
+
+    def __init__(self, fn: Callable, workers: int) -> None:
+        self.fn, self.workers = fn, workers
+        self.context = multiprocessing.get_context("spawn")
+        self.pool: list[_Worker] = []
+
+    def __enter__(self) -> "Pool":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Let the idle workers go (a worker waiting for work exits) and wait for them."""
+        for w in self.pool:
+            w.conn.close()
+        for w in self.pool:
+            w.reap()
+        self.pool = []
+
+    def map(self, fn: Callable, items: list, ordered: bool = True,
+            on_death: Callable[[Any, str], Any] | None = None) -> Iterator:  # fmt: skip
+        """``fn`` (the pool's own) over ``items``, as :func:`parallel` describes."""
+        if fn is not self.fn:
+            raise ValueError("a Pool runs the function it was made for")
+        if self.workers <= 1 or (len(items) <= 1 and not self.pool):
+            yield from map(fn, items)
+            return
+        context, pool = self.context, self.pool
+        todo = collections.deque(enumerate(items))  # (index, item) not yet given to a worker
+        died: dict[int, str] = {}  # item index -> how its first worker died
+        finished: dict[int, tuple[bool, Any]] = {}  # ordered: (ok, value) waiting for earlier items
+        first = 0
+        try:
+            for w in pool:  # the idle workers of an earlier map first
+                if todo:
+                    w.give(todo.popleft())
+            while todo and len(pool) < min(self.workers, len(items)):
+                pool.append(_Worker(context, fn, todo.popleft()))
+            while any(w.task is not None for w in pool):
+                busy = [w for w in pool if w.task is not None]
+                ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+                for w in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
+                    task, reply = w.task, w.reply()
+                    if reply is not None and task is not None:  # a result (its worker may die next)
+                        w.task = None
+                        if (
+                            todo and w.process.sentinel not in ready
+                        ):  # fed before the result goes on
+                            w.give(todo.popleft())
+                    elif reply is None:  # the worker died: its item goes to a fresh one, or is lost
+                        how = w.reap()
+                        pool.remove(w)
+                        k, item = task
+                        if k not in died:
+                            died[k] = how
+                            pool.append(_Worker(context, fn, task))
+                            continue
+                        why = (
+                            f"its worker process died ({died[k]}), and again on a retry in a fresh "
+                            f"one ({how})"
+                        )
+                        if on_death is None:
+                            raise FormationError(f"{reprlib.repr(item)}: {why}")
+                        reply = (True, on_death(item, why))
                         if todo:
                             pool.append(_Worker(context, fn, todo.popleft()))
+                    if task is None:
                         continue
-                    k, item = task
-                    if k not in died:
-                        died[k] = how
-                        pool.append(_Worker(context, fn, task))
+                    if not ordered:
+                        yield _value(reply)
                         continue
-                    why = (
-                        f"its worker process died ({died[k]}), and again on a retry in a fresh "
-                        f"one ({how})"
-                    )
-                    if on_death is None:
-                        raise FormationError(f"{reprlib.repr(item)}: {why}")
-                    reply = (True, on_death(item, why))
-                    if todo:
-                        pool.append(_Worker(context, fn, todo.popleft()))
-                if task is None:
-                    continue
-                if not ordered:
-                    yield _value(reply)
-                    continue
-                finished[task[0]] = reply
-                while first in finished:
-                    yield _value(finished.pop(first))
-                    first += 1
-    except BaseException:
-        for w in pool:
-            w.process.terminate()
-        raise
-    finally:
-        for w in pool:
-            w.conn.close()  # a worker waiting for work exits
-        for w in pool:
+                    finished[task[0]] = reply
+                    while first in finished:
+                        yield _value(finished.pop(first))
+                        first += 1
+        except BaseException:
+            for w in pool:
+                w.process.terminate()
+            for w in pool:
+                w.reap()
+            self.pool = []
+            raise
+        for w in [w for w in pool if not w.process.is_alive()]:  # died idle: reaped now
             w.reap()
+            pool.remove(w)
 
 
 def _value(reply: tuple[bool, Any]) -> Any:
