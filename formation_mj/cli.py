@@ -503,7 +503,7 @@ class _Parser(argparse.ArgumentParser):
 def sweep_table(summary: list[dict]) -> str:
     """Plain-text table of a sweep's pass rates and worst cases, and of the runs that failed."""
     lines = [
-        f"{'grid point':28s} {'claim':22s} {'pass':>9s}  {'worst measured':>14s} "
+        f"{'grid point':28s} {'claim':22s} {'pass':>9s}  {'95 % CI':>13s}  {'worst measured':>14s} "
         f"{'bound':>9s} {'margin':>10s}  seed"
     ]
     failed = {}
@@ -520,8 +520,10 @@ def sweep_table(summary: list[dict]) -> str:
             "n/a" if row[k] is None else format(row[k], f)
             for k, f in (("worst_measured", "14.4g"), ("worst_margin", "+10.3g"))
         )
+        lo, hi = row["interval"]
         lines.append(
             f"{point:28s} {row['claim']:22s} {row['passed']:>4d}/{row['runs']:<4d}  "
+            f"{f'[{lo:.3f}, {hi:.3f}]':>13s}  "
             f"{measured:>14s} {row['bound']:9.4g} {margin:>10s}  {row['worst_seed']}"
         )
     for point, row in failed.items():
@@ -545,7 +547,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         if text.partition("=")[0].strip() == "run.trials":
             flag = "--grid" if text in args.grid else "--set"
             raise ScenarioError(flag, text, "run.trials is bench's; a sweep runs --seeds")
-    if args.seeds > 1 and not args.grid and not runner.seed_draws(s):
+    if (args.seeds or 8) > 1 and not args.grid and not runner.seed_draws(s) and not _drawn(args):
         raise ScenarioError(
             "--seeds",
             "",
@@ -553,28 +555,38 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"disturbance): {args.seeds} seeds would be {args.seeds} copies of one run",
         )
     workers = args.workers or sweep.default_workers()
-    seeds = list(range(args.seed_start, args.seed_start + args.seeds))
-    jobs, plan = sweep.plan(
-        args.scenario, args.plant, seeds, tuple(args.set), args.grid, args.duration
-    )
+    drawn = _domain_sweep(s, args)  # a domain's draws, or None
+    if drawn is None:
+        seeds = list(range(args.seed_start, args.seed_start + (args.seeds or 8)))
+        jobs, plan = sweep.plan(
+            args.scenario, args.plant, seeds, tuple(args.set), args.grid, args.duration
+        )
+    else:
+        _, plan, rounds = drawn
+        jobs = []
     if args.out is not None:
         work = outputs.work_folder(args.out)
     ray = args.ray or args.ray_address is not None
+    local = sweep.Pool(sweep._chunk, workers) if drawn is not None else contextlib.nullcontext()
     # Ray starts (or is reached) before the work folder is made: a failure there writes nothing
-    with sweep.RayRunner(workers, args.ray_address) if ray else contextlib.nullcontext() as backend:
+    with sweep.RayRunner(workers, args.ray_address) if ray else local as backend:
         journal = None
         if args.out is not None:
             journal = sweep.Journal(work, plan, args.resume)
         start = time.perf_counter()
         try:
-            rows = sweep.execute(
-                jobs,
-                workers,
-                done=journal.rows if journal else None,
-                on_row=journal.add if journal else None,
-                progress=SweepProgress(f"sweep {s.name} [{args.plant}]"),
-                backend=backend,
-            )
+            progress = SweepProgress(f"sweep {s.name} [{args.plant}]")
+            done = journal.rows if journal else {}
+            if drawn is None:
+                rows = sweep.execute(jobs, workers, done, journal.add if journal else None,
+                                     progress, backend)  # fmt: skip
+            else:  # in rounds: Wald's test stops as soon as it decides
+                rows = []
+                while (more := rounds(rows)) is not None:
+                    jobs += more
+                    rows = sweep.execute(jobs, workers, done, journal.add if journal else None,
+                                         progress, backend)  # fmt: skip
+                    done = {r["job"]: r for r in rows}
         except KeyboardInterrupt:
             kept = journal.kept() if journal else 0
             where = (
@@ -588,27 +600,137 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             if journal:
                 journal.close()
     wall = time.perf_counter() - start
-    summary = sweep.summarize(rows)
+    pooled = None if drawn is None else f"(domain, {len(rows)} points)"
+    summary = sweep.summarize(rows, pooled)
     table = sweep_table(summary)
-    on = f"Ray ({backend.cpus} CPUs)" if backend else f"{workers} workers"
+    if drawn is not None:
+        table += "\n" + "\n".join(domain_verdicts(rows, plan))
+    on = f"Ray ({backend.cpus} CPUs)" if ray else f"{workers} workers"
     print(f"{s.name} on {args.plant}: {len(rows)} runs on {on} in {wall:.1f} s wall")
     print(table)
     if journal is not None:
         folder = journal.folder
-        record = sweep.record(s.name, plan, rows)
+        record = sweep.record(s.name, plan, rows, pooled)
         (folder / "sweep.json").write_text(json.dumps(record, indent=1) + "\n")
         paper = PAPERS[s.law.kind]
         section = paper.sweep_report(rows, plan, folder) if paper.sweep_report else []
         section += degradation.section(rows, args.grid, folder)  # a one-axis grid: its curves
         (folder / "sweep.md").write_text(
             f"# Sweep of {s.name} on {args.plant}\n\n{len(rows)} runs, seeds "
-            f"{seeds[0]}..{seeds[-1]}, {on}, {wall:.1f} s wall in the last "
+            f"{rows[0]['seed']}..{rows[-1]['seed']}, {on}, {wall:.1f} s wall in the last "
             f"session.\n\n" + "\n".join(section) + f"\n```\n{table}\n```\n"
         )
         outputs.install(folder, args.out)
     # a run that raised (it diverged) broke its promises as surely as a failing claim
     failed = any(r["error"] or any(c["passed"] is False for c in r["claims"]) for r in rows)
     return 1 if failed else 0
+
+
+def _drawn(args: argparse.Namespace) -> bool:
+    """Whether a sweep draws its points from the scenario's domain."""
+    return args.domain is not None or args.epsilon is not None or args.threshold is not None
+
+
+def _domain_sweep(s: "spec.ScenarioSpec", args: argparse.Namespace):
+    """(space, plan, rounds) of a sweep over a domain's draws, or None for a sweep of seeds and
+    a grid: ``rounds(rows so far)`` yields the next jobs (all N at once, or Wald's rounds)."""
+    import numpy as np
+
+    from formation_mj import domain, evaluate, spec, stats, sweep
+
+    if not _drawn(args):
+        return None
+    if args.grid:
+        raise ScenarioError("--grid", args.grid[0], "--domain draws its points: no grid too")
+    if args.seeds is not None:
+        raise ScenarioError("--seeds", "", "--domain runs each point with its own seed")
+    if (args.epsilon is None) != (args.delta is None):
+        raise ScenarioError("--epsilon", "", "--epsilon and --delta go together")
+    space = domain.Space(s, tuple(args.set))
+    if why := space.violations(space.shipped):
+        raise ScenarioError(s.source, "domain", f"the shipped point is outside it: {why[0]}")
+    eps = args.epsilon if args.epsilon is not None else 0.05
+    delta = args.delta if args.delta is not None else 0.05
+    n = args.domain
+    if n is None:
+        n = stats.okamoto(eps, delta)
+    what = {k: v for k, v in spec.to_dict(s).items() if k not in sweep.DESCRIPTION}
+    plan = evaluate.json_safe({
+        "plant": args.plant, "domain": n, "epsilon": args.epsilon, "delta": args.delta,
+        "threshold": args.threshold, "seed_start": args.seed_start, "overrides": list(args.set),
+        "duration": args.duration, "spec": what,
+    })  # fmt: skip
+    rng = np.random.default_rng(np.random.SeedSequence(args.seed_start, spawn_key=(0x444F4D,)))
+    step = n if args.threshold is None else max(16, 8 * (args.workers or sweep.default_workers()))
+    drawn = [0]
+
+    def next_round(rows: list[dict]) -> "list | None":
+        """The next round's jobs, or None: all N drawn, or (a threshold) every claim decided."""
+        if drawn[0] >= n or (args.threshold is not None and _decided(rows, plan)):
+            return None
+        points = space.sample(rng, min(step, n - drawn[0]))
+        jobs = sweep.plan_domain(space, args.plant, points, drawn[0], args.seed_start,
+                                 args.duration)  # fmt: skip
+        drawn[0] += len(points)
+        return jobs
+
+    return space, plan, next_round
+
+
+def _decided(rows: list[dict], plan: dict) -> bool:
+    """Whether Wald's test has decided every claim that the runs so far could judge (a claim
+    they all leave n/a, its window after a shortened run's end, never holds the sweep up)."""
+    tests = [t for t in _tests(rows, plan).values() if t.runs]
+    return bool(tests) and all(t.decision is not None for t in tests)
+
+
+def _tests(rows: list[dict], plan: dict) -> dict:
+    """Wald's test of each claim over the rows (a run that raised fails every claim; an n/a
+    claim is no evidence)."""
+    from formation_mj import stats
+
+    eps = plan["epsilon"] if plan["epsilon"] is not None else 0.05
+    delta = plan["delta"] if plan["delta"] is not None else 0.05
+    ids = next((r["claims"] for r in rows if not r["error"]), [])
+    tests = {c["id"]: stats.SPRT(plan["threshold"], eps, delta) for c in ids}
+    for r in rows:
+        for claim, test in tests.items():
+            if r["error"]:
+                test.add(False)
+            elif (c := next(c for c in r["claims"] if c["id"] == claim))["passed"] is not None:
+                test.add(c["passed"])
+    return tests
+
+
+def domain_verdicts(rows: list[dict], plan: dict) -> list[str]:
+    """What a domain sweep supports, per claim: the pass rate's 95 % Clopper-Pearson interval;
+    with --epsilon/--delta, Okamoto's statement; with --threshold, Wald's decision. A run that
+    raised fails every claim here."""
+    from formation_mj import stats
+
+    lines = []
+    if plan["threshold"] is not None:
+        for claim, test in _tests(rows, plan).items():
+            lines.append(f"{claim}: {test.verdict()}")
+        return lines
+    ids = next((r["claims"] for r in rows if not r["error"]), [])
+    for c in ids:
+        results = [False if r["error"] else next(x for x in r["claims"] if x["id"] == c["id"])
+                   ["passed"] for r in rows]  # fmt: skip
+        judged = [v for v in results if v is not None]
+        k, m = sum(judged), len(judged)
+        p = k / m if m else float("nan")
+        lo, hi = stats.clopper_pearson(k, m)
+        line = (f"{c['id']}: {k}/{m} pass over the domain, P(pass) = {p:.4g}, 95 % "
+                f"Clopper-Pearson [{lo:.4g}, {hi:.4g}]")  # fmt: skip
+        if plan["epsilon"] is not None:
+            e, d = plan["epsilon"], plan["delta"]
+            enough = m >= stats.okamoto(e, d)
+            line += (f"; P(pass) in [{p - e:.4g}, {p + e:.4g}] with confidence {1 - d:g} (Okamoto)"
+                     if enough else f"; {m} judged runs are fewer than Okamoto's "
+                     f"{stats.okamoto(e, d)} for epsilon {e:g}, delta {d:g}")  # fmt: skip
+        lines.append(line)
+    return lines
 
 
 def _duration(text: str) -> float:
@@ -651,6 +773,17 @@ def _address(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError("an empty address names no Ray cluster")
     return text
+
+
+def _fraction(text: str) -> float:
+    """A number in (0, 1)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1): {text}")
+    return value
 
 
 SEED = _count(0, 2**63 - 1)
@@ -722,13 +855,38 @@ def parser() -> argparse.ArgumentParser:
     )
     w.add_argument("scenario", help="built-in scenario name or path to a scenario .toml")
     w.add_argument("--plant", choices=["ideal", "mujoco"], default="ideal")
-    w.add_argument("--seeds", type=_count(1, 100_000), default=8, help="number of seeds")
+    w.add_argument("--seeds", type=_count(1, 100_000), default=None, help="number of seeds (8)")
     w.add_argument("--seed-start", type=_count(0, 2**63 - 100_001), default=0)
     w.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")
     w.add_argument("--grid", action="append", default=[], metavar="KEY=V1,V2,...")
     w.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     w.add_argument("--duration", type=_duration, default=None, help="simulated seconds")
     w.add_argument("--out", type=_path, help="folder for sweep.json and sweep.md")
+    w.add_argument(
+        "--domain",
+        type=_count(1, 1_000_000),
+        default=None,
+        metavar="N",
+        help="N points drawn from the scenario's [domain], each its own seed: pass "
+        "rates with 95 %% Clopper-Pearson intervals",
+    )
+    w.add_argument(
+        "--epsilon",
+        type=_fraction,
+        default=None,
+        metavar="E",
+        help="with --delta: N by Okamoto's bound, P(pass) within E",
+    )
+    w.add_argument(
+        "--delta",
+        type=_fraction,
+        default=None,
+        metavar="D",
+        help="with --epsilon: the confidence 1 - D",
+    )
+    w.add_argument("--threshold", type=_fraction, default=None, metavar="P0",
+                   help="Wald's SPRT of P(pass) >= P0 (indifference +-E, errors D; 0.05 each "
+                   "unless given), stopping as soon as it decides (at most N runs)")  # fmt: skip
     w.add_argument(
         "--resume", action="store_true", help="finish the interrupted sweep kept for --out"
     )

@@ -75,6 +75,8 @@ class SPRT:
     def verdict(self) -> str:
         """What the test says, in words."""
         d = self.decision
+        if self.runs == 0:
+            return "n/a: no run could judge it"
         if d is None:
             return f"undecided after {self.runs} runs (P(pass) = {self.p0:g} +- {self.epsilon:g})"
         side = ">=" if d else "<"

@@ -214,6 +214,17 @@ def plan(
 DESCRIPTION = ("title", "tags", "notes")
 
 
+def plan_domain(space, plant: str, points: list, first: int, seed_start: int,
+                duration: float | None) -> list[Job]:  # fmt: skip
+    """The jobs of a domain's drawn points (``Space.sample``), numbered from ``first``; job k
+    runs with seed ``seed_start + k`` (its own noise, loss and jitter draws)."""
+    return [
+        Job(first + k, space.spec.source, space.overrides(x), plant, seed_start + first + k,
+            duration)
+        for k, x in enumerate(points)
+    ]  # fmt: skip
+
+
 class Journal:
     """Rows on disk as they finish: ``plan.json`` and ``runs.jsonl`` in a work folder."""
 
@@ -557,24 +568,28 @@ def sweep(
     return execute(jobs, workers, progress=progress, backend=backend)
 
 
-def record(scenario: str, plan_record: dict, rows: list[dict]) -> dict:
+def record(scenario: str, plan_record: dict, rows: list[dict], pooled: str | None = None) -> dict:
     """``sweep.json``: the plan, the summary and every row, results alone (no wall times, no
     pool size), so that a resumed sweep, or bench's run of a study, writes the same file."""
     return json_safe(
         {
             "scenario": scenario,
             **plan_record,
-            "summary": summarize(rows),
+            "summary": summarize(rows, pooled),
             "runs": [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows],
         }
     )
 
 
-def summarize(rows: list[dict]) -> list[dict]:
-    """Per grid point and claim: pass rate, the worst run (smallest margin) with its seed, and the
-    runs that ended in an error (they have no claims)."""
+def summarize(rows: list[dict], pooled: str | None = None) -> list[dict]:
+    """Per grid point and claim: pass rate with its 95 % Clopper-Pearson interval, the worst run
+    (smallest margin) with its seed, and the runs that ended in an error (they have no claims).
+    ``pooled``: every row is one point of that name (a domain's draws, each its own overrides)."""
+    from formation_mj.stats import clopper_pearson
+
     out = []
-    for point, group in itertools.groupby(rows, key=lambda r: tuple(r["overrides"])):
+    key = (lambda r: (pooled,)) if pooled else (lambda r: tuple(r["overrides"]))
+    for point, group in itertools.groupby(rows, key=key):
         group = list(group)
         errors = [r for r in group if r.get("error")]
         judged = [r for r in group if not r.get("error")]
@@ -585,6 +600,7 @@ def summarize(rows: list[dict]) -> list[dict]:
                     "claim": None,
                     "passed": 0,
                     "runs": 0,
+                    "interval": [0.0, 1.0],
                     "errors": len(errors),
                     "worst_margin": None,
                     "worst_measured": None,
@@ -604,8 +620,9 @@ def summarize(rows: list[dict]) -> list[dict]:
                 {
                     "overrides": list(point),
                     "claim": first["id"],
-                    "passed": sum(bool(c["passed"]) for c, _ in checked),
+                    "passed": (passed := sum(bool(c["passed"]) for c, _ in checked)),
                     "runs": len(checked),
+                    "interval": list(clopper_pearson(passed, len(checked))),
                     "errors": len(errors),
                     "worst_margin": worst[0]["margin"] if worst[0] else None,
                     "worst_measured": worst[0]["measured"] if worst[0] else None,

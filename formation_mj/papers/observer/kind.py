@@ -4,7 +4,7 @@ and the linearised prediction as its constants."""
 import numpy as np
 
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.observer import metrics
+from formation_mj.papers.observer import hypotheses, metrics
 from formation_mj.papers.observer.characterisation import report
 from formation_mj.papers.observer.config import ObserverConfig
 from formation_mj.papers.observer.law import Gains, ObserverLaw
@@ -73,4 +73,5 @@ KIND = PaperKind(
     report_tables=objectives,
     batched=True,
     sweep_report=report,
+    hypotheses=hypotheses.check,
 )

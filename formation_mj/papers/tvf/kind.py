@@ -6,7 +6,7 @@ import numpy as np
 from formation_mj.errors import ConfigError
 from formation_mj.geometry import min_front_point_gap
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.tvf import metrics
+from formation_mj.papers.tvf import hypotheses, metrics
 from formation_mj.papers.tvf.config import TvfConfig
 from formation_mj.papers.tvf.law import TvfLaw, params
 from formation_mj.schema import Robots
@@ -54,5 +54,6 @@ KIND = PaperKind(
         ("no-collision-less-sampling-allowance's allowance [m]", ("entry_allowance_m",)),
         ("time inside a repulsive field [s]", ("field_active_time_s",)),
     ),
+    hypotheses=hypotheses.check,
     batched=True,
 )
