@@ -264,8 +264,25 @@ def _bench_one(jobs: list[tuple[str, str, float | None, int]]) -> "list[Outcome 
     return out
 
 
-def _bench_died(jobs: list[tuple[str, str, float | None, int]], why: str) -> list[dict]:
-    """The stop records of runs whose worker process died twice (see ``sweep.parallel``)."""
+def _bench_item(item: list[tuple]) -> list:
+    """A bench work item: a scenario's trials on one plant (``_bench_one``), or its fragility
+    ensemble (``("fragility", name, plant, duration, K)``: the members' rows, one batch)."""
+    if item[0][0] != "fragility":
+        return _bench_one(item)
+    from formation_mj import domain, fragility, spec
+
+    _, name, plant, duration, k = item[0]
+    space = domain.Space(spec.load(name))
+    return [{"fragility": (name, plant), "rows": fragility.ensemble(space, plant, k, duration)}]
+
+
+def _bench_died(jobs: list[tuple], why: str) -> list[dict]:
+    """The stop records of runs whose worker process died twice (see ``sweep.parallel``); an
+    ensemble's is its members', each an error."""
+    if jobs[0][0] == "fragility":
+        _, name, plant, _, k = jobs[0]
+        rows = [{"job": i, "error": why, "claims": []} for i in range(k)]
+        return [{"fragility": (name, plant), "rows": rows}]
     return [
         {"scenario": name, "plant": plant, "seed": seed, "error": why}
         for name, plant, _, seed in jobs
@@ -329,6 +346,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
     jobs.sort(key=lambda job: cost[job[:2]])
     # a scenario's trials on one plant are one work item (one batch where its paper batches)
     items = [list(g) for _, g in itertools.groupby(jobs, key=lambda job: job[:2])]
+    # and its fragility ensemble another, beside it in the order (it costs K of its runs)
+    marked = [] if args.no_fragility else [s for s in specs if s.domain is not None]
+    ensembles_of = {(s.name, p): [("fragility", s.name, p, args.duration, s.domain.fragility)]
+                    for s in marked for p in s.plants}  # fmt: skip
+    items = [x for item in items for x in (item, ensembles_of.get(item[0][:2])) if x]
     workers = args.workers or sweep.default_workers()
     start = time.perf_counter()
 
@@ -340,13 +362,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     with outputs.staged(args.out) as folder:
         done: list[Outcome] = []
-        left = {s.name: len(s.plants) * s.run.trials for s in specs}
+        left = {s.name: len(s.plants) * (s.run.trials + (s in marked)) for s in specs}
+        ensembles: dict[tuple[str, str], list[dict]] = {}
         drawn: dict[str, list[Path]] = {}
         # independent runs, seeded from the files: the same bits whatever the pool size
         stopped: list[dict] = []
-        finished = sweep.parallel(_bench_one, items, workers, False, on_death=_bench_died)
+        finished = sweep.parallel(_bench_item, items, workers, False, on_death=_bench_died)
         for outcome in (o for item in finished for o in item):
-            if isinstance(outcome, dict):
+            if isinstance(outcome, dict) and "fragility" in outcome:
+                ensembles[outcome["fragility"]] = outcome["rows"]
+                name, plant = outcome["fragility"]
+                print(f"[fragility] {name} on {plant}: {len(outcome['rows'])} members",
+                      flush=True)  # fmt: skip
+            elif isinstance(outcome, dict):
                 stopped.append(outcome)
                 name = outcome["scenario"]
                 print(f"formation-mj: {name} on {outcome['plant']} (seed {outcome['seed']}) "
@@ -372,6 +400,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         if args.duration is None and not args.no_batch_benchmark:  # after the runs, alone
             print("[batch benchmark] many runs as one against batch size", flush=True)
             batches = throughput.batch_rows()
+        done = [_marked(o, ensembles) for o in done]  # each first trial's verdicts, robust or not
         groups = [g for s in specs if (g := group(s))]  # a scenario whose every run stopped: none
         pool = min(workers, max(len(jobs), *(len(s.jobs) for s in studies), 1))  # as it ran
         passed = report.write(
@@ -491,6 +520,18 @@ def falsify_table(searches: list) -> str:
             result = f"not falsified in {x.runs} runs (smallest margin {x.best['margin']:+.4g})"
         lines.append(f"{x.claim:26s} {x.optimizer:9s} {x.runs:6d}  {result}")
     return "\n".join(lines)
+
+
+def _marked(outcome: "Outcome", ensembles: dict) -> "Outcome":
+    """A bench outcome with its verdicts' robustness, where it is its file's seed's run and its
+    ensemble ran."""
+    from formation_mj import fragility
+
+    r = outcome.result
+    rows = ensembles.get((r.spec.name, r.plant))
+    if rows is None or r.seed != r.spec.run.seed:
+        return outcome
+    return fragility.judged(outcome, rows)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -842,6 +883,12 @@ def parser() -> argparse.ArgumentParser:
         "--no-batch-benchmark",
         action="store_true",
         help="leave out the report's batch benchmark (a --duration run leaves it out too)",
+    )
+    b.add_argument(
+        "--no-fragility",
+        action="store_true",
+        help="leave out the fragility ensembles ([domain].fragility runs a relative 1e-9 about "
+        "each scenario's point) that mark each verdict robust or fragile",
     )
     b.add_argument(
         "--skip",

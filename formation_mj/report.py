@@ -10,6 +10,7 @@ from formation_mj import __version__, tasks, throughput
 from formation_mj.degradation import Study
 from formation_mj.evaluate import summary
 from formation_mj.formatting import cell, fmt
+from formation_mj.fragility import label
 from formation_mj.outputs import write_figures
 from formation_mj.recording import Outcome
 from formation_mj.registry import PAPERS
@@ -62,7 +63,8 @@ def scenario_section(
                 cells.append(f"n/a: the run ends before t = {c.after:g} s")
                 continue
             mark = "PASS" if c.passed else "**FAIL**"
-            cells.append(f"{mark} {fmt(c.measured)} / {fmt(c.bound)} ({fmt(c.margin)})")
+            robust = f", {label(c)}" if c.robustness is not None else ""
+            cells.append(f"{mark} {fmt(c.measured)} / {fmt(c.bound)} ({fmt(c.margin)}){robust}")
         when = (
             f" (t >= {claim.after:g} s)"
             if claim.check in ("below_after", "above_after")
@@ -105,6 +107,55 @@ def scenario_section(
             "```",
         ]
     return [*lines, ""]
+
+
+def verdicts_section(groups: list[list[Outcome]]) -> list[str]:
+    """Every paper's promises by plant: each scenario's headline claims (its domain's, else all),
+    with the verdict, the margin and the robustness mark of the file's seed's run."""
+    plants = list(dict.fromkeys(o.result.plant for g in groups for o in g))
+    rows = []
+    ordered = sorted(groups, key=lambda g: g[0].result.spec.paper.seed)  # stable: suite order
+    for g in ordered:
+        spec = g[0].result.spec
+        by_plant = {o.result.plant: o for o in first_trials(g)}
+        ids = (spec.domain.claims if spec.domain is not None else ()) or [c.id for c in spec.claims]
+        for claim in ids:
+            cells = []
+            for plant in plants:
+                o = by_plant.get(plant)
+                c = None if o is None else next(c for c in o.claims if c.id == claim)
+                if c is None:
+                    cells.append("")
+                elif c.passed is None:
+                    cells.append("n/a")
+                else:
+                    verdict = "PASS" if c.passed else "**FAIL**"
+                    mark = f", {label(c)}" if c.robustness is not None else ""
+                    cells.append(f"{verdict} {fmt(c.margin)}{mark}")
+            rows.append(f"| {spec.paper.seed} | [{spec.name}](#{_anchor(spec)}) | `{claim}` | "
+                        + " | ".join(cells) + " |")  # fmt: skip
+    if not rows:
+        return []
+    return [
+        "## Promises by plant",
+        "",
+        "Each scenario's headline promises (its `[domain]`'s claims) on each plant: the verdict "
+        "of the file's seed's run, its margin (positive holds), and its robustness: `robust (K)` "
+        "where all K runs of its fragility ensemble (each start and gain of the domain moved by "
+        "a relative 1e-9) agree with it, `fragile k/K [lowest, highest margin]` where k of them "
+        "reverse it. A fragile verdict says more of rounding than of the law.",
+        "",
+        "| paper | scenario | promise | " + " | ".join(plants) + " |",
+        "|---|---|---|" + "---|" * len(plants),
+        *rows,
+        "",
+    ]
+
+
+def _anchor(spec) -> str:
+    """The markdown anchor of a scenario's section heading."""
+    text = f"{spec.name}: {spec.title}".lower()
+    return "".join(ch for ch in text.replace(" ", "-") if ch.isalnum() or ch in "-_")
 
 
 def timing(
@@ -269,6 +320,7 @@ def write(
     wall_s = None if started is None else time.perf_counter() - started
     if wall_s is not None:
         lines += timing(everything, wall_s, workers, figures, studies)
+    lines += verdicts_section(groups)
     data = []
     for outcomes in groups:
         name = outcomes[0].result.spec.name

@@ -747,6 +747,24 @@ class Region(Frozen):
         return self
 
 
+class Attack(Frozen):
+    """How ``bench --suite attack`` attacks a domain's headline promises: ``falsify`` with CMA-ES
+    and with the random baseline at the same budget, on each plant named.
+
+    Attributes:
+        budget: runs per search (one claim, one optimiser, one plant).
+        plants: where the searches run.
+        population: runs per generation.
+        duration: the runs' length [s] (None: the file's); claims whose window opens after it
+            are n/a and not attacked.
+    """
+
+    budget: Annotated[int, Strict(), Field(ge=1, le=100_000)]
+    plants: tuple[PlantName, ...] = Field(("ideal",), min_length=1)
+    population: Annotated[int, Strict(), Field(ge=2, le=4096)] = 16
+    duration: Positive | None = None
+
+
 class Domain(Frozen):
     """The set a paper's promise is stated over: the starts, gains, paths and disturbances its
     theorem's hypotheses allow (``domain.py`` draws and searches it; the paper's own check of its
@@ -761,6 +779,7 @@ class Domain(Frozen):
         within: starts whose robots' positions leave this annulus are outside.
         fragility: bench's ensemble of runs a relative 1e-9 around the shipped point (``run
             --fragility K``): how many.
+        attack: how ``bench --suite attack`` attacks it (None: it does not).
     """
 
     variables: tuple[Variable, ...] = Field(min_length=1)
@@ -769,6 +788,7 @@ class Domain(Frozen):
     min_separation: NonNegative = 0.0
     within: Region | None = None
     fragility: Annotated[int, Strict(), Field(ge=2, le=256)] = 4
+    attack: Attack | None = None
 
     @model_validator(mode="after")
     def _variables(self) -> "Domain":
@@ -850,6 +870,9 @@ class ScenarioSpec(Frozen):
                     f"claims.{k}.after", "settling time is not before the end of the run"
                 )
         if self.domain is not None:
+            attack = self.domain.attack
+            if attack is not None and (bad := set(attack.plants) - set(self.plants)):
+                raise ConfigError("domain.attack.plants", f"{sorted(bad)} not among {self.plants}")
             ids = [c.id for c in self.claims]
             for k, claim in enumerate(self.domain.claims):
                 if claim not in ids:
