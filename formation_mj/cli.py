@@ -323,6 +323,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     loaded = [spec.load(n) for n in names]
     for s in loaded:
         _check_run_args(s, args)
+    if args.suite == "attack":
+        return _bench_attack(loaded, args)
     # a scenario with a [degradation] table is its study: a sweep, planned (validated) now
     studies = [degradation.Study.of(s, args.duration) for s in loaded if s.degradation]
     specs = [s for s in loaded if not s.degradation]
@@ -520,6 +522,44 @@ def falsify_table(searches: list) -> str:
             result = f"not falsified in {x.runs} runs (smallest margin {x.best['margin']:+.4g})"
         lines.append(f"{x.claim:26s} {x.optimizer:9s} {x.runs:6d}  {result}")
     return "\n".join(lines)
+
+
+def _bench_attack(loaded: list, args: argparse.Namespace) -> int:
+    """``bench --suite attack``: falsify every headline promise of the suite's domains with
+    CMA-ES and the random baseline; exit 1 when one is falsified."""
+    from formation_mj import attack, outputs, sweep
+    from formation_mj.formatting import fmt
+
+    specs = [s for s in loaded if s.domain is not None and s.domain.attack is not None]
+    if not specs:
+        raise ScenarioError("--suite", "attack", "no scenario of it has a [domain.attack] table")
+    workers = args.workers or sweep.default_workers()
+    start = time.perf_counter()
+    with outputs.staged(args.out) as folder, sweep.Pool(sweep._chunk, workers) as pool:
+        records = attack.run(specs, pool, workers, folder, not args.no_figures,
+                             lambda line: print(line, flush=True))  # fmt: skip
+        wall = time.perf_counter() - start
+        runs = sum(e["runs"] for r in records for e in r["searches"].values())
+        lines = [
+            "# formation-mj: suite `attack`", "",
+            f"Wall time: {wall:.0f} s for {runs} runs of {len(records)} promises on {workers} "
+            f"worker{'s' * (workers > 1)}.", "",
+            *attack.section(records, {s.name: s for s in specs}),
+        ]  # fmt: skip
+        falsified = any(e["falsified"] for r in records for e in r["searches"].values())
+        lines.insert(2, f"Any promise falsified: **{'yes' if falsified else 'no'}**.\n")
+        (folder / "report.md").write_text("\n".join(lines))
+        (folder / "report.json").write_text(json.dumps(
+            {"suite": "attack", "wall_time_s": wall, "workers": workers, "runs": runs,
+             "falsified": falsified, "attack": records}, indent=2, default=str) + "\n")  # fmt: skip
+    for r in records:
+        cma, rnd = r["searches"]["cma"], r["searches"]["random"]
+        say = ("falsified in {runs_to_falsify}", "not in {runs} (min {m})")
+        print(f"{r['scenario']} [{r['plant']}] {r['claim']}: " + "; ".join(
+            f"{e['optimizer']} " + (say[0] if e["falsified"] else say[1]).format(
+                m=fmt(e["best_margin"]), **e) for e in (cma, rnd)))  # fmt: skip
+    print(f"report: {Path(args.out) / 'report.md'}")
+    return 1 if falsified else 0
 
 
 def _marked(outcome: "Outcome", ensembles: dict) -> "Outcome":

@@ -191,14 +191,11 @@ class Space:
 
     def perturbed(self, rng: np.random.Generator, k: int, relative: float = FRAGILITY):
         """``k`` points each moved from the shipped one by a relative ``relative`` per element
-        (uniform in [-relative, relative]; an integer element and a zero stay as shipped)."""
+        (uniform in [-relative, relative], within the element's range: its paper may refuse
+        beyond; an integer element and a zero stay as shipped)."""
         ints = np.array([e.integer for e in self.elements], dtype=bool)
-        return [
-            np.where(
-                ints, self.shipped, self.shipped * (1 + relative * rng.uniform(-1, 1, ints.size))
-            )
-            for _ in range(k)
-        ]
+        moved = (self.shipped * (1 + relative * rng.uniform(-1, 1, ints.size)) for _ in range(k))
+        return [np.where(ints, self.shipped, np.clip(x, self.low, self.high)) for x in moved]
 
 
 def hypotheses(spec: ScenarioSpec, team, seed: int) -> list[str]:

@@ -753,13 +753,15 @@ class Attack(Frozen):
 
     Attributes:
         budget: runs per search (one claim, one optimiser, one plant).
-        plants: where the searches run.
+        claims: the promises attacked (default: the domain's headline claims).
+        plants: where the searches run (those a file that extends this one offers).
         population: runs per generation.
         duration: the runs' length [s] (None: the file's); claims whose window opens after it
             are n/a and not attacked.
     """
 
     budget: Annotated[int, Strict(), Field(ge=1, le=100_000)]
+    claims: tuple[str, ...] = ()
     plants: tuple[PlantName, ...] = Field(("ideal",), min_length=1)
     population: Annotated[int, Strict(), Field(ge=2, le=4096)] = 16
     duration: Positive | None = None
@@ -870,11 +872,11 @@ class ScenarioSpec(Frozen):
                     f"claims.{k}.after", "settling time is not before the end of the run"
                 )
         if self.domain is not None:
-            attack = self.domain.attack
-            if attack is not None and (bad := set(attack.plants) - set(self.plants)):
-                raise ConfigError("domain.attack.plants", f"{sorted(bad)} not among {self.plants}")
             ids = [c.id for c in self.claims]
             for k, claim in enumerate(self.domain.claims):
                 if claim not in ids:
                     raise ConfigError(f"domain.claims.{k}", f"no claim {claim!r} in this file")
+            attack = self.domain.attack  # inherited by files with other claims: those it names
+            if attack is not None and attack.claims and not set(attack.claims) & set(ids):
+                raise ConfigError("domain.attack.claims", "names no claim of this file")
         return self

@@ -4,7 +4,7 @@ tables."""
 import numpy as np
 
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.pausego import metrics
+from formation_mj.papers.pausego import hypotheses, metrics
 from formation_mj.papers.pausego.config import PauseAndGoConfig
 from formation_mj.papers.pausego.law import PauseAndGo
 from formation_mj.papers.pausego.report import table1
@@ -57,4 +57,5 @@ KIND = PaperKind(
     ),
     report_tables=table1,
     batched=True,
+    hypotheses=hypotheses.check,
 )

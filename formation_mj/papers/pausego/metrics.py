@@ -10,6 +10,7 @@ import math
 import numpy as np
 
 from formation_mj.kinds import produces
+from formation_mj.papers.pausego import hypotheses
 from formation_mj.plants.track import faulty, neighbours
 from formation_mj.recording import RunResult
 
@@ -140,13 +141,8 @@ def bound_11(result: RunResult) -> tuple[np.ndarray, bool]:
                 later = result.recording.columns["phases"][int(k_i[i - 1])]
                 gap = float(rem(later[i] - later[i - 1]))
                 bound[i] = k_i[i - 1] + math.ceil((gap - 4 * phi_max) / w)
-    lower = min(4 * phi_max + 2 * w + 2 * c, phi_v)
-    pairs = [abs(rem(theta0[i] - theta0[j])) for i in range(n) for j in range(n) if i != j]
-    holds = (
-        all(lower <= x <= math.pi for x in pairs)  # hypothesis 1
-        and 2 * (w + c) < phi_v  # hypothesis 2
-        and 0 < c < law.epsilon / (n - 1)  # hypothesis 3
-    )
+    # as written: hypothesis 3 open (c = epsilon / (N - 1) breaks it)
+    holds = not hypotheses.violations(theta0, n, w, c, law.epsilon, phi_v, phi_max)
     return bound, holds
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 
 from formation_mj.kinds import PaperKind
-from formation_mj.papers.taskspace import metrics, report
+from formation_mj.papers.taskspace import hypotheses, metrics, report
 from formation_mj.papers.taskspace.config import TaskspaceConfig
 from formation_mj.papers.taskspace.law import TaskspaceLaw, TaskspaceParams, Timing, nearest_target
 from formation_mj.schema import Robots
@@ -135,4 +135,5 @@ KIND = PaperKind(
         ),
         ("smallest link-length estimate theta-hat_k over the run [m]", ("smallest_theta_k_m",)),
     ),
+    hypotheses=hypotheses.check,
 )
