@@ -10,7 +10,10 @@ What it checks, for every scenario file of the paper:
   inside passes it (the bound less its allowance on each plant);
 - each scenario runs end to end at reduced length (two control periods) on each of its plants,
   returning exactly the series, metrics and constants its paper declares, and its report section
-  and figures render (PNGs).
+  and figures render (PNGs);
+- it declares a ``[domain]`` whose shipped point is inside, each variable of which can be set
+  (every element at the middle of its range validates), and whose paper's hypothesis check can
+  be called (a list of reasons back).
 """
 
 import importlib
@@ -184,6 +187,44 @@ def renders(outcomes: list, folder: Path) -> list[str]:
     return out
 
 
+def domain_holds(s) -> list[str]:
+    """A scenario's ``[domain]``: declared, its keys resolve, its shipped point inside, each
+    variable settable at the middle of its range, its paper's hypothesis check callable."""
+    from formation_mj import domain
+    from formation_mj.runner import seed_streams
+
+    where = f"{s.source}: domain"
+    if s.domain is None:
+        return [f"{where}: none declared: the promise is stated over nothing (add a [domain])"]
+    try:
+        space = domain.Space(s)
+    except FormationError as exc:
+        return [f"{where}: {exc}"]
+    out = []
+    check = PAPERS[s.law.kind].hypotheses
+    if check is not None:
+        state = domain.plants.team(PAPERS[s.law.kind].team).initial_state(
+            s.robots, seed_streams(s.run.seed)
+        )
+        try:
+            why = check(s, state)
+            if not (isinstance(why, list) and all(isinstance(w, str) for w in why)):
+                out.append(f"{where}: its paper's hypotheses() returns no list of str")
+        except Exception as exc:
+            out.append(f"{where}: its paper's hypotheses() raises {type(exc).__name__}: {exc}")
+    if why := space.violations(space.shipped):
+        out.append(f"{where}: the shipped point is outside it: {why[0]}")
+    for k, v in enumerate(s.domain.variables):
+        unit = space.unit(space.shipped)
+        mine = np.array([e.variable == k for e in space.elements])
+        values = space.values(np.where(mine, 0.5, unit))
+        try:
+            space.load(values)
+        except FormationError as exc:
+            out.append(f"{where}.variables.{k} ({v.name}): its middle cannot be set: {exc}")
+    return out
+
+
 def check(name: str) -> list[str]:
     """Every failure of paper ``name``'s invariants, one line each (empty: it keeps them all).
 
@@ -200,6 +241,7 @@ def check(name: str) -> list[str]:
     for path in files:
         out += round_trips(path)
         s = spec.load(str(path))
+        out += domain_holds(s)
         outcomes = []
         for plant in s.plants:
             try:

@@ -22,6 +22,7 @@ FILES = {
         "law.py": "{{name}}/law.py",
         "metrics.py": "{{name}}/metrics.py",
         "kind.py": "{{name}}/kind.py",
+        "hypotheses.py": "{{name}}/hypotheses.py",
         "scenario.toml.tmpl": "{{name}}/scenarios/{{name}}-consensus.toml",
         "task.toml.tmpl": "{{name}}/scenarios/{{name}}-task-circle.toml",
         "test.py.tmpl": "tests/test_{{name}}.py",

@@ -4,7 +4,7 @@ import numpy as np
 
 from formation_mj.kinds import PaperKind
 
-from . import law, metrics
+from . import hypotheses, law, metrics
 from .config import Config
 
 
@@ -28,4 +28,5 @@ KIND = PaperKind(
     constants=("rate",),
     points="positions",
     batched=True,
+    hypotheses=hypotheses.check,
 )
