@@ -1,10 +1,12 @@
 """Shared fixtures: a scenario file in a temp folder that tests can break one key at a time."""
 
+import importlib
 import tomllib
 from pathlib import Path
 
 import pytest
 
+from formation_mj.registry import PAPERS
 from formation_mj.spec import resolve
 
 TVF = "tvf-quadrifolium"
@@ -72,3 +74,78 @@ def builtins(tmp_path: Path, monkeypatch):
         return folder
 
     return install
+
+
+# The disagreement after 0.9 s is about 0.75 |p_1(0) - c_1| e^(-1.8 k): above 0.45 only where R1
+# starts near the box's far corner and k is near its low end (about 2 % of the domain by
+# measure, measured on 400 uniform draws).
+PLANTED = """
+name = "planted"
+title = "Consensus on a ring, too slow for its bound in one corner of its domain"
+plants = ["ideal"]
+[paper]
+seed = "toy"
+citation = "a test"
+section = "all of it"
+[run]
+duration = 1.0
+control_period = 0.01
+record_period = 0.05
+[robots]
+model = "point"
+initial_poses = [[-1.2, -0.9, 0.0], [0.8, -1.1, 0.0], [1.1, 0.9, 0.0], [-0.9, 1.2, 0.0]]
+[law]
+kind = "consensus"
+gain = 2.0
+offsets = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
+edges = [
+  { from = 1, to = 2 }, { from = 2, to = 1 }, { from = 2, to = 3 }, { from = 3, to = 2 },
+  { from = 3, to = 4 }, { from = 4, to = 3 }, { from = 4, to = 1 }, { from = 1, to = 4 },
+]
+[[claims]]
+id = "agrees"
+signal = "disagreement"
+check = "below_after"
+bound = 0.45
+after = 0.9
+source = "consensus: the ring's lambda_2 = 2 makes the disagreement e^(-2 k t)"
+[[claims]]
+id = "settled"
+signal = "disagreement"
+check = "below_after"
+bound = 1.0
+after = 0.9
+source = "a clear margin"
+[domain]
+claims = ["agrees"]
+min_separation = 0.5
+[[domain.variables]]
+name = "x1"
+key = "robots.initial_poses.0.0"
+low = -3.0
+high = 1.0
+source = "choice: R1's start"
+[[domain.variables]]
+name = "y1"
+key = "robots.initial_poses.0.1"
+low = -3.0
+high = 1.0
+source = "choice: R1's start"
+[[domain.variables]]
+name = "gain"
+key = "law.gain"
+low = 0.5
+high = 4.0
+distribution = "log-uniform"
+source = "choice: the gain k"
+"""
+
+
+@pytest.fixture
+def planted(tmp_path, monkeypatch):
+    """The toy paper registered for this test only, and the planted scenario file."""
+    kind = importlib.import_module("toy_paper.kind").KIND
+    monkeypatch.setitem(PAPERS._kinds, kind.name, kind)
+    path = tmp_path / "planted.toml"
+    path.write_text(PLANTED)
+    return path
