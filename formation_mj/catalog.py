@@ -5,6 +5,8 @@ No validation and no numerics, so ``list`` starts at once (``spec.load`` validat
 this view against it for every built-in scenario). Also the names of the seed streams.
 """
 
+import copy
+import functools
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -73,7 +75,7 @@ def read_tables(path: Path, seen: tuple[str, ...] = ()) -> dict:
     any other value (arrays of tables such as ``[[claims]]`` too) replaced whole."""
     source = str(path)
     try:
-        raw = tomllib.loads(path.read_bytes().decode("utf-8"))
+        raw = _parsed(source, path.stat().st_mtime_ns)
     except OSError as exc:
         raise ScenarioError(source, "", f"cannot be read ({exc.strerror})") from None
     except UnicodeDecodeError as exc:
@@ -96,6 +98,17 @@ def read_tables(path: Path, seen: tuple[str, ...] = ()) -> dict:
     merged = read_tables(base_path, (*seen, str(path.resolve())))
     _merge(merged, raw)
     return merged
+
+
+def _parsed(source: str, mtime_ns: int) -> dict:
+    """A file's TOML, parsed once per version of the file (a falsifier loads its scenario at
+    every point it checks): a copy, which the caller may change."""
+    return copy.deepcopy(_parse(source, mtime_ns))
+
+
+@functools.lru_cache(maxsize=256)
+def _parse(source: str, mtime_ns: int) -> dict:
+    return tomllib.loads(Path(source).read_bytes().decode("utf-8"))
 
 
 def _merge(into: dict, over: dict) -> None:

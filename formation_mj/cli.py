@@ -1009,7 +1009,12 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         help="cma (default) or random (the baseline); repeat for both",
     )
-    f.add_argument("--population", type=_count(2, 4096), default=16, help="runs per generation")
+    f.add_argument(
+        "--population",
+        type=_count(2, 4096),
+        default=128,
+        help="runs per generation, split among the workers as batches (default 128)",
+    )
     f.add_argument("--seed", type=SEED, default=0, help="the search's seed")
     f.add_argument("--duration", type=_duration, default=None, help="simulated seconds")
     f.add_argument("--workers", type=WORKERS, default=None, help="processes (default: the cores)")

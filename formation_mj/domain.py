@@ -125,14 +125,18 @@ class Space:
     def overrides(self, values: np.ndarray) -> tuple[str, ...]:
         """The ``--set`` overrides that run the point (after the command's own): a list spanned
         by ``*`` is set whole (the rows a random team drew place it there instead)."""
-        tree = copy.deepcopy(self.tree)
+        heads: dict[tuple, object] = {}  # the value each override sets, from a copy of its own
         for e, x in zip(self.elements, values, strict=True):
-            _put(tree, e.path, int(x) if e.integer else float(x))
-        out: dict[tuple, str] = {}
-        for e in self.elements:
-            head = e.path[: e.prefix]
-            out[head] = f"{'.'.join(map(str, head))}={inline(_at(tree, head))}"
-        return (*self.overrides_given, *out.values())
+            head, rest = e.path[: e.prefix], e.path[e.prefix :]
+            value = int(x) if e.integer else float(x)
+            if not rest:
+                heads[head] = value
+                continue
+            if head not in heads:
+                heads[head] = copy.deepcopy(_at(self.tree, head))
+            _put(heads[head], rest, value)
+        sets = (f"{'.'.join(map(str, head))}={inline(v)}" for head, v in heads.items())
+        return (*self.overrides_given, *sets)
 
     def load(self, values: np.ndarray) -> ScenarioSpec:
         """The scenario at a point (validated as a file with those overrides would be).
@@ -152,13 +156,25 @@ class Space:
             for e, v, lo, hi in zip(self.elements, x, self.low, self.high, strict=True)
             if not lo - 1e-12 * abs(lo) <= v <= hi + 1e-12 * abs(hi)
         ]
-        if out:
+        if out or (out := self._starts(x)):
             return out
         try:
             s = self.load(x)
         except ScenarioError as exc:
             return [f"the scenario refuses it: {exc.key}: {exc.message}"]
         return hypotheses(s, self.team, self.seed)
+
+    def _starts(self, values: np.ndarray) -> list[str]:
+        """The generic start checks on the poses a point states, before the scenario is loaded
+        (most candidates a search redraws fail here); none where the run moves them (jitter)."""
+        robots = self.tree["robots"]
+        if self.spec.robots.team != "mobile" or robots.get("jitter"):
+            return []
+        rows = [list(r) for r in robots["initial_poses"]]
+        for e, x in zip(self.elements, values, strict=True):
+            if e.path[:2] == ("robots", "initial_poses") and len(e.path) == 4:
+                rows[e.path[2]][e.path[3]] = x
+        return starts(self.spec.domain, rows)
 
     def sample(self, rng: np.random.Generator, n: int) -> list[np.ndarray]:
         """``n`` points drawn from the domain's distribution: each element uniform (or
@@ -202,25 +218,29 @@ def hypotheses(spec: ScenarioSpec, team, seed: int) -> list[str]:
     """Why a scenario's start breaks its domain's hypotheses: robots closer than
     ``min_separation`` or outside ``within``, and its paper's own check."""
     state = team.initial_state(spec.robots, seed_streams(seed))
-    out = []
-    gap = spec.domain.min_separation
-    if gap > 0 and spec.robots.team == "mobile":
-        xy = np.asarray(state)[:, :2]
-        d = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))
-        d[np.diag_indices(len(xy))] = np.inf
-        if (closest := d.min()) < gap:
-            i, j = np.unravel_index(d.argmin(), d.shape)
-            out.append(f"R{i + 1} and R{j + 1} start {closest:.4g} m apart, below "
-                       f"domain.min_separation = {gap:g} m")  # fmt: skip
-    region = spec.domain.within
-    if region is not None and spec.robots.team == "mobile":
-        r = np.hypot(*(np.asarray(state)[:, :2] - np.array(region.center)).T)
-        for i in np.flatnonzero((r < region.radius_min) | (r > region.radius_max)):
-            out.append(f"R{i + 1} starts {r[i]:.4g} m from {tuple(region.center)}, outside "
-                       f"domain.within [{region.radius_min:g}, {region.radius_max:g}] m")  # fmt: skip
+    out = starts(spec.domain, state) if spec.robots.team == "mobile" else []
     check = PAPERS[spec.law.kind].hypotheses
     if check is not None:
         out += list(check(spec, state))
+    return out
+
+
+def starts(d, poses) -> list[str]:
+    """Why mobile robots' starts (N, 3) break a domain's ``min_separation`` or ``within``."""
+    out = []
+    xy = np.asarray(poses, dtype=float)[:, :2]
+    if d.min_separation > 0:
+        gaps = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))
+        gaps[np.diag_indices(len(xy))] = np.inf
+        if (closest := gaps.min()) < d.min_separation:
+            i, j = np.unravel_index(gaps.argmin(), gaps.shape)
+            out.append(f"R{i + 1} and R{j + 1} start {closest:.4g} m apart, below "
+                       f"domain.min_separation = {d.min_separation:g} m")  # fmt: skip
+    if (region := d.within) is not None:
+        r = np.hypot(*(xy - np.array(region.center)).T)
+        for i in np.flatnonzero((r < region.radius_min) | (r > region.radius_max)):
+            out.append(f"R{i + 1} starts {r[i]:.4g} m from {tuple(region.center)}, outside "
+                       f"domain.within [{region.radius_min:g}, {region.radius_max:g}] m")  # fmt: skip
     return out
 
 
