@@ -155,6 +155,13 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
     assert {spec.load(g["scenario"]).law.kind for g in report["scenarios"]} == {"circle", "tvf"}
     md = (out / "report.md").read_text()
     assert "## Table 2 of seed 000" in md and "## Throughput" in md
+    # every verdict marked by its scenario's fragility ensemble, the promises' table on top
+    assert md.index("## Promises by plant") < md.index("## Table 2 of seed 000")
+    for group in report["scenarios"]:
+        k = spec.load(group["scenario"]).domain.fragility
+        for run in group["runs"]:
+            marks = [c["robustness"] for c in run["claims"] if c["passed"] is not None]
+            assert marks and all(m["members"] == k for m in marks), group["scenario"]
     assert len(report["throughput"]) == sum(len(g["runs"]) for g in report["scenarios"])
     assert report["wall_time_s"] > 0 and report["workers"] == 1
     assert code == (0 if report["passed"] else 1)
@@ -268,3 +275,15 @@ def test_bench_runs_a_scenarios_trials_and_regenerates_table_1(tmp_path, capsys)
         )
         == 10
     )
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_every_scenario_declares_a_domain_that_check_passes(name):
+    """Its [domain]: declared, its keys resolve, its shipped point inside (the paper's own
+    hypotheses included), each variable settable, the hypothesis check callable."""
+    from formation_mj.check import domain_holds
+
+    s = spec.load(name)
+    assert s.domain is not None
+    assert domain_holds(s) == []
+    assert set(s.domain.claims) <= {c.id for c in s.claims}
