@@ -13,7 +13,7 @@ from pathlib import Path
 
 from formation_mj import falsify
 from formation_mj.domain import Space
-from formation_mj.errors import FormationError
+from formation_mj.errors import FormationError, ScenarioError
 from formation_mj.evaluate import json_safe, judge
 from formation_mj.formatting import cell, fmt
 from formation_mj.schema import ScenarioSpec
@@ -25,7 +25,10 @@ def promises(spec: ScenarioSpec, duration: float | None) -> list[str]:
     """The headline claims an attack searches: those whose window opens before the runs end."""
     length = duration if duration is not None else spec.run.duration
     claims = {c.id: c for c in spec.claims}
-    ids = [c for c in spec.domain.attack.claims if c in claims] or spec.domain.claims or claims
+    for k, c in enumerate(spec.domain.attack.claims):  # checked here: a file that extends one
+        if c not in claims:  # with other claims inherits its attack, and is not attacked
+            raise ScenarioError(spec.source, f"domain.attack.claims.{k}", f"no claim {c!r}")
+    ids = spec.domain.attack.claims or spec.domain.claims or tuple(claims)
     return [
         c for c in ids
         if claims[c].check not in ("below_after", "above_after") or claims[c].after < length
@@ -43,18 +46,18 @@ def run(specs: list[ScenarioSpec], backend, workers: int, out: Path, figures: bo
     for spec in specs:
         attack = spec.domain.attack
         space = Space(spec)
-        for plant in (p for p in attack.plants if p in spec.plants):
+        for plant, budget in attack.budgets().items():
+            if plant not in spec.plants:  # a file that extends it may offer fewer
+                continue
             start = time.perf_counter()
             finder = falsify.Falsifier(space, plant, attack.duration, workers, backend,
                                        attack.population, progress=progress)  # fmt: skip
             searches, mine = [], []
             for claim in promises(spec, attack.duration):
-                pair = [
-                    finder.search(claim, opt, attack.budget, SEED) for opt in falsify.OPTIMIZERS
-                ]
+                pair = [finder.search(claim, opt, budget, SEED) for opt in falsify.OPTIMIZERS]
                 searches += pair
                 record = {"scenario": spec.name, "plant": plant, "claim": claim,
-                          "budget": attack.budget, "population": attack.population,
+                          "budget": budget, "population": attack.population,
                           "duration": attack.duration, "elements": space.names,
                           "searches": {}}  # fmt: skip
                 for x in pair:

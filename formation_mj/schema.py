@@ -747,12 +747,16 @@ class Region(Frozen):
         return self
 
 
+Runs = Annotated[int, Strict(), Field(ge=1, le=100_000)]
+
+
 class Attack(Frozen):
     """How ``bench --suite attack`` attacks a domain's headline promises: ``falsify`` with CMA-ES
     and with the random baseline at the same budget, on each plant named.
 
     Attributes:
-        budget: runs per search (one claim, one optimiser, one plant).
+        budget: runs per search (one claim, one optimiser, one plant); a table by plant (then
+            its plants are those it names).
         claims: the promises attacked (default: the domain's headline claims).
         plants: where the searches run (those a file that extends this one offers).
         population: runs per generation.
@@ -760,11 +764,17 @@ class Attack(Frozen):
             are n/a and not attacked.
     """
 
-    budget: Annotated[int, Strict(), Field(ge=1, le=100_000)]
+    budget: Runs | dict[PlantName, Runs]
     claims: tuple[str, ...] = ()
     plants: tuple[PlantName, ...] = Field(("ideal",), min_length=1)
     population: Annotated[int, Strict(), Field(ge=2, le=4096)] = 16
     duration: Positive | None = None
+
+    def budgets(self) -> dict[str, int]:
+        """Each plant's runs per search."""
+        if isinstance(self.budget, dict):
+            return dict(self.budget)
+        return dict.fromkeys(self.plants, self.budget)
 
 
 class Domain(Frozen):
@@ -876,7 +886,4 @@ class ScenarioSpec(Frozen):
             for k, claim in enumerate(self.domain.claims):
                 if claim not in ids:
                     raise ConfigError(f"domain.claims.{k}", f"no claim {claim!r} in this file")
-            attack = self.domain.attack  # inherited by files with other claims: those it names
-            if attack is not None and attack.claims and not set(attack.claims) & set(ids):
-                raise ConfigError("domain.attack.claims", "names no claim of this file")
         return self
