@@ -65,7 +65,9 @@ def run(specs: list[ScenarioSpec], backend, workers: int, out: Path, figures: bo
                     if x.found is not None:
                         point = x.points[x.found]
                         name = f"{spec.name}-{plant}-{claim}-{x.optimizer}.toml"
-                        (out / name).write_text(falsify.counterexample(space, point))
+                        (out / name).write_text(
+                            falsify.counterexample(space, point, plant, attack.duration)
+                        )
                         again = judge(runner.run(load(str(out / name)), plant,
                                                  duration=attack.duration))  # fmt: skip
                         margin = falsify.margin_of(

@@ -497,7 +497,7 @@ def _replay(space, found, args: argparse.Namespace, folder: Path) -> None:
 
     point = found.points[found.found]
     path = folder / "counterexample.toml"
-    path.write_text(falsify.counterexample(space, point), encoding="utf-8")
+    path.write_text(falsify.counterexample(space, point, args.plant, args.duration))
     outcome = judge(runner.run(spec.load(str(path)), args.plant, duration=args.duration))
     again = falsify.margin_of(
         {"error": None, "job": 0, "claims": [c.as_dict() for c in outcome.claims]}, found.claim

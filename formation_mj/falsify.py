@@ -238,9 +238,10 @@ class _CMA:
         return len(self.space.elements)
 
 
-def counterexample(space: Space, point: dict) -> str:
+def counterexample(space: Space, point: dict, plant: str, duration: float | None) -> str:
     """The TOML of a scenario file that states the scenario whole at ``point`` (one of a
-    search's ``points``): ``formation-mj run FILE --plant P`` replays its run bit for bit."""
+    search's ``points``): ``formation-mj run FILE --plant P`` (with the search's ``--duration``)
+    replays its run bit for bit."""
     import tomli_w
 
     from formation_mj import spec as spec_mod
@@ -248,9 +249,12 @@ def counterexample(space: Space, point: dict) -> str:
     tables = spec_mod.raw(space.spec.source, tuple(point["overrides"]))
     tables["name"] = f"{space.spec.name}-counterexample"
     tables["run"]["seed"] = space.seed
+    replay = f"formation-mj run FILE --plant {plant}" + (
+        f" --duration {duration!r}" if duration is not None else ""
+    )
     tables["notes"] = (
-        f"A counterexample found by formation-mj falsify in the [domain] of {space.spec.name}: "
-        "the scenario as shipped, with these overrides:\n"
+        f"A counterexample found by formation-mj falsify in the [domain] of {space.spec.name} "
+        f"(replay: {replay}): the scenario as shipped, with these overrides:\n"
         + "\n".join(f"  --set {o}" for o in point["overrides"])
         + f"\n\n{tables.get('notes', '')}"
     )
