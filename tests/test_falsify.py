@@ -162,3 +162,25 @@ def test_perturbed_members_move_by_a_relative_1e_9_within_the_ranges(planted):
         rel = np.abs(x - space.shipped) / np.abs(space.shipped)
         assert (rel <= 1e-9).all() and (rel > 0).any()
         assert ((space.low <= x) & (x <= space.high)).all()
+
+
+def test_the_attack_suite_searches_each_promise_with_both_optimisers(planted, tmp_path):
+    from formation_mj import attack
+
+    text = PLANTED.replace("min_separation = 0.5", "min_separation = 0.5\n"
+                           "attack = { budget = 40, population = 8 }")  # fmt: skip
+    path = tmp_path / "attacked.toml"
+    path.write_text(text)
+    s = spec.load(str(path))
+    out = tmp_path / "report"
+    out.mkdir()
+    (record,) = attack.run([s], None, 1, out, figures=True, progress=lambda line: None)
+    assert record["claim"] == "agrees" and set(record["searches"]) == {"cma", "random"}
+    for entry in record["searches"].values():
+        assert entry["runs"] <= 40
+        if entry["falsified"]:  # its counterexample replays (attack.run checked the margin)
+            assert (out / entry["counterexample"]).is_file()
+    lines = "\n".join(attack.section([record], {s.name: s}))
+    assert "## Promises under attack" in lines and "| planted | ideal | `agrees` |" in lines
+    assert (out / "planted-ideal-search.png").is_file()
+    assert json.loads((out / "attack.json").read_text())[0]["claim"] == "agrees"
