@@ -13,8 +13,8 @@ from pathlib import Path
 
 from formation_mj import falsify
 from formation_mj.domain import Space
-from formation_mj.errors import FormationError, ScenarioError
-from formation_mj.evaluate import json_safe, judge
+from formation_mj.errors import ScenarioError
+from formation_mj.evaluate import json_safe
 from formation_mj.formatting import cell, fmt
 from formation_mj.schema import ScenarioSpec
 
@@ -39,9 +39,6 @@ def run(specs: list[ScenarioSpec], backend, workers: int, out: Path, figures: bo
         progress=print) -> list[dict]:  # fmt: skip
     """Every attack of ``specs`` (each with a ``[domain.attack]``), its files into ``out``; one
     record per (scenario, plant, claim)."""
-    from formation_mj import runner
-    from formation_mj.spec import load
-
     records = []
     for spec in specs:
         attack = spec.domain.attack
@@ -65,17 +62,7 @@ def run(specs: list[ScenarioSpec], backend, workers: int, out: Path, figures: bo
                     if x.found is not None:
                         point = x.points[x.found]
                         name = f"{spec.name}-{plant}-{claim}-{x.optimizer}.toml"
-                        (out / name).write_text(
-                            falsify.counterexample(space, point, plant, attack.duration)
-                        )
-                        again = judge(runner.run(load(str(out / name)), plant,
-                                                 duration=attack.duration))  # fmt: skip
-                        margin = falsify.margin_of(
-                            {"error": None, "job": 0,
-                             "claims": [c.as_dict() for c in again.claims]}, claim)  # fmt: skip
-                        if margin != point["margin"]:
-                            raise FormationError(f"{name} replays {claim} with margin "
-                                                 f"{margin!r}, not {point['margin']!r}")  # fmt: skip
+                        falsify.replay(space, x, plant, attack.duration, out / name)
                         entry.update(counterexample=name, overrides=point["overrides"],
                                      values=dict(zip(space.names, point["values"], strict=True)),
                                      error=point["error"])  # fmt: skip
@@ -134,6 +121,8 @@ def section(records: list[dict], specs: dict[str, ScenarioSpec]) -> list[str]:
         for e in r["searches"].values():
             if e.get("values"):
                 shown = ", ".join(f"{k} = {v:.6g}" for k, v in e["values"].items())
+                if len(e["values"]) > 24:  # an arm team's every joint: the file says them
+                    shown = f"{len(e['values'])} values, in {e['counterexample']}"
                 what = f" (the run diverged: {e['error']})" if e.get("error") else ""
                 lines.append(f"- {r['scenario']} on {r['plant']}, `{r['claim']}`, "
                              f"{e['optimizer']}{what}: {shown}")  # fmt: skip

@@ -75,7 +75,8 @@ def read_tables(path: Path, seen: tuple[str, ...] = ()) -> dict:
     any other value (arrays of tables such as ``[[claims]]`` too) replaced whole."""
     source = str(path)
     try:
-        raw = _parsed(source, path.stat().st_mtime_ns)
+        stat = path.stat()
+        raw = _parsed(source, (stat.st_mtime_ns, stat.st_size, stat.st_ino))
     except OSError as exc:
         raise ScenarioError(source, "", f"cannot be read ({exc.strerror})") from None
     except UnicodeDecodeError as exc:
@@ -100,14 +101,14 @@ def read_tables(path: Path, seen: tuple[str, ...] = ()) -> dict:
     return merged
 
 
-def _parsed(source: str, mtime_ns: int) -> dict:
-    """A file's TOML, parsed once per version of the file (a falsifier loads its scenario at
-    every point it checks): a copy, which the caller may change."""
-    return copy.deepcopy(_parse(source, mtime_ns))
+def _parsed(source: str, version: tuple[int, int, int]) -> dict:
+    """A file's TOML, parsed once per version of the file (its mtime, size and inode: a
+    falsifier loads its scenario at every point it checks): a copy, which the caller may change."""
+    return copy.deepcopy(_parse(source, version))
 
 
 @functools.lru_cache(maxsize=256)
-def _parse(source: str, mtime_ns: int) -> dict:
+def _parse(source: str, version: tuple[int, int, int]) -> dict:
     return tomllib.loads(Path(source).read_bytes().decode("utf-8"))
 
 

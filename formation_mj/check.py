@@ -191,7 +191,6 @@ def domain_holds(s) -> list[str]:
     """A scenario's ``[domain]``: declared, its keys resolve, its shipped point inside, each
     variable settable at the middle of its range, its paper's hypothesis check callable."""
     from formation_mj import domain
-    from formation_mj.runner import seed_streams
 
     where = f"{s.source}: domain"
     if s.domain is None:
@@ -201,17 +200,13 @@ def domain_holds(s) -> list[str]:
     except FormationError as exc:
         return [f"{where}: {exc}"]
     out = []
-    check = PAPERS[s.law.kind].hypotheses
-    if check is not None:
-        state = domain.plants.team(PAPERS[s.law.kind].team).initial_state(
-            s.robots, seed_streams(s.run.seed)
-        )
-        try:
-            why = check(s, state)
-            if not (isinstance(why, list) and all(isinstance(w, str) for w in why)):
-                out.append(f"{where}: its paper's hypotheses() returns no list of str")
-        except Exception as exc:
-            out.append(f"{where}: its paper's hypotheses() raises {type(exc).__name__}: {exc}")
+    team = domain.plants.team(PAPERS[s.law.kind].team)
+    try:  # the paper's check (and the generic ones) on the shipped start
+        why = domain.hypotheses(s, team, s.run.seed)
+        if not (isinstance(why, list) and all(isinstance(w, str) for w in why)):
+            out.append(f"{where}: its paper's hypotheses() returns no list of str")
+    except Exception as exc:
+        out.append(f"{where}: its paper's hypotheses() raises {type(exc).__name__}: {exc}")
     if why := space.violations(space.shipped):
         out.append(f"{where}: the shipped point is outside it: {why[0]}")
     for k, v in enumerate(s.domain.variables):

@@ -174,8 +174,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     s = spec.load(args.scenario, args.set)
     _check_run_args(s, args)
-    if args.fragility and s.domain is None:
-        raise ScenarioError(s.source, "domain", "--fragility moves a [domain]'s point: none here")
+    if args.fragility:  # its domain checked before the nominal run
+        from formation_mj import domain
+
+        if s.domain is None:
+            raise ScenarioError(s.source, "domain", "--fragility moves a [domain]'s point: none")
+        domain.Space(s, tuple(args.set), args.seed)
     if args.seed is not None and not runner.seed_draws(s):
         print(
             f"formation-mj: warning: --seed {args.seed} changes nothing: {s.name} draws nothing "
@@ -279,10 +283,11 @@ def _bench_item(item: list[tuple]) -> list:
 def _bench_died(jobs: list[tuple], why: str) -> list[dict]:
     """The stop records of runs whose worker process died twice (see ``sweep.parallel``); an
     ensemble's is its members', each an error."""
-    if jobs[0][0] == "fragility":
-        _, name, plant, _, k = jobs[0]
-        rows = [{"job": i, "error": why, "claims": []} for i in range(k)]
-        return [{"fragility": (name, plant), "rows": rows}]
+    if jobs[0][0] == "fragility":  # no ensemble: its verdicts stay unmarked (said on stderr)
+        _, name, plant, _, _ = jobs[0]
+        print(f"formation-mj: {name} on {plant}: the fragility ensemble's worker {why}",
+              file=sys.stderr, flush=True)  # fmt: skip
+        return [{"fragility": (name, plant), "rows": []}]
     return [
         {"scenario": name, "plant": plant, "seed": seed, "error": why}
         for name, plant, _, seed in jobs
@@ -491,23 +496,13 @@ def cmd_falsify(args: argparse.Namespace) -> int:
 
 def _replay(space, found, args: argparse.Namespace, folder: Path) -> None:
     """``counterexample.toml`` and its run's files: the file replayed, and checked to give the
-    search's margin bit for bit."""
-    from formation_mj import falsify, outputs, runner, spec
-    from formation_mj.evaluate import judge
+    search's margin bit for bit (a run that diverged: the file, and the divergence again)."""
+    from formation_mj import falsify, outputs
 
-    point = found.points[found.found]
     path = folder / "counterexample.toml"
-    path.write_text(falsify.counterexample(space, point, args.plant, args.duration))
-    outcome = judge(runner.run(spec.load(str(path)), args.plant, duration=args.duration))
-    again = falsify.margin_of(
-        {"error": None, "job": 0, "claims": [c.as_dict() for c in outcome.claims]}, found.claim
-    )
-    if not (again == point["margin"] or (math.isnan(again) and math.isnan(point["margin"]))):
-        raise FormationError(
-            f"counterexample.toml replays {found.claim} with margin {again!r}, not the search's "
-            f"{point['margin']!r}"
-        )
-    outputs.write_run(outcome, folder, figures=not args.no_figures)
+    outcome = falsify.replay(space, found, args.plant, args.duration, path)
+    if outcome is not None:
+        outputs.write_run(outcome, folder, figures=not args.no_figures)
 
 
 def falsify_table(searches: list) -> str:
@@ -569,7 +564,7 @@ def _marked(outcome: "Outcome", ensembles: dict) -> "Outcome":
 
     r = outcome.result
     rows = ensembles.get((r.spec.name, r.plant))
-    if rows is None or r.seed != r.spec.run.seed:
+    if not rows or r.seed != r.spec.run.seed:
         return outcome
     return fragility.judged(outcome, rows)
 
@@ -633,7 +628,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             "--seeds",
             "",
             f"{s.name} draws nothing from its seed (fixed poses, no noise, no loss, no "
-            f"disturbance): {args.seeds} seeds would be {args.seeds} copies of one run",
+            f"disturbance): {args.seeds or 8} seeds would be {args.seeds or 8} copies of one run",
         )
     workers = args.workers or sweep.default_workers()
     drawn = _domain_sweep(s, args)  # a domain's draws, or None
@@ -730,8 +725,8 @@ def _domain_sweep(s: "spec.ScenarioSpec", args: argparse.Namespace):
     space = domain.Space(s, tuple(args.set))
     if why := space.violations(space.shipped):
         raise ScenarioError(s.source, "domain", f"the shipped point is outside it: {why[0]}")
-    eps = args.epsilon if args.epsilon is not None else 0.05
-    delta = args.delta if args.delta is not None else 0.05
+    eps = args.epsilon if args.epsilon is not None else stats.EPSILON
+    delta = args.delta if args.delta is not None else stats.DELTA
     n = args.domain
     if n is None:
         n = stats.okamoto(eps, delta)
@@ -742,14 +737,16 @@ def _domain_sweep(s: "spec.ScenarioSpec", args: argparse.Namespace):
         "duration": args.duration, "spec": what,
     })  # fmt: skip
     rng = np.random.default_rng(np.random.SeedSequence(args.seed_start, spawn_key=(0x444F4D,)))
-    step = n if args.threshold is None else max(16, 8 * (args.workers or sweep.default_workers()))
+    step = n if args.threshold is None else stats.ROUND  # the same rounds on every machine
     drawn = [0]
 
     def next_round(rows: list[dict]) -> "list | None":
         """The next round's jobs, or None: all N drawn, or (a threshold) every claim decided."""
         if drawn[0] >= n or (args.threshold is not None and _decided(rows, plan)):
             return None
-        points = space.sample(rng, min(step, n - drawn[0]))
+        count = min(step, n - drawn[0])  # each point checked with the seed it runs with
+        seeds = range(args.seed_start + drawn[0], args.seed_start + drawn[0] + count)
+        points = space.sample(rng, count, list(seeds))
         jobs = sweep.plan_domain(space, args.plant, points, drawn[0], args.seed_start,
                                  args.duration)  # fmt: skip
         drawn[0] += len(points)
@@ -770,12 +767,14 @@ def _tests(rows: list[dict], plan: dict) -> dict:
     claim is no evidence)."""
     from formation_mj import stats
 
-    eps = plan["epsilon"] if plan["epsilon"] is not None else 0.05
-    delta = plan["delta"] if plan["delta"] is not None else 0.05
+    eps = plan["epsilon"] if plan["epsilon"] is not None else stats.EPSILON
+    delta = plan["delta"] if plan["delta"] is not None else stats.DELTA
     ids = next((r["claims"] for r in rows if not r["error"]), [])
     tests = {c["id"]: stats.SPRT(plan["threshold"], eps, delta) for c in ids}
-    for r in rows:
-        for claim, test in tests.items():
+    for r in sorted(rows, key=lambda r: r["job"]):  # in draw order, each test stopped where
+        for claim, test in tests.items():  # it decides (Wald's test as run)
+            if test.decision is not None:
+                continue
             if r["error"]:
                 test.add(False)
             elif (c := next(c for c in r["claims"] if c["id"] == claim))["passed"] is not None:

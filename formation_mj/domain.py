@@ -146,10 +146,11 @@ class Space:
         """
         return spec_mod.load(self.spec.source, self.overrides(values), study=False)
 
-    def violations(self, values: np.ndarray) -> list[str]:
+    def violations(self, values: np.ndarray, seed: int | None = None) -> list[str]:
         """Why a point is outside the domain (empty: inside): a value out of its range, a value
         the scenario refuses, robots that start closer than ``min_separation``, and the paper's
-        own hypotheses (``PaperKind.hypotheses(spec, initial state)``)."""
+        own hypotheses (``PaperKind.hypotheses(spec, initial state)``), its start drawn with
+        ``seed`` (jitter, random phases; default the space's)."""
         x = np.asarray(values, dtype=float)
         out = [
             f"{e.name} = {v:g} outside [{lo:g}, {hi:g}]"
@@ -162,7 +163,7 @@ class Space:
             s = self.load(x)
         except ScenarioError as exc:
             return [f"the scenario refuses it: {exc.key}: {exc.message}"]
-        return hypotheses(s, self.team, self.seed)
+        return hypotheses(s, self.team, self.seed if seed is None else seed)
 
     def _starts(self, values: np.ndarray) -> list[str]:
         """The generic start checks on the poses a point states, before the scenario is loaded
@@ -176,21 +177,21 @@ class Space:
                 rows[e.path[2]][e.path[3]] = x
         return starts(self.spec.domain, rows)
 
-    def sample(self, rng: np.random.Generator, n: int) -> list[np.ndarray]:
+    def sample(self, rng: np.random.Generator, n: int, seeds: list[int] | None = None):
         """``n`` points drawn from the domain's distribution: each element uniform (or
         log-uniform) over its range, points outside the hypotheses drawn again (so the
-        distribution is that one restricted to the domain).
+        distribution is that one restricted to the domain); point k's start checked as drawn
+        with ``seeds[k]`` (the seed its run runs with; default the space's).
 
         Raises:
             FormationError: the hypotheses reject ``TRIES`` draws in a row.
         """
-        points = []
-        while len(points) < n:
-            points.append(self.inside(lambda: rng.uniform(size=len(self.elements))))
-        return points
+        seeds = [self.seed] * n if seeds is None else seeds
+        return [self.inside(lambda: rng.uniform(size=len(self.elements)), seed) for seed in seeds]
 
-    def inside(self, draw) -> np.ndarray:
-        """The values of the first unit-cube point ``draw()`` gives that is inside.
+    def inside(self, draw, seed: int | None = None) -> np.ndarray:
+        """The values of the first unit-cube point ``draw()`` gives that is inside (its start
+        drawn with ``seed``).
 
         Raises:
             FormationError: none of ``TRIES`` draws is.
@@ -198,7 +199,7 @@ class Space:
         why: list[str] = []
         for _ in range(TRIES):
             values = self.values(draw())
-            if not (why := self.violations(values)):
+            if not (why := self.violations(values, seed)):
                 return values
         raise FormationError(
             f"{self.spec.source}: domain: {TRIES} draws in a row are outside its hypotheses "

@@ -11,14 +11,19 @@ or when the budget is spent. Same seed, same search: the optimisers draw from th
 and the runs' bits depend on their points alone.
 """
 
+import json
 import math
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from formation_mj import runner
+from formation_mj import spec as spec_mod
 from formation_mj.domain import Space
-from formation_mj.errors import FormationError
+from formation_mj.errors import DivergenceError, FormationError
+from formation_mj.evaluate import json_safe, judge
 from formation_mj.sweep import Job, execute
 
 OPTIMIZERS = ("cma", "random")
@@ -141,8 +146,10 @@ class Falsifier:
         if optimizer not in OPTIMIZERS:
             raise ValueError(f"unknown optimizer {optimizer!r}")
         out = Search(claim, optimizer, budget)
-        ask_tell = _CMA(self.space, self.population, seed) if optimizer == "cma" else None
-        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0x52414E44,)))
+        # each claim its own streams: a second claim's search does not repeat the first's points
+        streams = np.random.SeedSequence(seed, spawn_key=(zlib.crc32(claim.encode()),))
+        ask_tell = _CMA(self.space, self.population, streams) if optimizer == "cma" else None
+        rng = np.random.default_rng(streams.spawn(1)[0])
         while out.runs < budget:
             n = min(self.population, budget - out.runs)
             if ask_tell is not None:
@@ -175,7 +182,7 @@ class Falsifier:
             if out.found is not None or n < self.population:
                 break
             if ask_tell is not None:
-                ask_tell.tell(units, [margin_of(r, claim) for r in rows])
+                ask_tell.tell([margin_of(r, claim) for r in rows])
         return out
 
     @property
@@ -186,44 +193,57 @@ class Falsifier:
 
 class _CMA:
     """CMA-ES over the unit cube from the shipped point, its candidates resampled into the
-    domain's hypotheses, restarted from a point drawn inside when it has converged."""
+    domain's hypotheses, restarted from a point drawn inside when it has converged. Its normal
+    draws come from the search's own stream (``cma``'s ``randn`` option), not numpy's global
+    generator, so that nothing else in the process moves the search."""
 
-    def __init__(self, space: Space, population: int, seed: int) -> None:
+    def __init__(self, space: Space, population: int, streams: np.random.SeedSequence) -> None:
         import cma  # the optimiser's package, loaded when asked for
 
         self.cma, self.space, self.population = cma, space, population
-        self.seed = seed % (2**32 - 1) + 1  # cma's seed: a positive 32-bit integer
+        self.streams = streams
         self.restarts = 0
-        self.rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0x434D41,)))
+        self.asked: list[np.ndarray] = []  # the generation's candidates, as cma gave them
         self.es = self._start(space.unit(space.shipped))
 
     def _start(self, x0: np.ndarray):
+        own = self.streams.spawn(1)[0]  # a new stream at each (re)start
+        rng = np.random.default_rng(own)
+        self.rng = rng
+        seed = int(own.generate_state(1)[0]) or 1  # what cma seeds numpy's global one with
         options = {"bounds": [0.0, 1.0], "popsize": self.population, "verbose": -9,
-                   "seed": self.seed + self.restarts, "tolfun": 0.0, "tolflatfitness": 1000}  # fmt: skip
+                   "seed": seed, "randn": lambda *shape: rng.standard_normal(shape),
+                   "tolfun": 0.0, "tolflatfitness": 1000}  # fmt: skip
         return self.cma.CMAEvolutionStrategy(list(map(float, x0)), SIGMA0, options)
 
     def ask(self) -> list[np.ndarray]:
-        """A generation, each candidate inside the domain (drawn again where it is not)."""
+        """A generation, each candidate inside the domain (drawn again where it is not): their
+        points of the unit cube (those cma gave are kept, to be told as given)."""
         if self.es.stop():  # converged on a margin that holds: start again elsewhere
             self.restarts += 1
             x0 = self.space.unit(self.space.inside(lambda: self.rng.uniform(size=self.dim)))
             self.es = self._start(x0)
-        out = []
-        for x in self.es.ask():
-            first = [np.asarray(x)]
+        self.asked = [self._inside(x) for x in self.es.ask()]
+        return list(self.asked)
 
-            def draw(first=first) -> np.ndarray:  # the candidate, then cma's own redraws
-                return first.pop() if first else np.asarray(self.es.ask(1)[0])
+    def _inside(self, x) -> np.ndarray:
+        """The candidate ``x`` if it is inside the domain, else the first of cma's redraws
+        that is, as cma gave it."""
+        kept = []
 
-            out.append(self.space.unit(self.space.inside(draw)))
-        return out
+        def draw() -> np.ndarray:
+            kept.append(np.asarray(x) if not kept else np.asarray(self.es.ask(1)[0]))
+            return kept[-1]
 
-    def tell(self, units: list[np.ndarray], margins: list[float]) -> None:
-        """The generation's margins (n/a: the generation's worst; inf: a large number)."""
+        self.space.inside(draw)
+        return kept[-1]
+
+    def tell(self, margins: list[float]) -> None:
+        """The generation's margins (n/a or inf: past its worst), for the candidates asked."""
         finite = [m for m in margins if math.isfinite(m)]
         worst = max(finite, default=1.0)
         f = [m if math.isfinite(m) else worst + abs(worst) + 1.0 for m in margins]
-        self.es.tell([np.asarray(u) for u in units], f)
+        self.es.tell(self.asked, f)
 
     def state(self) -> dict:
         """What ``falsify.json`` keeps of the optimiser after a generation."""
@@ -244,8 +264,6 @@ def counterexample(space: Space, point: dict, plant: str, duration: float | None
     replays its run bit for bit."""
     import tomli_w
 
-    from formation_mj import spec as spec_mod
-
     tables = spec_mod.raw(space.spec.source, tuple(point["overrides"]))
     tables["name"] = f"{space.spec.name}-counterexample"
     tables["run"]["seed"] = space.seed
@@ -259,6 +277,31 @@ def counterexample(space: Space, point: dict, plant: str, duration: float | None
         + f"\n\n{tables.get('notes', '')}"
     )
     return tomli_w.dumps(tables)
+
+
+def replay(space: Space, search: "Search", plant: str, duration: float | None, path):
+    """Write the search's counterexample to ``path`` and run that file: its outcome, or None
+    where the point's run diverged and the file's run diverged too (at the same step).
+
+    Raises:
+        FormationError: the file's run does not give the search's margin bit for bit (or the
+            search's divergence): a bug of formation-mj's, to be reported.
+    """
+    point = search.points[search.found]
+    path.write_text(counterexample(space, point, plant, duration), encoding="utf-8")
+    try:
+        outcome = judge(runner.run(spec_mod.load(str(path)), plant, duration=duration))
+        claims = [c.as_dict() for c in outcome.claims]
+        row = {"job": 0, "error": None, "claims": json.loads(json.dumps(json_safe(claims)))}
+    except DivergenceError as exc:  # as the search's row has it
+        outcome, row = None, {"job": 0, "error": str(exc), "claims": []}
+    again = margin_of(row, search.claim)
+    if again != point["margin"] or bool(row["error"]) != bool(point["error"]):
+        raise FormationError(
+            f"{path.name} replays {search.claim} with margin {again!r} (error {row['error']!r}),"
+            f" not the search's {point['margin']!r} (error {point['error']!r}): please report this"
+        )
+    return outcome
 
 
 def draw_search(searches: list[Search], path) -> None:

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from scipy.stats import beta
 
 CONFIDENCE = 0.95
+EPSILON = DELTA = 0.05  # the statistical model checkers' usual half-width and error rate
+ROUND = 32  # runs between two looks of a sequential test (a look after every run decides the same)
 
 
 def clopper_pearson(passed: int, runs: int, confidence: float = CONFIDENCE) -> tuple[float, float]:

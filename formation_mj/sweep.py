@@ -394,25 +394,29 @@ class Pool:
         finished: dict[int, tuple[bool, Any]] = {}  # ordered: (ok, value) waiting for earlier items
         first = 0
         try:
-            for w in pool:  # the idle workers of an earlier map first
-                if todo:
-                    w.give(todo.popleft())
-            while todo and len(pool) < min(self.workers, len(items)):
-                pool.append(_Worker(context, fn, todo.popleft()))
-            while any(w.task is not None for w in pool):
-                busy = [w for w in pool if w.task is not None]
-                ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy]))
-                for w in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
+            for w in [w for w in pool if not w.process.is_alive()]:  # gone since the last map
+                w.reap()
+                pool.remove(w)
+            while True:
+                for w in pool:  # idle workers first (an earlier map's, or fed nothing yet)
+                    if w.task is None and todo:
+                        w.give(todo.popleft())
+                while todo and len(pool) < min(self.workers, len(items)):
+                    pool.append(_Worker(context, fn, todo.popleft()))
+                if not any(w.task is not None for w in pool):
+                    break
+                ready = set(wait([w.conn for w in pool] + [w.process.sentinel for w in pool]))
+                for w in [w for w in pool if w.conn in ready or w.process.sentinel in ready]:
                     task, reply = w.task, w.reply()
                     if reply is not None and task is not None:  # a result (its worker may die next)
                         w.task = None
-                        if (
-                            todo and w.process.sentinel not in ready
-                        ):  # fed before the result goes on
+                        if todo and w.process.sentinel not in ready:  # fed before it goes on
                             w.give(todo.popleft())
                     elif reply is None:  # the worker died: its item goes to a fresh one, or is lost
                         how = w.reap()
                         pool.remove(w)
+                        if task is None:  # idle: a fresh one starts above where work waits
+                            continue
                         k, item = task
                         if k not in died:
                             died[k] = how
@@ -425,8 +429,6 @@ class Pool:
                         if on_death is None:
                             raise FormationError(f"{reprlib.repr(item)}: {why}")
                         reply = (True, on_death(item, why))
-                        if todo:
-                            pool.append(_Worker(context, fn, todo.popleft()))
                     if task is None:
                         continue
                     if not ordered:
@@ -443,9 +445,6 @@ class Pool:
                 w.reap()
             self.pool = []
             raise
-        for w in [w for w in pool if not w.process.is_alive()]:  # died idle: reaped now
-            w.reap()
-            pool.remove(w)
 
 
 def _value(reply: tuple[bool, Any]) -> Any:
@@ -584,7 +583,8 @@ def record(scenario: str, plan_record: dict, rows: list[dict], pooled: str | Non
 def summarize(rows: list[dict], pooled: str | None = None) -> list[dict]:
     """Per grid point and claim: pass rate with its 95 % Clopper-Pearson interval, the worst run
     (smallest margin) with its seed, and the runs that ended in an error (they have no claims).
-    ``pooled``: every row is one point of that name (a domain's draws, each its own overrides)."""
+    ``pooled``: every row is one point of that name (a domain's draws, each its own overrides),
+    and a run that raised fails every claim."""
     from formation_mj.stats import clopper_pearson
 
     out = []
@@ -621,8 +621,9 @@ def summarize(rows: list[dict], pooled: str | None = None) -> list[dict]:
                     "overrides": list(point),
                     "claim": first["id"],
                     "passed": (passed := sum(bool(c["passed"]) for c, _ in checked)),
-                    "runs": len(checked),
-                    "interval": list(clopper_pearson(passed, len(checked))),
+                    # a domain's run that raised broke its promises: one run more, failed
+                    "runs": (runs := len(checked) + len(errors) * bool(pooled)),
+                    "interval": list(clopper_pearson(passed, runs)),
                     "errors": len(errors),
                     "worst_margin": worst[0]["margin"] if worst[0] else None,
                     "worst_measured": worst[0]["measured"] if worst[0] else None,
