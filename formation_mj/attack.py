@@ -28,7 +28,7 @@ def promises(spec: ScenarioSpec, duration: float | None) -> list[str]:
     for k, c in enumerate(spec.domain.attack.claims):  # checked here: a file that extends one
         if c not in claims:  # with other claims inherits its attack, and is not attacked
             raise ScenarioError(spec.source, f"domain.attack.claims.{k}", f"no claim {c!r}")
-    ids = spec.domain.attack.claims or spec.domain.claims or tuple(claims)
+    ids = spec.domain.attack.claims or spec.domain.headline(list(claims))
     return [
         c for c in ids
         if claims[c].check not in ("below_after", "above_after") or claims[c].after < length

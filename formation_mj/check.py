@@ -207,6 +207,10 @@ def domain_holds(s) -> list[str]:
             out.append(f"{where}: its paper's hypotheses() returns no list of str")
     except Exception as exc:
         out.append(f"{where}: its paper's hypotheses() raises {type(exc).__name__}: {exc}")
+    ids = [c.id for c in s.claims]
+    for k, claim in enumerate(s.domain.claims):
+        if claim not in ids:
+            out.append(f"{where}.claims.{k}: no claim {claim!r} in this file")
     if why := space.violations(space.shipped):
         out.append(f"{where}: the shipped point is outside it: {why[0]}")
     for k, v in enumerate(s.domain.variables):

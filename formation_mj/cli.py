@@ -427,7 +427,9 @@ def cmd_falsify(args: argparse.Namespace) -> int:
     if s.domain is None:
         raise ScenarioError(s.source, "domain", "this scenario declares no [domain] to search")
     ids = [c.id for c in s.claims]
-    claims = args.claim or list(s.domain.claims) or ids
+    if s.domain.claims and not set(s.domain.claims) & set(ids):
+        raise ScenarioError(s.source, "domain.claims", "names no claim of this file")
+    claims = args.claim or s.domain.headline(ids)
     for c in claims:
         if c not in ids:
             raise ScenarioError(

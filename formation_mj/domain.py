@@ -136,7 +136,9 @@ class Space:
                 heads[head] = copy.deepcopy(_at(self.tree, head))
             _put(heads[head], rest, value)
         sets = (f"{'.'.join(map(str, head))}={inline(v)}" for head, v in heads.items())
-        return (*self.overrides_given, *sets)
+        # a point is one run (bench's trials are seeds of the file's draws, which it states)
+        trials = ("run.trials=1",) if self.spec.run.trials > 1 else ()
+        return (*self.overrides_given, *sets, *trials)
 
     def load(self, values: np.ndarray) -> ScenarioSpec:
         """The scenario at a point (validated as a file with those overrides would be).

@@ -118,7 +118,8 @@ def verdicts_section(groups: list[list[Outcome]]) -> list[str]:
     for g in ordered:
         spec = g[0].result.spec
         by_plant = {o.result.plant: o for o in first_trials(g)}
-        ids = (spec.domain.claims if spec.domain is not None else ()) or [c.id for c in spec.claims]
+        ids = [c.id for c in spec.claims]
+        ids = spec.domain.headline(ids) if spec.domain is not None else ids
         for claim in ids:
             cells = []
             for plant in plants:

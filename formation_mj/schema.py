@@ -802,6 +802,11 @@ class Domain(Frozen):
     fragility: Annotated[int, Strict(), Field(ge=2, le=256)] = 4
     attack: Attack | None = None
 
+    def headline(self, ids: list[str]) -> list[str]:
+        """The headline claims among a file's claim ``ids``: those ``claims`` names that the file
+        has (a file that extends another with other claims inherits its domain), else all."""
+        return [c for c in self.claims if c in ids] or list(ids)
+
     @model_validator(mode="after")
     def _variables(self) -> "Domain":
         names = set()
@@ -881,9 +886,4 @@ class ScenarioSpec(Frozen):
                 raise ConfigError(
                     f"claims.{k}.after", "settling time is not before the end of the run"
                 )
-        if self.domain is not None:
-            ids = [c.id for c in self.claims]
-            for k, claim in enumerate(self.domain.claims):
-                if claim not in ids:
-                    raise ConfigError(f"domain.claims.{k}", f"no claim {claim!r} in this file")
         return self

@@ -198,7 +198,18 @@ def test_a_scenario_whose_first_trial_stopped_is_shown_by_its_next(builtins, tmp
 
     monkeypatch.setattr(batch, "run", seed_0_diverges)
     out = tmp_path / "bench"
-    argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--out", str(out)]
+    argv = [
+        "bench",
+        "--suite",
+        "toy",
+        "--duration",
+        LENGTH,
+        "--workers",
+        "1",
+        "--out",
+        str(out),
+        "--no-fragility",
+    ]  # fmt: skip (the stand-in batch gives results, not a sweep's rows)
     assert main(argv) == 1
     report = json.loads((out / "report.json").read_text())
     assert [r["seed"] for g in report["scenarios"] for r in g["runs"]] == [1]

@@ -96,7 +96,7 @@ def test_not_falsified_within_the_budget_exits_0(planted, capsys):
         (["--set", "domain.variables.2.high=0.1"], "domain.variables.2.high: empty range"),
         (["--set", "domain.variables.0.key=robots.initial_poses.9.0"], "domain.variables.0.key"),
         (["--set", "domain.variables.2.low=3.0"], "domain.variables.2: the shipped law.gain"),
-        (["--set", "domain.claims=['nope']"], "domain.claims.0: no claim 'nope'"),
+        (["--set", "domain.claims=['nope']"], "domain.claims: names no claim of this file"),
     ],
 )
 def test_bad_input_is_one_line_and_exit_2(planted, tmp_path, capsys, args, says):

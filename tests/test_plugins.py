@@ -18,7 +18,8 @@ def test_new_writes_a_package_and_refuses_bad_names(tmp_path, capsys):
     assert main(["new", "mylaw", "--out", str(out)]) == 0
     files = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
     assert files == [
-        "mylaw/__init__.py", "mylaw/config.py", "mylaw/kind.py", "mylaw/law.py",
+        "mylaw/__init__.py", "mylaw/config.py", "mylaw/hypotheses.py", "mylaw/kind.py",
+        "mylaw/law.py",
         "mylaw/metrics.py", "mylaw/scenarios/mylaw-consensus.toml",
         "mylaw/scenarios/mylaw-task-circle.toml", "pyproject.toml", "tests/test_mylaw.py",
     ]  # fmt: skip
@@ -46,11 +47,19 @@ def _dist(where: Path, project: str, entries: dict[str, str]) -> None:
 
 @pytest.fixture
 def plugins(tmp_path, monkeypatch):
-    """The registry as it is, restored after the test; ``tmp_path`` on sys.path."""
+    """The registry as it is, restored after the test; ``tmp_path`` on sys.path; no package
+    ``mylaw`` of another test's imported (each test writes its own)."""
     for attr in ("_packages", "_kinds", "external", "problems"):
         monkeypatch.setattr(PAPERS, attr, dict(getattr(PAPERS, attr)))
     monkeypatch.syspath_prepend(str(tmp_path))
-    return tmp_path
+
+    def forget() -> None:
+        for module in [m for m in sys.modules if m.split(".")[0] in ("mylaw", "other")]:
+            del sys.modules[module]
+
+    forget()
+    yield tmp_path
+    forget()
 
 
 def test_a_scaffold_on_the_path_is_listed_run_and_swept(plugins, capsys):
