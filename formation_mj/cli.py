@@ -467,11 +467,7 @@ def cmd_falsify(args: argparse.Namespace) -> int:
                 for optimizer in optimizers:
                     searches.append(finder.search(claim, optimizer, args.budget, args.seed))
         except KeyboardInterrupt:
-            kept = journal.kept() if journal else 0
-            where = (f"{kept} runs kept in {journal.folder}; continue with --resume" if journal
-                     else "no --out, nothing kept")  # fmt: skip
-            print(f"formation-mj: interrupted: {where}", file=sys.stderr)
-            return 130
+            return _interrupted(journal)
         finally:
             if journal:
                 journal.close()
@@ -666,14 +662,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                                          progress, backend)  # fmt: skip
                     done = {r["job"]: r for r in rows}
         except KeyboardInterrupt:
-            kept = journal.kept() if journal else 0
-            where = (
-                f"{kept} of {len(jobs)} runs kept in {journal.folder}; continue with --resume"
-                if journal
-                else "no --out, nothing kept"
-            )
-            print(f"formation-mj: interrupted: {where}", file=sys.stderr)
-            return 130
+            return _interrupted(journal, len(jobs))
         finally:
             if journal:
                 journal.close()
@@ -702,6 +691,17 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     # a run that raised (it diverged) broke its promises as surely as a failing claim
     failed = any(r["error"] or any(c["passed"] is False for c in r["claims"]) for r in rows)
     return 1 if failed else 0
+
+
+def _interrupted(journal, total: int | None = None) -> int:
+    """Ctrl-C in a journalled command: one line on what is kept for --resume; status 130."""
+    if journal is None:
+        where = "no --out, nothing kept"
+    else:
+        of = f" of {total}" if total is not None else ""
+        where = f"{journal.kept()}{of} runs kept in {journal.folder}; continue with --resume"
+    print(f"formation-mj: interrupted: {where}", file=sys.stderr)
+    return 130
 
 
 def _drawn(args: argparse.Namespace) -> bool:
