@@ -76,19 +76,17 @@ def builtins(tmp_path: Path, monkeypatch):
     return install
 
 
-# The disagreement after 0.9 s is about 0.75 |p_1(0) - c_1| e^(-1.8 k): above 0.45 only where R1
-# starts near the box's far corner and k is near its low end (about 2 % of the domain by
-# measure, measured on 400 uniform draws).
-PLANTED = """
-name = "planted"
-title = "Consensus on a ring, too slow for its bound in one corner of its domain"
-plants = ["ideal"]
+# A toy fourth paper's scenario (tests/toy_paper), four single integrators on a ring.
+TOY = """
+name = "toy-consensus"
+title = "Displacement consensus of four single integrators on a ring"
+plants = ["ideal", "mujoco"]
 [paper]
 seed = "toy"
 citation = "a test"
 section = "all of it"
 [run]
-duration = 1.0
+duration = 4.0
 control_period = 0.01
 record_period = 0.05
 [robots]
@@ -96,12 +94,37 @@ model = "point"
 initial_poses = [[-1.2, -0.9, 0.0], [0.8, -1.1, 0.0], [1.1, 0.9, 0.0], [-0.9, 1.2, 0.0]]
 [law]
 kind = "consensus"
-gain = 2.0
+gain = 1.0
 offsets = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
 edges = [
   { from = 1, to = 2 }, { from = 2, to = 1 }, { from = 2, to = 3 }, { from = 3, to = 2 },
   { from = 3, to = 4 }, { from = 4, to = 3 }, { from = 4, to = 1 }, { from = 1, to = 4 },
 ]
+[[claims]]
+id = "agrees"
+signal = "disagreement"
+check = "below_after"
+bound = 0.01
+after = 3.0
+source = "consensus: the ring's lambda_2 = 2 makes the disagreement e^(-2 t)"
+[[published]]
+quantity = "disagreement at the end (m)"
+paper = "-> 0"
+metric = "disagreement_final_m"
+"""
+
+
+# The planted law: the toy scenario over 1 s. The disagreement after 0.9 s is about
+# 0.75 |p_1(0) - c_1| e^(-1.8 k): above 0.45 only where R1 starts near the box's far corner and k
+# is near its low end (about 2 % of the domain by measure, measured on 400 uniform draws).
+PLANTED = """extends = "{toy}"
+name = "planted"
+title = "Consensus on a ring, too slow for its bound in one corner of its domain"
+plants = ["ideal"]
+[run]
+duration = 1.0
+[law]
+gain = 2.0
 [[claims]]
 id = "agrees"
 signal = "disagreement"
@@ -146,6 +169,8 @@ def planted(tmp_path, monkeypatch):
     """The toy paper registered for this test only, and the planted scenario file."""
     kind = importlib.import_module("toy_paper.kind").KIND
     monkeypatch.setitem(PAPERS._kinds, kind.name, kind)
+    toy = tmp_path / "toy-consensus.toml"
+    toy.write_text(TOY)
     path = tmp_path / "planted.toml"
-    path.write_text(PLANTED)
+    path.write_text(PLANTED.replace("{toy}", toy.as_posix()))
     return path

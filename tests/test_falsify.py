@@ -9,7 +9,6 @@ import shutil
 
 import numpy as np
 import pytest
-from conftest import PLANTED
 
 from formation_mj import domain, falsify, fragility, runner, spec
 from formation_mj.cli import main
@@ -109,7 +108,8 @@ def test_bad_input_is_one_line_and_exit_2(planted, tmp_path, capsys, args, says)
 
 def test_a_scenario_without_a_domain_is_refused(planted, tmp_path, capsys):
     bare = tmp_path / "bare.toml"
-    bare.write_text(PLANTED[: PLANTED.index("[domain]")])
+    text = planted.read_text()
+    bare.write_text(text[: text.index("[domain]")])
     assert main(["falsify", str(bare)]) == 2
     assert "declares no [domain]" in capsys.readouterr().err
     assert main(["run", str(bare), "--plant", "ideal", "--fragility", "4"]) == 2
@@ -119,7 +119,7 @@ def test_a_verdict_at_its_bounds_edge_is_fragile_and_a_clear_one_robust(planted,
     nominal = judge(runner.run(spec.load(str(planted)), "ideal"))
     edge = next(c for c in nominal.claims if c.id == "agrees").measured
     # the bound at the nominal run's own measure: a margin of 0, which 1e-9 moves either way
-    text = PLANTED.replace("bound = 0.45", f"bound = {edge!r}")
+    text = planted.read_text().replace("bound = 0.45", f"bound = {edge!r}")
     path = tmp_path / "edge.toml"
     path.write_text(text)
     s = spec.load(str(path))
@@ -167,7 +167,7 @@ def test_perturbed_members_move_by_a_relative_1e_9_within_the_ranges(planted):
 def test_the_attack_suite_searches_each_promise_with_both_optimisers(planted, tmp_path):
     from formation_mj import attack
 
-    text = PLANTED.replace("min_separation = 0.5", "min_separation = 0.5\n"
+    text = planted.read_text().replace("min_separation = 0.5", "min_separation = 0.5\n"
                            "attack = { budget = 40, population = 8 }")  # fmt: skip
     path = tmp_path / "attacked.toml"
     path.write_text(text)

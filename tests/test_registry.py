@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import TOY
 
 from formation_mj import spec
 from formation_mj.check import BLOCKED, leaves, toml_value
@@ -118,42 +119,6 @@ def test_generic_modules_name_no_paper(module):
 
 
 # --------------------------------------------------------------------------- a fourth paper
-
-TOY = """
-name = "toy-consensus"
-title = "Displacement consensus of four single integrators on a ring"
-plants = ["ideal", "mujoco"]
-[paper]
-seed = "toy"
-citation = "a test"
-section = "all of it"
-[run]
-duration = 4.0
-control_period = 0.01
-record_period = 0.05
-[robots]
-model = "point"
-initial_poses = [[-1.2, -0.9, 0.0], [0.8, -1.1, 0.0], [1.1, 0.9, 0.0], [-0.9, 1.2, 0.0]]
-[law]
-kind = "consensus"
-gain = 1.0
-offsets = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]
-edges = [
-  { from = 1, to = 2 }, { from = 2, to = 1 }, { from = 2, to = 3 }, { from = 3, to = 2 },
-  { from = 3, to = 4 }, { from = 4, to = 3 }, { from = 4, to = 1 }, { from = 1, to = 4 },
-]
-[[claims]]
-id = "agrees"
-signal = "disagreement"
-check = "below_after"
-bound = 0.01
-after = 3.0
-source = "consensus: the ring's lambda_2 = 2 makes the disagreement e^(-2 t)"
-[[published]]
-quantity = "disagreement at the end (m)"
-paper = "-> 0"
-metric = "disagreement_final_m"
-"""
 
 
 @pytest.fixture
