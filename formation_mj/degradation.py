@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from formation_mj.formatting import cell, fmt
+from formation_mj.stats import clopper_pearson
 
 if TYPE_CHECKING:
     from formation_mj.spec import ScenarioSpec
@@ -46,7 +47,7 @@ def curves(rows: list[dict], key: str) -> dict[str, dict[str, np.ndarray]]:
     ids = [c["id"] for c in first["claims"]] if first else ["(every run)"]
     out = {}
     for claim in ids:
-        rate, median, worst, errors = [], [], [], []
+        rate, median, worst, errors, interval = [], [], [], [], []
         for x in xs:
             judged, failed = [], 0
             for r in points[x]:
@@ -58,7 +59,9 @@ def curves(rows: list[dict], key: str) -> dict[str, dict[str, np.ndarray]]:
                     judged.append(c)
             margins = np.array([c["margin"] for c in judged if c["margin"] is not None], float)
             n = len(judged) + failed
-            rate.append(sum(bool(c["passed"]) for c in judged) / n if n else np.nan)
+            passed = sum(bool(c["passed"]) for c in judged)
+            rate.append(passed / n if n else np.nan)
+            interval.append(clopper_pearson(passed, n))
             median.append(np.median(margins) if margins.size else np.nan)
             worst.append(margins.min() if margins.size else np.nan)
             errors.append(failed)
@@ -68,6 +71,7 @@ def curves(rows: list[dict], key: str) -> dict[str, dict[str, np.ndarray]]:
             "median": np.array(median),
             "worst": np.array(worst),
             "errors": np.array(errors),
+            "interval": np.array(interval),  # (points, 2): the rate's 95 % Clopper-Pearson
         }
     return out
 
@@ -105,7 +109,8 @@ def section(
         "some run fails it, and the first at which most do.",
         "",
         *([f"![degradation]({png})", ""] if png is not None else []),
-        "A cell: pass rate (median / worst margin); n/a: no run judged it.",
+        "A cell: pass rate [its 95 % Clopper-Pearson interval] (median / worst margin); n/a: no "
+        "run judged it.",
         "",
         f"| {key} | " + " | ".join(by_claim) + " | errors |",
         "|---" * (len(by_claim) + 2) + "|",
@@ -115,7 +120,8 @@ def section(
         cells = [
             "n/a"
             if np.isnan(c["pass_rate"][k])
-            else f"{fmt(c['pass_rate'][k])} ({fmt(c['median'][k])} / {fmt(c['worst'][k])})"
+            else f"{fmt(c['pass_rate'][k])} [{c['interval'][k][0]:.2f}, {c['interval'][k][1]:.2f}]"
+            f" ({fmt(c['median'][k])} / {fmt(c['worst'][k])})"
             for c in by_claim.values()
         ]
         errors = int(next(iter(by_claim.values()))["errors"][k])

@@ -86,7 +86,7 @@ def test_bench_runs_a_study_as_the_sweep_its_report_names(toys, capsys):
     assert "## Degradation study `toy-loss`" in md and f"`{study['command']}`" in md
     assert "![degradation](toy-loss-degradation.png)" in md
     assert (out / "toy-loss-degradation.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "| 0.5 | 0 (" in md  # far-apart's row at loss 0.5: pass rate 0
+    assert "| 0.5 | 0 [0.00, 0.84] (" in md  # far-apart's row at loss 0.5: pass rate 0 of 2
 
     command = shlex.split(study["command"])
     assert command[:3] == ["formation-mj", "sweep", "toy-loss"] and "--duration" in command
