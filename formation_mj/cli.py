@@ -164,6 +164,10 @@ def _check_run_args(s: "spec.ScenarioSpec", args: argparse.Namespace) -> None:
         outputs.check_destination(args.out)
     if getattr(args, "rerun", None) is not None:
         outputs.check_recording(args.rerun)
+    if getattr(args, "junit_xml", None) is not None:
+        from formation_mj import junit
+
+        outputs.check_recording(args.junit_xml, "--junit-xml", junit.HEAD, JUNIT)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -414,6 +418,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
             groups, folder, args.suite, not args.no_figures, drawn, start, pool, studies, stopped,
             batches,
         )  # fmt: skip
+    if args.junit_xml is not None:  # every claim of every run, the stopped runs (no study's)
+        from formation_mj import junit
+
+        def where(name: str, plant: str, seed: int) -> str:
+            return f"{name}.{plant}" + (f".seed{seed}" if by_name[name].run.trials > 1 else "")
+
+        cases = [junit.case(where(r.spec.name, r.plant, r.seed), c.as_dict())
+                 for g in groups for o in g for r in [o.result] for c in o.claims]  # fmt: skip
+        cases += [junit.stopped(where(x["scenario"], x["plant"], x["seed"]), x["error"])
+                  for x in stopped]  # fmt: skip
+        _junit(args.junit_xml, args.suite, cases, time.perf_counter() - start)
     print(f"report: {Path(args.out) / 'report.md'}")
     return 0 if passed else 1
 
@@ -540,6 +555,15 @@ def _bench_attack(loaded: list, args: argparse.Namespace) -> int:
             *attack.section(records, {s.name: s for s in specs}),
         ]  # fmt: skip
         falsified = any(e["falsified"] for r in records for e in r["searches"].values())
+        if args.junit_xml is not None:  # each promise under each optimiser a test case
+            cases = [
+                {"classname": f"{r['scenario']}.{r['plant']}", "name": f"{r['claim']} [{opt}]",
+                 **({"failure": f"falsified in {e['runs_to_falsify']} runs (margin "
+                                f"{e['best_margin']}): {e.get('counterexample')}"}
+                    if e["falsified"] else {})}
+                for r in records for opt, e in r["searches"].items()
+            ]  # fmt: skip
+            _junit(args.junit_xml, "attack", cases, wall)
         lines.insert(2, f"Any promise falsified: **{'yes' if falsified else 'no'}**.\n")
         (folder / "report.md").write_text("\n".join(lines))
         (folder / "report.json").write_text(json.dumps(
@@ -553,6 +577,17 @@ def _bench_attack(loaded: list, args: argparse.Namespace) -> int:
                 m=fmt(e["best_margin"]), **e) for e in (cma, rnd)))  # fmt: skip
     print(f"report: {Path(args.out) / 'report.md'}")
     return 1 if falsified else 0
+
+
+JUNIT = "a JUnit report of formation-mj"
+
+
+def _junit(path: str, suite: str, cases: list[dict], wall_s: float) -> None:
+    """The JUnit report, written whole (staged beside its place)."""
+    from formation_mj import junit, outputs
+
+    with outputs.staged_file(path, "--junit-xml", junit.HEAD, JUNIT) as tmp:
+        junit.write(tmp, suite, cases, wall_s)
 
 
 def _marked(outcome: "Outcome", ensembles: dict) -> "Outcome":
@@ -688,6 +723,19 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             f"session.\n\n" + "\n".join(section) + f"\n```\n{table}\n```\n"
         )
         outputs.install(folder, args.out)
+    if args.junit_xml is not None:
+        from formation_mj import junit
+
+        cases = []
+        for r in rows:
+            where = f"{s.name}.{args.plant}.seed{r['seed']}" + (
+                f".point{r['job']}" if drawn is not None
+                else "".join(f" {o}" for o in r["overrides"][len(args.set):])
+            )  # fmt: skip
+            if r["error"]:
+                cases.append(junit.stopped(where, r["error"]))
+            cases += [junit.case(where, c) for c in r["claims"]]
+        _junit(args.junit_xml, f"sweep {s.name}", cases, wall)
     # a run that raised (it diverged) broke its promises as surely as a failing claim
     failed = any(r["error"] or any(c["passed"] is False for c in r["claims"]) for r in rows)
     return 1 if failed else 0
@@ -926,6 +974,12 @@ def parser() -> argparse.ArgumentParser:
         help="leave out the report's batch benchmark (a --duration run leaves it out too)",
     )
     b.add_argument(
+        "--junit-xml",
+        type=_path,
+        metavar="FILE",
+        help="also a JUnit XML report: each claim of each run a test case",
+    )
+    b.add_argument(
         "--no-fragility",
         action="store_true",
         help="leave out the fragility ensembles ([domain].fragility runs a relative 1e-9 about "
@@ -950,6 +1004,12 @@ def parser() -> argparse.ArgumentParser:
     w.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     w.add_argument("--duration", type=_duration, default=None, help="simulated seconds")
     w.add_argument("--out", type=_path, help="folder for sweep.json and sweep.md")
+    w.add_argument(
+        "--junit-xml",
+        type=_path,
+        metavar="FILE",
+        help="also a JUnit XML report: each claim of each run a test case",
+    )
     w.add_argument(
         "--domain",
         type=_count(1, 1_000_000),

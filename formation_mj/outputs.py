@@ -64,9 +64,9 @@ def _one_line(check):
     """A path check whose OSError (a name too long, a folder we may not look into) is one line."""
 
     @functools.wraps(check)
-    def checked(path, flag: str = check.__defaults__[0]):
+    def checked(path, flag: str = check.__defaults__[0], *rest):
         try:
-            return check(path, flag)
+            return check(path, flag, *rest)
         except OSError as exc:
             raise FormationError(f"{flag} {path}: {exc.strerror or exc}") from None
 
@@ -108,12 +108,15 @@ def check_destination(out: Path | str, flag: str = "--out") -> Path:
 
 
 @_one_line
-def check_recording(path: Path | str, flag: str = "--rerun") -> Path:
-    """The file a rerun recording may be written to: a new file, or an earlier recording.
+def check_recording(path: Path | str, flag: str = "--rerun", head: bytes = b"",
+                    what: str = "a rerun recording") -> Path:  # fmt: skip
+    """The file a rerun recording (or, with ``head`` and ``what``, another file formation-mj
+    writes whole: a JUnit report) may be written to: a new file, or an earlier one of its kind.
 
     Raises:
-        FormationError: an empty path, a folder, a file that is not a recording, or no write access.
+        FormationError: an empty path, a folder, a file of another kind, or no write access.
     """
+    head = head or RRD_MAGIC
     if str(path).strip() == "":
         raise FormationError(f"{flag}: an empty path names no file")
     path = Path(path).expanduser()
@@ -122,9 +125,9 @@ def check_recording(path: Path | str, flag: str = "--rerun") -> Path:
         raise FormationError(f"{flag} {path}: is a folder")
     if real.exists():
         with real.open("rb") as f:
-            head = f.read(len(RRD_MAGIC))
-        if not real.is_file() or head != RRD_MAGIC:
-            raise FormationError(f"{flag} {path}: exists and is not a rerun recording")
+            start = f.read(len(head))
+        if not real.is_file() or start != head:
+            raise FormationError(f"{flag} {path}: exists and is not {what}")
     if not real.parent.is_dir():
         raise FormationError(f"{flag} {path}: its folder does not exist")
     _probe(real.parent, path, flag)  # the recording is staged beside it
@@ -132,9 +135,10 @@ def check_recording(path: Path | str, flag: str = "--rerun") -> Path:
 
 
 @contextmanager
-def staged_file(path: Path | str, flag: str = "--rerun") -> Iterator[Path]:
+def staged_file(path: Path | str, flag: str = "--rerun", head: bytes = b"",
+                what: str = "a rerun recording") -> Iterator[Path]:  # fmt: skip
     """A temporary file beside ``path`` that replaces it when the block completes."""
-    real = check_recording(path, flag)
+    real = check_recording(path, flag, head, what)
     fd, name = tempfile.mkstemp(prefix=f".{real.name}.", dir=real.parent)
     os.close(fd)
     tmp = Path(name)
