@@ -12,8 +12,6 @@ checking's tools, as UPPAAL SMC and PRISM use them).
 import math
 from dataclasses import dataclass
 
-from scipy.stats import beta
-
 CONFIDENCE = 0.95
 EPSILON = DELTA = 0.05  # the statistical model checkers' usual half-width and error rate
 ROUND = 32  # runs between two looks of a sequential test (a look after every run decides the same)
@@ -24,9 +22,11 @@ def clopper_pearson(passed: int, runs: int, confidence: float = CONFIDENCE) -> t
     least ``confidence``; [0, 1] for no runs."""
     if runs == 0:
         return 0.0, 1.0
+    from scipy.special import betaincinv  # the beta quantile (scipy.stats costs 0.8 s to import)
+
     a = 1 - confidence
-    low = 0.0 if passed == 0 else float(beta.ppf(a / 2, passed, runs - passed + 1))
-    high = 1.0 if passed == runs else float(beta.ppf(1 - a / 2, passed + 1, runs - passed))
+    low = 0.0 if passed == 0 else float(betaincinv(passed, runs - passed + 1, a / 2))
+    high = 1.0 if passed == runs else float(betaincinv(passed + 1, runs - passed, 1 - a / 2))
     return low, high
 
 
