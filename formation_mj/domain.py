@@ -99,6 +99,11 @@ class Space:
         self.log, self.shipped = np.array(log, dtype=bool), np.array(base)
 
     @property
+    def dim(self) -> int:
+        """The number of elements of a point."""
+        return len(self.elements)
+
+    @property
     def names(self) -> list[str]:
         """Every element's name, in point order."""
         return [e.name for e in self.elements]
@@ -189,7 +194,7 @@ class Space:
             FormationError: the hypotheses reject ``TRIES`` draws in a row.
         """
         seeds = [self.seed] * n if seeds is None else seeds
-        return [self.inside(lambda: rng.uniform(size=len(self.elements)), seed) for seed in seeds]
+        return [self.inside(lambda: rng.uniform(size=self.dim), seed) for seed in seeds]
 
     def inside(self, draw, seed: int | None = None) -> np.ndarray:
         """The values of the first unit-cube point ``draw()`` gives that is inside (its start
@@ -245,12 +250,6 @@ def starts(d, poses) -> list[str]:
             out.append(f"R{i + 1} starts {r[i]:.4g} m from {tuple(region.center)}, outside "
                        f"domain.within [{region.radius_min:g}, {region.radius_max:g}] m")  # fmt: skip
     return out
-
-
-def shipped_violations(spec: ScenarioSpec, seed: int | None = None) -> list[str]:
-    """Why the shipped scenario is not a point of its own domain (empty: it is)."""
-    space = Space(spec, seed=seed)
-    return space.violations(space.shipped)
 
 
 def _at(tree, path: tuple):

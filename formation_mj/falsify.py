@@ -155,7 +155,7 @@ class Falsifier:
             if ask_tell is not None:
                 units = ask_tell.ask()[:n]
             else:
-                units = [self.space.unit(self.space.inside(lambda: rng.uniform(size=self.dim)))
+                units = [self.space.unit(self.space.inside(lambda: rng.uniform(size=self.space.dim)))
                          for _ in range(n)]  # fmt: skip
             values = [self.space.values(u) for u in units]
             rows = self.run(values)
@@ -184,11 +184,6 @@ class Falsifier:
             if ask_tell is not None:
                 ask_tell.tell([margin_of(r, claim) for r in rows])
         return out
-
-    @property
-    def dim(self) -> int:
-        """The domain's number of elements."""
-        return len(self.space.elements)
 
 
 class _CMA:
@@ -221,7 +216,7 @@ class _CMA:
         points of the unit cube (those cma gave are kept, to be told as given)."""
         if self.es.stop():  # converged on a margin that holds: start again elsewhere
             self.restarts += 1
-            x0 = self.space.unit(self.space.inside(lambda: self.rng.uniform(size=self.dim)))
+            x0 = self.space.unit(self.space.inside(lambda: self.rng.uniform(size=self.space.dim)))
             self.es = self._start(x0)
         self.asked = [self._inside(x) for x in self.es.ask()]
         return list(self.asked)
@@ -252,10 +247,6 @@ class _CMA:
             "sigma": float(self.es.sigma),
             "restarts": self.restarts,
         }
-
-    @property
-    def dim(self) -> int:
-        return len(self.space.elements)
 
 
 def counterexample(space: Space, point: dict, plant: str, duration: float | None) -> str:
