@@ -238,27 +238,21 @@ def _fragile(outcome: "Outcome", s: "spec.ScenarioSpec", overrides, plant: str, 
 
 
 def _bench_one(jobs: list[tuple[str, str, float | None, int]]) -> "list[Outcome | dict]":
-    """Runs of a suite, judged (a scenario's trials on one plant: one batch where its paper runs
-    many runs as one); a run that diverged is its stop record (the suite goes on)."""
-    from formation_mj import batch, spec
+    """Runs of a suite, judged (a scenario's trials on one plant: one batch); a run that diverged
+    is its stop record (the suite goes on)."""
+    from formation_mj import runner, spec
     from formation_mj.evaluate import judge
-    from formation_mj.registry import PAPERS
-    from formation_mj.runner import run
 
     name, plant, duration, _ = jobs[0]
     s = spec.load(name)
     seeds = [seed for *_, seed in jobs]
-    results = None
-    if PAPERS[s.law.kind].batched and len(jobs) > 1:
-        try:
-            results = batch.run([s] * len(jobs), plant, seeds, duration, baseline=True)
-        except DivergenceError:  # one run's set-up broke the batch: each run alone, as a sweep
-            results = None
-    if results is None:
+    try:
+        results = runner.runs([s] * len(jobs), plant, seeds, duration, baseline=True)
+    except DivergenceError:  # one run's set-up broke the batch: each run alone, as a sweep
         results = []
         for seed in seeds:
             try:
-                results.append(run(s, plant, seed=seed, duration=duration, baseline=True))
+                results += runner.runs([s], plant, [seed], duration, baseline=True)
             except DivergenceError as exc:
                 results.append(exc)
     out: list[Outcome | dict] = []

@@ -176,10 +176,10 @@ class PaperKind:
         batched: whether its law is over a run axis: ``build`` gives a law of one run whose
             class joins runs with ``stack(laws)`` (raising ValueError for runs it cannot join)
             and reports each run's counts with ``summaries()``, its arrays (R, N, ...); then a
-            sweep's chunk or a bench scenario's trials are one batch (``batch.run``): R runs one
+            sweep's chunk or a bench scenario's trials are one batch (``runner.runs``): R runs one
             law call per period, each run bit for bit its own. Every run of a paper whose team's
             plants hold R runs (``plants.mobile``, ``plants.track``) and that has no loop of its
-            own is ``batch.run``'s; a law without ``stack`` runs there one run at a time
+            own steps together there; a law without ``stack`` runs there one run at a time
             (``EachRun``).
         hypotheses: ``(spec, initial state) -> list of str``: why a point of the scenario's
             ``[domain]`` breaks the theorem's hypotheses that its ``[law]`` table's own checks

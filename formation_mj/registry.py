@@ -183,3 +183,4 @@ PAPERS = Registry(
     consensus="formation_mj.papers.consensus",
 )
 PAPERS.discover()
+EXAMPLE = "consensus"  # the built-in example law, which ``formation-mj new`` copies and renames

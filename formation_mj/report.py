@@ -228,7 +228,7 @@ def batch_section(rows: list[dict]) -> list[str]:
         "## Many runs as one",
         "",
         "Runs per second and simulation-steps per second of R runs stepped as one batch "
-        "(`formation_mj/batch.py`: one law call per control period for all R, the MuJoCo plant "
+        "(`formation_mj/runner.py`: one law call per control period for all R, the MuJoCo plant "
         f"a `mujoco.batch.Batch` on {threads} thread(s)), beside `Batch.step` alone on the same "
         "batch (model, R, threads) from the runs' last states with their last commands held (the "
         "physics' own limit on this machine). `closed/bare` is the closed loop's rate over it: "

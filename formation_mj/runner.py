@@ -1,4 +1,7 @@
-"""One run: scenario -> plant -> law, every control period, into a columnar recording.
+"""The engine: R >= 1 runs of any paper, scenario -> plant -> law every control period, into a
+columnar recording. ``run`` is a batch of one (``runs``); a sweep's chunk, a bench scenario's
+trials, a fragility ensemble and a falsifier's generation are batches of more. It sits above the
+plants and papers and below sweep, bench and the CLI: nothing it imports imports it back.
 
 Seeds come from one tree: ``SeedSequence(seed)`` spawns a fixed list of named streams, so adding a
 stream never changes the bits of another, and the same seed gives the same bits.
@@ -6,17 +9,20 @@ stream never changes the bits of another, and the same seed gives the same bits.
 
 import dataclasses
 import functools
+import gc
 import math
 import os
 import time
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from formation_mj import plants
 from formation_mj.catalog import SEED_STREAMS, in_order
-from formation_mj.errors import ConfigError, DivergenceError, ScenarioError
+from formation_mj.errors import ConfigError, DivergenceError, FormationError, ScenarioError
 from formation_mj.faults import Injector
-from formation_mj.kinds import Law, Plant, Progress
+from formation_mj.kinds import EachRun, Law, Plant, Progress
 from formation_mj.metrics import BETWEEN
 from formation_mj.observations import columns
 from formation_mj.recording import Recording, RecordingSizeError, RunResult
@@ -218,10 +224,11 @@ def build_plant(specs: list[ScenarioSpec], plant: str, states: list, command: st
         raise ScenarioError(first.source, exc.key, exc.message) from None
 
 
-def as_batch(spec: ScenarioSpec, plant: str) -> bool:
-    """Whether a run of ``spec`` on ``plant`` is ``batch.run``'s: its team's plants hold R runs
-    and its paper has no loop of its own there (a law not over a run axis runs in it one run at
-    a time, ``kinds.EachRun``)."""
+def _together(spec: ScenarioSpec, plant: str) -> bool:
+    """Whether runs of ``spec`` on ``plant`` step together, one plant holding them all: its team's
+    plants hold R runs and its paper has no loop of its own there (a law not over a run axis then
+    steps run by run within the period, ``kinds.EachRun``). Else each run of a batch runs through
+    its paper's own loop in turn (seed 004's compiled periods)."""
     paper = PAPERS[spec.law.kind]
     batched_team = getattr(plants.team(paper.team), "BATCHED", False)
     return batched_team and paper.loop(spec.law, plant) is None
@@ -249,7 +256,7 @@ def run(
     progress: Progress | None = None,
     baseline: bool = False,
 ) -> RunResult:
-    """Run a scenario on one plant.
+    """Run a scenario on one plant: a batch of one (``runs``).
 
     Args:
         spec: validated scenario.
@@ -264,16 +271,125 @@ def run(
         ScenarioError: the plant is not offered by the scenario, or the periods do not fit.
         DivergenceError: MuJoCo warned or the state became non-finite.
     """
-    if plant not in spec.plants:
-        raise ScenarioError(spec.source, "plants", f"plant {plant!r} is not offered here")
     seed = spec.run.seed if seed is None else seed
-    if as_batch(spec, plant):  # a batch of one: the one loop of many runs
-        from formation_mj import batch
+    (outcome,) = runs([spec], plant, [seed], duration, progress, baseline)
+    if isinstance(outcome, Exception):
+        raise outcome
+    return outcome
 
-        (outcome,) = batch.run([spec], plant, [seed], duration, progress, baseline)
-        if isinstance(outcome, Exception):
-            raise outcome
-        return outcome
+
+def key(spec: ScenarioSpec, plant: str, duration: float | None) -> tuple:
+    """What runs of one batch share: the paper, the plant, the control period and length, the
+    robot model and team size (MuJoCo's compiled scene), and a track's radius and sweep."""
+    track = spec.robots.track
+    sweep = None
+    if track is not None:
+        o = track.sonar
+        sweep = (track.radius, track.body, o.spacing, o.positions, o.readings, o.rays, o.beam)
+    return (
+        spec.law.kind,
+        plant,
+        spec.run.period(plant),
+        control_steps(spec, plant, duration),
+        spec.robots.model,
+        spec.robots.n,
+        sweep,
+    )
+
+
+def group(items: list, key_of) -> list[list[int]]:
+    """Indices of ``items`` grouped by ``key_of(item)``, each group in order, groups in the order
+    of their first item."""
+    groups: dict = {}
+    for i, item in enumerate(items):
+        groups.setdefault(key_of(item), []).append(i)
+    return list(groups.values())
+
+
+def runs(
+    specs: list[ScenarioSpec],
+    plant: str,
+    seeds: list[int],
+    duration: float | None = None,
+    progress: Progress | None = None,
+    baseline: bool = False,
+    threads: int = 1,
+    each: Callable[[int, "RunResult | FormationError"], Any] | None = None,
+) -> list:
+    """Run ``specs[r]`` with ``seeds[r]`` on ``plant``, as one batch: each run's RunResult, or the
+    error that stopped it (a DivergenceError naming its step, time and robot); with ``each``,
+    ``each(r, that)`` instead, called as soon as the (part-)batch of run r has finished, so that
+    its recordings need not outlive it (a sweep keeps a row, not the run).
+
+    The one engine of every run: R runs of a paper whose team's plants hold R runs step together
+    (``_together``), one law call per period over all of them, each run bit for bit the run on its
+    own (every operation is elementwise or within one run); a run that diverges leaves the batch
+    as its error, the others finish, and a batch whose recording would not fit in memory is split
+    in halves. The runs of a paper with a loop of its own (seed 004) run through it in turn.
+
+    Args:
+        specs, seeds: the runs (of one ``key``).
+        duration: simulated time [s]; None: the files' ``run.duration``.
+        progress: called with the completed fraction.
+        baseline: time the bare physics after the runs, from their last states
+            (``raw_steps_per_s``: what their closed loop, ``physics_steps / wall_time_s``, is
+            measured against).
+        threads: the MuJoCo batch's threads.
+        each: what to keep of each run (its index in ``specs``, its result or error).
+
+    Raises:
+        ScenarioError: a run's scenario does not fit its law or plant.
+        ValueError: the runs differ in ``key``, or their laws cannot be joined.
+    """
+    first = specs[0]
+    for s in specs:
+        if plant not in s.plants:
+            raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
+        if key(s, plant, duration) != key(first, plant, duration):
+            raise ValueError(f"{s.name}: a batch needs one paper, period, length and team")
+    if not _together(first, plant):
+        return _in_turn(specs, plant, seeds, duration, progress, baseline, each)
+    try:
+        results = _batch(specs, plant, seeds, duration, progress, baseline, threads)
+    except RecordingSizeError as exc:  # at the first row, before anything is allocated
+        if len(specs) > 1:  # a batch too large: halves, each its own batch
+            half = len(specs) // 2
+            later = None if each is None else (lambda r, x: each(r + half, x))
+            return [
+                *runs(specs[:half], plant, seeds[:half], duration, None, baseline, threads, each),
+                *runs(specs[half:], plant, seeds[half:], duration, progress, baseline, threads,
+                      later),
+            ]  # fmt: skip
+        length = first.run.duration if duration is None else duration
+        where = (first.source, exc.key) if exc.key else _length_key(first, duration)
+        raise ScenarioError(*where, f"{length:g} s is too long to record: {exc}") from None
+    if each is None:
+        return results
+    kept = []
+    while results:  # each run's recording let go of as soon as it is kept
+        kept.append(each(len(kept), results.pop(0)))
+    return kept
+
+
+def _in_turn(specs, plant, seeds, duration, progress, baseline, each) -> list:
+    """The runs of a batch one after another, each through its paper's own loop (or the sampled
+    loop on a plant of one run): a run that diverges is its error, as in a batch."""
+    out = []
+    for r, (s, seed) in enumerate(zip(specs, seeds, strict=True)):
+        ticks = None
+        if progress is not None:
+            ticks = lambda f, r=r: progress((r + f) / len(specs))  # noqa: E731
+        try:
+            outcome = _alone(s, plant, seed, duration, ticks, baseline)
+        except DivergenceError as exc:
+            outcome = exc
+        out.append(outcome if each is None else each(r, outcome))
+    return out
+
+
+def _alone(spec: ScenarioSpec, plant: str, seed: int, duration: float | None,
+           progress: Progress | None, baseline: bool) -> RunResult:  # fmt: skip
+    """One run on a plant of one run: its paper's own loop, or the generic sampled one."""
     steps = control_steps(spec, plant, duration)
     asked, duration = duration, spec.run.duration if duration is None else duration
     period = spec.run.period(plant)
@@ -304,6 +420,64 @@ def run(
     if progress is not None:
         progress(1.0)
     return result(spec, plant, seed, rec, wall, law, sim, raw)
+
+
+def _batch(specs, plant, seeds, duration, progress, baseline, threads) -> list:
+    """R runs stepped together: each run's law built and its robots placed as on its own, the
+    laws joined (``stack``), the plant holding every run (ideal plants as arrays, MuJoCo through
+    ``mujoco.batch.Batch``), the generic sampled loop stepping them all."""
+    first = specs[0]
+    period = first.run.period(plant)
+    steps = control_steps(first, plant, duration)
+    prepared = [prepare(s, plant, seed) for s, seed in zip(specs, seeds, strict=True)]
+    laws, states, rngs = zip(*prepared, strict=True)
+    stack = getattr(type(laws[0]), "stack", None)  # a law of one run at a time: run by run
+    law = stack(list(laws)) if stack is not None else EachRun(list(laws))
+    sim = build_plant(specs, plant, list(states), law.command, list(rngs), threads)
+    injector = None
+    if any(f.fault != "silent" for s in specs for f in s.faults.robots):
+        injector = Injector([s.faults for s in specs], period, [g["faults"] for g in rngs])
+    # a batch takes what one run may (half the machine) shared among as many batches as the
+    # machine has cores (a sweep's workers), halved again for the judging of its runs
+    budget = memory_budget() // (1 if len(specs) == 1 else 2 * _cores())
+    rec = Recording(t=np.arange(steps) * period, budget=budget, runs=len(specs))
+    stopped: dict[int, DivergenceError] = {}
+    start = time.perf_counter()
+    collecting = gc.isenabled()
+    gc.disable()  # the loop makes no cycles; Python's collector, woken by its dicts, costs more
+    try:  # than the recording itself (measured: a third of a 250-run batch's loop)
+        with np.errstate(all="ignore"):  # a NaN or an inf is caught by the divergence checks
+            sampled(law, sim, rec, progress, injector, stopped)
+    finally:
+        if collecting:
+            gc.enable()
+    count = len(specs)
+    wall = (time.perf_counter() - start) / count
+    raw = None
+    if baseline and hasattr(sim, "raw_rate"):  # the batch's own bare stepping, as many steps
+        raw = sim.raw_rate(max(1, min(sim.physics_steps, BASELINE_STEPS // count)))
+    phases = {k: v / count for k, v in rec.phases.items()}
+    network = law.network
+    if network is not None and "law" in phases:  # the law's messages, timed by the network
+        phases["network"] = network.wall_s / count
+        phases["law"] -= phases["network"]
+    counts = law.summaries()
+    out: list[RunResult | FormationError] = []
+    for r, (s, seed, lw) in enumerate(zip(specs, seeds, laws, strict=True)):
+        if r in stopped:
+            out.append(stopped[r])
+            continue
+        outcome = result(s, plant, seed, rec.run(r, phases), wall, lw, sim, raw)
+        outcome.counts = counts[r]
+        out.append(outcome)
+    if progress is not None:
+        progress(1.0)
+    return out
+
+
+def _cores() -> int:
+    """The cores this process may use (a sweep's default workers)."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
 def result(spec: ScenarioSpec, plant: str, seed: int, rec: Recording, wall: float, law: Law,

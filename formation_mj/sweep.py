@@ -6,7 +6,7 @@ the number of workers, the backend, and the order in which they finish. Only cla
 metrics travel back from the workers. A run that diverges or raises is a row with its error; the
 sweep goes on. With a journal, every finished row is on disk as soon as it arrives, so an
 interrupted sweep resumes with nothing lost and nothing run twice. A paper whose law is over a run
-axis runs its jobs in chunks of at most ``CHUNK``, each chunk one batch (``batch.run``) per plant
+axis runs its jobs in chunks of at most ``CHUNK``, each chunk one batch (``runner.runs``) per plant
 model and length.
 """
 
@@ -28,12 +28,11 @@ from multiprocessing.pool import ExceptionWithTraceback, MaybeEncodingError
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from formation_mj import outputs
+from formation_mj import outputs, runner
 from formation_mj import spec as spec_mod
 from formation_mj.errors import FormationError, ScenarioError
 from formation_mj.evaluate import check_names, json_safe, judge
 from formation_mj.registry import PAPERS
-from formation_mj.runner import control_steps, run
 
 if TYPE_CHECKING:
     from formation_mj.recording import RunResult
@@ -90,7 +89,7 @@ def _one(job: Job) -> dict:
     """One job's row, run on its own."""
     return _row(
         job,
-        lambda: run(
+        lambda: runner.run(
             spec_mod.load(job.scenario, job.overrides, study=False),
             job.plant,
             seed=job.seed,
@@ -105,24 +104,20 @@ def _batched_paper(job: Job) -> bool:
 
 
 def _batched(jobs: list[Job]) -> "list[dict | None]":
-    """The jobs' rows from batches (``batch.run``), one per ``batch.key`` among them, each row
+    """The jobs' rows from batches (``runner.runs``), one per ``runner.key`` among them, each row
     made as its run ends (a batch's recordings do not outlive it); None for the jobs of a batch
     that could not be run as one (they then run one by one, each failing run a row with its own
     error)."""
-    from formation_mj import batch
-
     out: list = [None] * len(jobs)
     try:
-        if not _batched_paper(jobs[0]):
-            return out
         specs = {j.overrides: spec_mod.load(j.scenario, j.overrides, study=False) for j in jobs}
     except Exception:
         return out
     first = jobs[0]
-    for group in batch.group(jobs, lambda j: batch.key(specs[j.overrides], j.plant, j.duration)):
+    for group in runner.group(jobs, lambda j: runner.key(specs[j.overrides], j.plant, j.duration)):
         members = [jobs[i] for i in group]
         try:
-            rows = batch.run(
+            rows = runner.runs(
                 [specs[j.overrides] for j in members], first.plant, [j.seed for j in members],
                 first.duration, each=lambda r, x, m=members: _row(m[r], lambda: _raise(x)),
             )  # fmt: skip
@@ -193,7 +188,7 @@ def plan(
         check_names(s)
         if plant not in s.plants:
             raise ScenarioError(s.source, "plants", f"plant {plant!r} is not offered here")
-        control_steps(s, plant, duration)
+        runner.control_steps(s, plant, duration)
         # what runs, not how it is described: a new tag or note leaves the plan as it was
         specs.append({k: v for k, v in spec_mod.to_dict(s).items() if k not in DESCRIPTION})
     jobs = [

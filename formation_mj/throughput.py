@@ -70,37 +70,50 @@ def table(rows: list[dict], columns: tuple[tuple[str, str, str], ...] = COLUMNS)
     return lines
 
 
-# The batch benchmark's scenarios, each with the simulated seconds of a run (short: the table
-# measures rates, not results) and its largest batch (seed 003's runs are one 55-s iteration,
-# 27 500 physics steps of three robots: 64 of them take about half a minute), and its batch sizes.
-BATCH_SCENARIOS = {
-    "circle-et-uniform": (4.0, 256),
-    "tvf-quadrifolium": (1.0, 256),
-    "observer-square-circle": (4.0, 256),
-    "pause-and-go-3": (55.0, 64),
-}
+# The batch benchmark: the built-in scenarios tagged TAG, each run SECONDS long (or one control
+# period where that is longer: seed 003's 55-s iteration), in batches of BATCH_SIZES while a batch
+# is at most PHYSICS_STEPS physics steps (seed 003's iteration is 27 500 steps of three robots: 64
+# of them take about half a minute). The table measures rates, not results.
+TAG = "batch-benchmark"
+SECONDS = 1.0
 BATCH_SIZES = (1, 8, 64, 256)
+PHYSICS_STEPS = 2**21
+JITTER = "robots.jitter=0.02"  # runs whose seed draws nothing would be copies: their starts moved
 
 
-def batch_rows(sizes=BATCH_SIZES, threads: int = 1, scenarios=None) -> list[dict]:
-    """Runs per second and simulation-steps per second of ``batch.run`` against batch size R, for
-    each scenario on both plants, beside ``mujoco.batch.Batch.step`` alone on the same batch
+def batch_rows(
+    sizes=BATCH_SIZES,
+    threads: int = 1,
+    names=None,
+    seconds: float = SECONDS,
+    cap: int = PHYSICS_STEPS,
+) -> list[dict]:
+    """Runs per second and simulation-steps per second of ``runner.runs`` against batch size R,
+    for each scenario on both plants, beside ``mujoco.batch.Batch.step`` alone on the same batch
     (model, R, threads) from the runs' last states with their last commands held
-    (``batch.run(baseline=True)``): the physics' own limit on this machine. ``runs_per_s`` and
+    (``baseline=True``): the physics' own limit on this machine. ``runs_per_s`` and
     ``steps_per_s`` count the whole call; ``closed_over_bare`` is the closed loop's rate (its
     loop alone) over the bare one: 1 when the law, network, recording and I/O cost nothing. One
-    warm-up run first (imports, the scene compiled once). ``scenarios``: name -> (seconds per
-    run, largest batch). Seed 004 does not run as batches yet."""
-    from formation_mj import batch, spec
+    warm-up run of one period first (imports, the scene compiled once), which also gives the
+    physics steps a period takes. ``names``: the scenarios (default: those tagged TAG); ``cap``: the
+    most physics steps of a batch."""
+    from formation_mj import catalog, runner, spec
 
+    if names is None:
+        names = [e.name for e in catalog.entries() if TAG in e.tags]
     out = []
-    for name, (length, largest) in (scenarios or BATCH_SCENARIOS).items():
-        s = spec.load(name, ["robots.jitter=0.02"] if name.startswith("tvf") else [])
+    for name in names:
+        s = spec.load(name)
+        if not runner.seed_draws(s) and s.robots.track is None:
+            s = spec.load(name, [JITTER])
         for plant in ("ideal", "mujoco"):
-            batch.run([s], plant, [0], s.run.period(plant))
-            for r in (r for r in sizes if r <= largest):
+            period = s.run.period(plant)
+            length = min(s.run.duration, max(period, seconds))
+            (warm,) = runner.runs([s], plant, [0], period)
+            steps_per_run = warm.physics_steps * round(length / period)
+            for r in (r for r in sizes if r == 1 or r * steps_per_run <= cap):
                 start = time.perf_counter()
-                results = batch.run(
+                results = runner.runs(
                     [s] * r, plant, list(range(r)), length, threads=threads, baseline=True
                 )
                 wall = time.perf_counter() - start

@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from formation_mj import batch, runner, spec
+from formation_mj import runner, spec
 from formation_mj.errors import DivergenceError
 from formation_mj.evaluate import judge
 from formation_mj.plants.mobile import MujocoPoint, scene
@@ -66,7 +66,7 @@ def same(one, many) -> None:
 def test_each_run_of_a_batch_is_its_own_run(name, points, plant, duration):
     specs = [spec.load(name, p, study=False) for p in points]
     seeds = [11 + 7 * k for k in range(len(specs))]
-    many = batch.run(specs, plant, seeds, duration)
+    many = runner.runs(specs, plant, seeds, duration)
     for s, seed, got in zip(specs, seeds, many, strict=True):
         same(runner.run(s, plant, seed, duration), got)
 
@@ -76,7 +76,7 @@ def test_a_diverging_run_leaves_the_batch_and_the_others_finish():
     robot, as its own run's does, and runs 0 and 2 are their own runs."""
     specs = [spec.load("circle-et-uniform", p) for p in ([], ["law.phi=1e6"], [])]
     seeds = [1, 2, 3]
-    many = batch.run(specs, "ideal", seeds, 1.0)
+    many = runner.runs(specs, "ideal", seeds, 1.0)
     assert isinstance(many[1], DivergenceError)
     with pytest.raises(DivergenceError) as alone:
         runner.run(specs[1], "ideal", seeds[1], 1.0)
@@ -107,20 +107,20 @@ def test_a_mujoco_run_that_warns_is_named_and_the_others_go_on():
 def test_a_batch_too_large_to_record_is_split_and_its_runs_unchanged(monkeypatch):
     specs = [spec.load("circle-et-uniform")] * 4
     seeds = [5, 6, 7, 8]
-    whole = batch.run(specs, "ideal", seeds, 1.0)
+    whole = runner.runs(specs, "ideal", seeds, 1.0)
     one = sum(c.nbytes for c in whole[0].recording.columns.values())
     monkeypatch.setattr(runner, "memory_budget", lambda: int(1.5 * one))  # one run fits, two do not
-    for a, b in zip(whole, batch.run(specs, "ideal", seeds, 1.0), strict=True):
+    for a, b in zip(whole, runner.runs(specs, "ideal", seeds, 1.0), strict=True):
         same(a, b)
     # each run kept as its part of the batch ends (a sweep keeps a row): in order, every run
-    kept = batch.run(specs, "ideal", seeds, 1.0, each=lambda r, x: (r, x.seed))
+    kept = runner.runs(specs, "ideal", seeds, 1.0, each=lambda r, x: (r, x.seed))
     assert kept == [(0, 5), (1, 6), (2, 7), (3, 8)]
 
 
 def test_the_batch_benchmark_measures_both_plants_beside_the_bare_batch():
     from formation_mj import report, throughput
 
-    rows = throughput.batch_rows(sizes=(1, 2, 4), scenarios={"circle-et-uniform": (0.05, 2)})
+    rows = throughput.batch_rows(sizes=(1, 2), names=["circle-et-uniform"], seconds=0.05)
     assert [(r["plant"], r["runs"]) for r in rows] == [
         ("ideal", 1), ("ideal", 2), ("mujoco", 1), ("mujoco", 2)
     ]  # fmt: skip
@@ -130,3 +130,15 @@ def test_the_batch_benchmark_measures_both_plants_beside_the_bare_batch():
     assert all(r["closed_over_bare"] > 0 for r in rows if r["plant"] == "mujoco")
     lines = report.batch_section(rows)
     assert lines[0] == "## Many runs as one" and sum(x.startswith("| circle") for x in lines) == 4
+
+
+def test_the_batch_benchmark_takes_its_scenarios_from_their_tag_and_caps_a_batch():
+    from formation_mj import catalog, throughput
+
+    tagged = [e.name for e in catalog.entries() if throughput.TAG in e.tags]
+    assert len(tagged) >= 4 and {e.seed for e in catalog.entries() if e.name in tagged} >= {
+        "000", "001", "002", "003"
+    }  # fmt: skip
+    # a batch of more physics steps than the cap is not run; a single run always is
+    rows = throughput.batch_rows(sizes=(1, 2), names=["circle-et-uniform"], seconds=0.05, cap=1)
+    assert [(r["plant"], r["runs"]) for r in rows] == [("ideal", 1), ("mujoco", 1)]

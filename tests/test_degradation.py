@@ -161,14 +161,13 @@ def test_every_shipped_study_sweeps_its_fault_from_zero():
 
 def test_a_study_whose_every_run_raised_says_so(toys, monkeypatch, capsys):
     """The curves are the errors, the report names the first, and stderr says it too."""
-    from formation_mj import batch, sweep
+    from formation_mj import runner
     from formation_mj.errors import DivergenceError
 
     def broken(*args, **kwargs):
         raise DivergenceError("ideal plant diverged at t = 0.1 s, robot R2")
 
-    monkeypatch.setattr(sweep, "run", broken)  # each run alone, after its batch raised too
-    monkeypatch.setattr(batch, "run", broken)
+    monkeypatch.setattr(runner, "runs", broken)  # each run alone too, after its batch raised
     (toys / "scenarios" / "toy-plain.toml").unlink()
     out = toys / "bench"
     argv = ["bench", "--suite", "toy", "--duration", LENGTH, "--workers", "1", "--no-figures"]
@@ -184,19 +183,19 @@ def test_a_study_whose_every_run_raised_says_so(toys, monkeypatch, capsys):
 def test_a_scenario_whose_first_trial_stopped_is_shown_by_its_next(builtins, tmp_path, monkeypatch):
     """run.trials = 2 and seed 0 diverges: the section details seed 1, the trials line counts the
     stopped run, and the suite fails."""
-    from formation_mj import batch
+    from formation_mj import runner
     from formation_mj.errors import DivergenceError
 
     text = PLAIN.replace("{kept}", KEPT).replace('"toy-plain"', '"toy-trials"')
     builtins({"toy-trials": text + "\n[run]\ntrials = 2\n"}, "circle-et-uniform")
-    real = batch.run
+    real = runner.runs
 
     def seed_0_diverges(specs, plant, seeds, *args, **kwargs):  # the trials run as one batch
         results = real(specs, plant, seeds, *args, **kwargs)
         stop = DivergenceError("ideal plant diverged at t = 0.1 s, robot R2")
         return [stop if seed == 0 else r for r, seed in zip(results, seeds, strict=True)]
 
-    monkeypatch.setattr(batch, "run", seed_0_diverges)
+    monkeypatch.setattr(runner, "runs", seed_0_diverges)
     out = tmp_path / "bench"
     argv = [
         "bench",

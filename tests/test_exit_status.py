@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from formation_mj import batch, runner, sweep
+from formation_mj import runner
 from formation_mj.cli import main
 from formation_mj.errors import DivergenceError
 
@@ -79,8 +79,7 @@ def test_a_diverging_run_exits_1_and_an_interrupted_one_130(suite, monkeypatch, 
             raise _raised
 
         monkeypatch.setattr(runner, "run", broken)
-        monkeypatch.setattr(sweep, "run", broken)  # sweep imported it by name
-        monkeypatch.setattr(batch, "run", broken)  # and runs its chunks as batches
+        monkeypatch.setattr(runner, "runs", broken)  # the engine: bench and sweep run batches
         for cmd, argv in commands("exit-kept", suite).items():
             assert main(argv) == expected, (cmd, raised)
             if expected == 1 and cmd != "sweep":  # the sweep keeps the error in its row

@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 from naming import unnamed_elements
 
+from formation_mj.plants.ring import chord
 from formation_mj.plants.sonar import MujocoSonarTeam
-from formation_mj.plants.track import chord
 from formation_mj.runner import OneRun
 from formation_mj.schema import Departure, Sonar, Track
 

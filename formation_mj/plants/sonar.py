@@ -91,8 +91,8 @@ import numpy as np
 from formation_mj.errors import ConfigError
 from formation_mj.observations import TrackObservation
 from formation_mj.plants.base import MujocoBatch, period_ratio, planar_yaw
+from formation_mj.plants.ring import LIGHT_SENSORS, faulty
 from formation_mj.plants.scene import compile_scene, compose
-from formation_mj.plants.track import LIGHT_SENSORS, faulty
 
 INNER = 25  # physics steps per inner control period (50 ms at 2 ms): the Raspberry Pi's loop
 CRUISE = 0.1  # line-following speed [m/s] (a slow, careful line follower)

@@ -1,9 +1,10 @@
 """``formation-mj new NAME``: a small working package of a paper of one's own, found through the
 entry-point group ``formation_mj.papers``. The templates beside this file are copied with
 ``{{name}}`` replaced by the paper's name (its package's and its ``[law]`` kind's); the law's own
-modules are the built-in example law's (``papers/consensus``), its kind renamed, so that the
+modules are the built-in example law's (``registry.EXAMPLE``), its kind renamed, so that the
 package starts as a law that runs on the shared tasks too."""
 
+import importlib.resources
 import re
 from pathlib import Path
 
@@ -40,7 +41,6 @@ FILES = {
         for team in ("arms", "track")
     },
 }
-EXAMPLE = "consensus"  # the built-in example law's kind, renamed in a new package
 NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
 TEAMS = tuple(FILES)  # mobile: points or wheeled robots' front points; arms: torques; track: phases
 
@@ -52,7 +52,7 @@ def write(name: str, folder: Path, team: str = "mobile") -> list[Path]:
         FormationError: the name is not a Python package name or is a registered paper's, the
             team is not one the example law drives, or the folder exists.
     """
-    from formation_mj.registry import PAPERS
+    from formation_mj.registry import EXAMPLE, PAPERS
 
     if not NAME.fullmatch(name):
         raise FormationError(
@@ -65,7 +65,7 @@ def write(name: str, folder: Path, team: str = "mobile") -> list[Path]:
     if folder.exists():
         raise FormationError(f"new: --out {folder} exists already: name a new folder")
     here = Path(__file__).parent
-    example = here.parent / "papers" / "consensus"
+    example = Path(str(importlib.resources.files(PAPERS.package(EXAMPLE))))
     written = []
     for template, target in FILES[team].items():
         path = folder / target.replace("{{name}}", name)

@@ -11,7 +11,7 @@ import numpy as np
 
 from formation_mj.kinds import produces
 from formation_mj.papers.pausego import hypotheses
-from formation_mj.plants.track import faulty, neighbours
+from formation_mj.plants.ring import faulty, neighbours
 from formation_mj.recording import RunResult
 
 # Table 1's rows: the followers robot 2 and robot 3.
