@@ -127,6 +127,7 @@ class MujocoPlant:
     limited = True  # motors with control and force ranges
     disturbances = None
     _start: np.ndarray | None = None  # the state a period starts from, for its replay
+    _record: np.ndarray | None = None  # a field after each step of the last period (steps)
 
     @property
     def timestep(self) -> float:
@@ -247,10 +248,12 @@ class MujocoBatch(MujocoPlant):
         it, with their errors."""
         return self.steps(self.substeps)
 
-    def steps(self, n: int) -> dict[int, DivergenceError]:
+    def steps(self, n: int, record: str | None = None) -> dict[int, DivergenceError]:
         """Step the live runs n steps with the controls held; returns the runs that warned or made
         a huge or non-finite qpos or qvel (what mj_checkPos and mj_checkVel would say), each with
-        the error of its failing physics step (its period replayed step by step)."""
+        the error of its failing physics step (its period replayed step by step). ``record``: an
+        MjData field kept after every step into ``_record`` (R, n, ...) (``Batch.rollout``; the
+        rows of runs that left the batch keep their last values)."""
         everyone = self.alive.all()
         live = None if everyone else np.flatnonzero(self.alive)
         if live is not None and not live.size:
@@ -262,7 +265,15 @@ class MujocoBatch(MujocoPlant):
             np.copyto(start, self.batch.state)
         else:
             start = self.batch.state[live]
-        self.batch.step(ids=live, nstep=n)
+        if record is None:
+            self.batch.step(ids=live, nstep=n)
+        else:  # every step's field, into one buffer made once (a live run's rows only)
+            if self._record is None:
+                self._record = self.batch.rollout(nstep=n, record=[record])[record]
+            elif live is None:
+                self.batch.rollout(nstep=n, record=[record], out={record: self._record})
+            else:
+                self._record[live] = self.batch.rollout(nstep=n, record=[record], ids=live)[record]
         first, self.physics_steps = self.physics_steps, self.physics_steps + n
         ids = np.arange(self.runs) if everyone else live
         # warning: (R, nwarning, 2) of mjWarningStat (lastinfo, number); what mj_checkPos and

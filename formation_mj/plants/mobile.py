@@ -276,15 +276,13 @@ class MujocoDiffDrive(MujocoBatch):
         return PoseObservation(poses, velocities, between)
 
     def advance(self) -> dict[int, DivergenceError]:
-        """The period: its physics steps at once, or one at a time with each step's poses kept
-        (the trace: the same steps, so the same bits)."""
+        """The period's physics steps in one call; with the trace, ``Batch.rollout``'s record of
+        qpos after each step (the same steps in the same C loop, so the same bits)."""
         if self._trace is None:
             return self.steps(self.substeps)
-        failed = {}
-        for k in range(self.substeps):
-            failed.update(self.steps(1))
-            q = self.qpos[:, self._qpos]
-            self._trace[:, k, :, :2], self._trace[:, k, :, 2] = q[..., :2], planar_yaw(q)
+        failed = self.steps(self.substeps, record="qpos")
+        q = self._record[:, :, self._qpos]  # (R, S, N, 7)
+        self._trace[..., :2], self._trace[..., 2] = q[..., :2], planar_yaw(q)
         return failed
 
     def wheel_speeds(self, vw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
