@@ -99,15 +99,22 @@ def sampled(
     run raises instead. Robot faults sit between the plant and the law: the law reads what a
     faulty sensor says and a stopped robot's plant gets zero; the recording keeps the true state
     and the applied command. The wall time of each phase is summed into ``rec.phases`` (five clock
-    reads a period)."""
+    reads a period). A law whose period is compiled for the plant (``law.compiled(plant)``, where
+    no robot fault sits between them) runs every period after the first in its own kernel:
+    ``compiled`` is then that time (law, network, plant and recording in one)."""
     steps = len(rec.t)
     tick = max(1, steps // 100)
     times = rec.t.tolist()  # Python floats: the law's t
     clock = time.perf_counter
-    observe = decide = actuate = record = physics = 0.0
+    observe = decide = actuate = record = physics = compiled = 0.0
     runs = getattr(plant, "runs", 1)  # a plant of one run raises on divergence instead
+    # a law whose period is compiled for this plant takes over after the first period (which
+    # allocates the recording and primes the network as every period did)
+    fast = getattr(law, "compiled", None)
+    fast = None if faults is not None or fast is None else fast(plant)
     t0 = clock()
-    for k in range(steps):
+    k = 0
+    while k < steps:
         obs = plant.observe()
         seen = obs if faults is None else faults.sense(times[k], obs)
         t1 = clock()
@@ -134,12 +141,19 @@ def sampled(
         record += t4 - t3
         physics += t5 - t4
         t0 = t5
+        k += 1
         if failed:
             stopped.update(failed)
             if len(stopped) == runs:
                 break
+        if fast is not None and k < steps:
+            k = fast(rec, k, progress, stopped)
+            compiled += clock() - t0
+            t0 = clock()
         if progress is not None and k % tick == 0:
             progress(k / steps)
+    if compiled:
+        rec.phases["compiled"] = compiled
     rec.phases.update(
         observe=observe, law=decide, actuate=actuate, recording=record, physics=physics
     )

@@ -15,6 +15,7 @@ SHARES = (
     ("law", ("law",)),
     ("network", ("network",)),
     ("recording", ("recording",)),
+    ("compiled period", ("compiled",)),  # law, network, plant and recording in one kernel
 )
 
 

@@ -1,14 +1,20 @@
 """Seed 001 law: identities of its parts, and the ideal closed loop against Theorem 1's error dynamics."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from formation_mj import spec
+from formation_mj import runner, spec
+from formation_mj.errors import DivergenceError
 from formation_mj.graph import FormationGraph
 from formation_mj.leaders import Quadrifolium
+from formation_mj.papers.tvf import kernel
 from formation_mj.papers.tvf.kind import build
-from formation_mj.papers.tvf.law import eta_hat, repulsion
+from formation_mj.papers.tvf.law import eta_hat
 from formation_mj.runner import run
+
+DATA = Path(__file__).parent / "data"
 
 
 def quadrifolium(t, a, w):
@@ -62,10 +68,29 @@ def test_leader_command_moves_its_front_point_as_eq_23_asks():
     )
 
 
+def repulsion(alpha: np.ndarray, d: float, epsilon: float) -> tuple[np.ndarray, np.ndarray]:
+    """beta_i of (20)-(22) and whether robot i is in a field, from the law's kernel alone: no
+    gains, no formation, the last robot the leader at its own m, every heading 0 (so that the
+    command (v, w) is (beta_x, beta_y / l))."""
+    n, ell = len(alpha), 0.1
+    poses = np.zeros((1, n, 3))
+    poses[0, :, :2] = alpha - [ell, 0.0]
+    own = np.empty((1, n, 6))
+    kernel.messages(poses, np.zeros((1, n, 2)), np.array([ell]), own)
+    outs = [np.empty((1, n, 2)) for _ in range(3)] + [np.empty((1, n)) for _ in range(2)]
+    field = np.empty((1, n), dtype=bool)
+    one = lambda x: np.array([x])  # noqa: E731
+    kernel.control(own, np.zeros((1, n, n, 6)), np.zeros((1, n, n)), np.zeros((1, n, 2)),
+                   np.zeros((1, n)), one(ell), one(d), one(epsilon), n - 1, False,
+                   own[:, n - 1, :2].copy(), np.zeros((1, 2)), one(0.0), one(0.0), *outs, field)  # fmt: skip
+    command = outs[0][0]
+    return np.column_stack([command[:, 0], command[:, 1] * ell]), field[0]
+
+
 def test_repulsion_is_zero_outside_d_and_an_unstable_focus_inside():
     alpha = np.array([[0.0, 0.0], [0.2, 0.1], [3.0, 0.0]])
-    beta, delta = repulsion(alpha, d=0.3, epsilon=10.0)
-    np.testing.assert_array_equal(delta, [[0, 1, 0], [1, 0, 0], [0, 0, 0]])
+    beta, inside = repulsion(alpha, d=0.3, epsilon=10.0)
+    np.testing.assert_array_equal(inside, [True, True, False])
     np.testing.assert_array_equal(beta[2], [0.0, 0.0])
     diff = alpha[0] - alpha[1]
     np.testing.assert_allclose(beta[0], 10.0 * np.array([diff[0] - diff[1], diff[0] + diff[1]]))
@@ -182,3 +207,68 @@ def test_no_collision_fails_without_the_repulsive_field():
     claim = next(c for c in outcome.claims if c.id == "no-collision")
     assert not claim.passed
     assert outcome.metrics["min_pair_distance"] < s.law.d - 0.1  # deep inside, not a sampling dip
+
+
+def _no_compiled_loop(monkeypatch):
+    from formation_mj.papers.tvf.law import TvfLaw
+
+    monkeypatch.setattr(TvfLaw, "compiled", lambda self, plant: None)
+
+
+def test_the_compiled_periods_are_the_sampled_loops_bit_for_bit(monkeypatch):
+    """The ideal plant's loop in one kernel (kernel.periods) and the sampled loop calling the same
+    kernels once per period give the same bits, in a batch of runs that differ."""
+    s = spec.load("tvf-quadrifolium", ["robots.jitter=0.05"])
+    fast = runner.runs([s, s], "ideal", [1, 2], 0.5)
+    assert "compiled" in fast[0].recording.phases
+    _no_compiled_loop(monkeypatch)
+    slow = runner.runs([s, s], "ideal", [1, 2], 0.5)
+    assert "compiled" not in slow[0].recording.phases
+    for a, b in zip(fast, slow, strict=True):
+        assert sorted(a.recording.columns) == sorted(b.recording.columns)
+        for k, col in b.recording.columns.items():
+            np.testing.assert_array_equal(a.recording.columns[k], col, err_msg=k)
+        assert a.physics_steps == b.physics_steps
+    assert not np.array_equal(
+        fast[0].recording.columns["poses"], fast[1].recording.columns["poses"]
+    )
+
+
+def test_a_run_that_diverges_in_the_compiled_periods_stops_as_in_the_sampled_loop(monkeypatch):
+    """Run 1 of two is made non-finite after its first period (the sampled one), so that it
+    diverges in the next, the kernel's: the same error (step, time, robot) either way, and run 0
+    finishes unchanged."""
+    from formation_mj.plants.mobile import IdealUnicycle
+
+    real = IdealUnicycle.advance
+
+    def poisoned(self):
+        failed = real(self)
+        if self.physics_steps == 1:
+            self.state[1, 2, 0] = np.nan  # run 1, robot R3 (its neighbours follow in the period)
+        return failed
+
+    monkeypatch.setattr(IdealUnicycle, "advance", poisoned)
+    s = spec.load("tvf-quadrifolium")
+    fast = runner.runs([s, s], "ideal", [0, 0], 0.01)
+    _no_compiled_loop(monkeypatch)
+    slow = runner.runs([s, s], "ideal", [0, 0], 0.01)
+    assert isinstance(fast[1], DivergenceError) and "step 2, t = 0.0010 s, robot R" in str(fast[1])
+    assert str(fast[1]) == str(slow[1])
+    np.testing.assert_array_equal(
+        fast[0].recording.columns["poses"], slow[0].recording.columns["poses"]
+    )
+
+
+def test_the_kernel_moves_the_numpy_laws_runs_by_rounding_alone():
+    """The law was NumPy before its kernel; the kernel's tanh is the C library's (NumPy's own
+    differs in the last bit for about a quarter of arguments), so the runs moved. Over 2 s (4000
+    periods) of two runs recorded from the NumPy law (tests/data), the poses moved less than
+    1e-9 m and the errors less than 1e-9 m: rounding, a millionth of the claims' finest scale
+    (the field radius d = 0.3 m, error bounds of centimetres)."""
+    for name in ("tvf-quadrifolium", "task-quadrifolium-tvf"):
+        old = np.load(DATA / f"{name}-numpy-law.npz")
+        new = run(spec.load(name), "ideal", duration=2.0).recording.columns
+        assert np.abs(new["poses"][::10] - old["poses"]).max() < 1e-9, name
+        assert np.abs(new["error"][::10] - old["error"]).max() < 1e-9, name
+        assert np.abs(new["commands"][::10] - old["commands"]).max() < 1e-6, name  # m/s, rad/s

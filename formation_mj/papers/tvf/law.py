@@ -13,6 +13,7 @@ message arrives in the sample it is sent, and the law is the paper's.
 
 import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -23,33 +24,12 @@ from formation_mj.kinds import Law
 from formation_mj.leaders import Quadrifolium, Shifted
 from formation_mj.network import Network
 from formation_mj.observations import PoseObservation
+from formation_mj.papers.tvf import kernel
+from formation_mj.plants.base import nonfinite_runs
+from formation_mj.recording import Recording
 
 if TYPE_CHECKING:
     from formation_mj.papers.tvf.config import TvfConfig
-
-# The unstable counter-clockwise focus of eq. (21): [[1, -1], [1, 1]] (alpha_i - alpha_j).
-FOCUS = np.array([[1.0, -1.0], [1.0, 1.0]])
-
-
-def repulsion(alpha: np.ndarray, d: float | np.ndarray, epsilon: float | np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
-    """beta_i of eqs. (20)-(22) for every robot.
-
-    Args:
-        alpha: (..., N, 2) front points [m] (leading axes: runs).
-        d: minimum allowed distance [m], a number or one per run (..., 1, 1).
-        epsilon: field gain [1/s], likewise.
-
-    Returns:
-        beta (..., N, 2) [m/s] and the (..., N, N) boolean matrix delta_ij (pairs inside the field).
-    """
-    diff = alpha[..., :, None, :] - alpha[..., None, :, :]  # alpha_i - alpha_j
-    dist2 = (diff * diff).sum(-1)
-    delta = (dist2 <= d * d) & (dist2 > 0)  # eq. (22), j != i (the pair i, i adds 0 anyway)
-    if not delta.any():  # the usual case: nobody within d, no field
-        return np.zeros_like(alpha), delta
-    beta = epsilon * (diff * delta[..., None]).sum(-2) @ FOCUS.T
-    return beta, delta
 
 
 @dataclass(frozen=True)
@@ -226,31 +206,35 @@ class TvfLaw(Law):
         """(R, N) every robot sends every sample."""
         return np.ones(self.rows["k"].shape[:2], dtype=bool)
 
-    def _references(self, t: float) -> tuple[np.ndarray, ...]:
-        """m(t), dm/dt (R, 2) and mu(t), dmu/dt (R, 1, 1) of every run (one row where the runs
-        share their reference), each distinct reference evaluated once (in Python floats, as a
-        run on its own does)."""
+    @functools.cached_property
+    def _numbers(self) -> tuple[np.ndarray, ...]:
+        """The kernels' per-run numbers: k (R, N), ell, d, epsilon (R,)."""
+        a = self.rows
+        k, ell, d, epsilon = a["k"][..., 0], a["ell"][:, 0], a["d"][:, 0, 0], a["epsilon"][:, 0, 0]
+        return k.copy(), ell.copy(), d.copy(), epsilon.copy()
+
+    def _references(self, times: list[float]) -> tuple[np.ndarray, ...]:
+        """m(t), dm/dt (K, R, 2) and mu(t), dmu/dt (K, R) of every run at K times, each distinct
+        reference evaluated once per time, in Python floats (m(t) from ``leaders``, mu of §5)."""
         distinct, of = self._distinct
-        m, dm, mu, dmu = [], [], [], []
+        rows = []
         for leader, a in distinct:
-            position, velocity, _ = leader(t)
             w = leader.rate
-            m.append(position)
-            dm.append(velocity)
-            mu.append(1 + a * math.sin(w * t))
-            dmu.append(a * w * math.cos(w * t))
-        if len(distinct) == 1:  # one reference for every run: its rows broadcast
-            return (
-                np.array(m),
-                np.array(dm),
-                np.array(mu)[:, None, None],
-                np.array(dmu)[:, None, None],
-            )
-        m, dm = np.array(m)[of], np.array(dm)[of]
-        return m, dm, np.array(mu)[of, None, None], np.array(dmu)[of, None, None]
+            for t in times:
+                position, velocity, _ = leader(t)
+                rows.append((*position.tolist(), *velocity.tolist(),
+                             1 + a * math.sin(w * t), a * w * math.cos(w * t)))  # fmt: skip
+        table = np.array(rows).reshape(len(distinct), len(times), 6)[of].transpose(1, 0, 2)
+        return (
+            np.ascontiguousarray(table[..., 0:2]),
+            np.ascontiguousarray(table[..., 2:4]),
+            np.ascontiguousarray(table[..., 4]),
+            np.ascontiguousarray(table[..., 5]),
+        )
 
     def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Command for every robot of every run.
+        """Command for every robot of every run (``kernel.messages``, the network, then
+        ``kernel.control``).
 
         Args:
             t: time [s].
@@ -264,59 +248,81 @@ class TvfLaw(Law):
             ``error`` (R, N) ||alpha_i - alpha_i*|| (leader: ||alpha_n - m||) [m] and
             ``error_heard`` the same from what was heard, ``field_active`` (R, N).
         """
-        a, n = self.rows, self.leader
-        theta, v, w = obs.poses[..., 2], obs.velocities[..., 0], obs.velocities[..., 1]
-        c, s = np.cos(theta), np.sin(theta)
-        heading = np.empty_like(obs.velocities)
-        heading[..., 0], heading[..., 1] = c, s
-        alpha = obs.poses[..., :2] + a["ell"][..., None] * heading  # eq. (2)
-        lw = a["ell"] * w
-        alpha_dot = np.empty_like(alpha)  # A_i(theta_i) [v, w] = v heading + l w normal, eq. (3)
-        alpha_dot[..., 0], alpha_dot[..., 1] = v * c - lw * s, v * s + lw * c
-        # each robot's message: front point, its velocity, heading, turn rate
+        runs, n = obs.poses.shape[:2]
+        k_gain, ell, d, epsilon = self._numbers
+        own = np.empty((runs, n, 6))  # each robot's message: alpha, its velocity, theta, w
+        kernel.messages(obs.poses, obs.velocities, ell, own)
         k = round(t / self.h)
-        own = np.concatenate([alpha, alpha_dot, theta[..., None], w[..., None]], axis=-1)
         if k == 0:
             self.network.prime(own)
         self.network.broadcast(k, self._everyone, own)
         heard = np.where(self._heard, self.network.receive(k), 0.0)  # (R, N, N, 6): i's view of j
-        # R(theta_n) as each follower heard it, and dR/dt = R(theta_n) [[0, -1], [1, 0]] w_n (10)
-        cn, sn, wn = np.cos(heard[:, :, n, 4]), np.sin(heard[:, :, n, 4]), heard[:, :, n, 5]
-        cn[:, n], sn[:, n], wn[:, n] = c[:, n], s[:, n], w[:, n]  # the leader knows its own
-        if not self.p.rotating:  # the world frame: R = I, dR/dt = 0
-            cn, sn, wn = np.ones_like(cn), np.zeros_like(sn), np.zeros_like(wn)
-        rc = rotated(a["c_bar"], cn, sn)
-        drc = np.empty_like(rc)
-        drc[..., 0], drc[..., 1] = -rc[..., 1] * wn, rc[..., 0] * wn
-        m, dm, mu, dmu = self._references(t)
-        # alpha_i* = (1/g_i) sum_j (alpha_j + C_ji), C_ji = mu R(theta_n) c_ji: eqs. (7), §2.3.
-        alpha_star = np.einsum("rij,rijk->rik", a["averaging"], heard[..., 0:2]) + mu * rc
-        # d alpha_i*/dt = (1/g_i) sum_j (d alpha_j/dt + dC_ji/dt), dC_ji/dt of eq. (9).
-        alpha_star_dot = np.einsum("rij,rijk->rik", a["averaging"], heard[..., 2:4])
-        alpha_star_dot += dmu * rc + mu * drc
-        alpha_star[:, n], alpha_star_dot[:, n] = m, dm  # the leader tracks m(t), eq. (23)
-        e = alpha - alpha_star  # eqs. (14)-(15)
-        # alpha_i* of every robot's state at this sample, what Theorem 1's limit is about; the law
-        # acts on what it heard, the same without faults, stale under loss or delay (the claims
-        # judge the recorded truth: metrics.true_errors)
-        turned = (c[:, n, None], s[:, n, None]) if self.p.rotating else (1.0, 0.0)
-        alpha_star_true = formation_targets(a["averaging"], a["c_bar"], mu, alpha, *turned)
-        alpha_star_true[:, n] = m
-        e_true = alpha - alpha_star_true
-        beta, delta = repulsion(alpha, a["d"], a["epsilon"])  # eqs. (20)-(22)
-        u = -a["k"] * np.tanh(e) + alpha_star_dot + beta  # eqs. (23)-(24), inside A_i^-1
-        command = np.empty_like(u)  # A_i^-1 u = [heading . u, normal . u / l]
-        command[..., 0] = c * u[..., 0] + s * u[..., 1]
-        command[..., 1] = (c * u[..., 1] - s * u[..., 0]) / a["ell"]
+        # the law acts on what it heard, the same without faults, stale under loss or delay (the
+        # claims judge the recorded truth, alpha_i* of every robot's state: metrics.true_errors)
+        command, true, star = (np.empty((runs, n, 2)) for _ in range(3))
+        error, error_heard = np.empty((runs, n)), np.empty((runs, n))
+        field = np.empty((runs, n), dtype=bool)
+        kernel.control(own, heard, self.rows["averaging"], self.rows["c_bar"], k_gain, ell, d,
+                       epsilon, self.leader, self.p.rotating, *(x[0] for x in self._references([t])), command,
+                       true, star, error, error_heard, field)  # fmt: skip
         signals = {
-            "front_points": alpha,
-            "front_points_desired": alpha_star_true,
-            "front_points_heard_desired": alpha_star,
-            "error": np.sqrt((e_true * e_true).sum(-1)),
-            "error_heard": np.sqrt((e * e).sum(-1)),
-            "field_active": delta.any(axis=-1),
+            "front_points": own[..., :2].copy(),
+            "front_points_desired": true,
+            "front_points_heard_desired": star,
+            "error": error,
+            "error_heard": error_heard,
+            "field_active": field,
         }
         return command, signals
+
+    def compiled(self, plant) -> "Callable | None":
+        """The closed loop of many periods in one kernel call (``kernel.periods``), where the
+        plant is the kinematic model and no message can be lost, late or cut: the runner hands
+        it the periods after the first, ``loop(rec, k, progress, stopped) -> next k``."""
+        from formation_mj.plants.mobile import IdealUnicycle  # MuJoCo's module: imported to run
+
+        if not isinstance(plant, IdealUnicycle) or not self.network._clean:
+            return None
+        return functools.partial(self._periods, plant)
+
+    def _periods(self, plant, rec: Recording, first: int, progress,
+                 stopped: dict) -> int:  # fmt: skip
+        """Periods first .. the end through ``kernel.periods``, a hundredth of the run per call
+        (the references of its periods evaluated first, as ``step`` evaluates them); returns the
+        period after the last run, ``len(rec.t)`` unless every run stopped."""
+        steps, times, h = len(rec.t), rec.t.tolist(), self.h
+        k_gain, ell, d, epsilon = self._numbers
+        listens = np.ascontiguousarray(self._heard[..., 0])
+        col = rec.columns
+        chunk = max(1, steps // 100)
+        k = first
+        while k < steps:
+            last = min(steps, k + chunk)
+            m, dm, mu, dmu = self._references(times[k:last])
+            col["demand_ratio"][:, k:last] = 1.0
+            end = kernel.periods(
+                k, last, h, plant.state, plant.velocities, plant.alive, listens,
+                self.rows["averaging"], self.rows["c_bar"], k_gain, ell, d, epsilon, self.leader,
+                self.p.rotating, m, dm, mu, dmu, col["poses"], col["velocities"], col["commands"],
+                col["front_points"], col["front_points_desired"],
+                col["front_points_heard_desired"], col["error"], col["error_heard"],
+                col["field_active"],
+            )  # fmt: skip
+            done = (end + 1 if end < last else last) - k
+            for _ in range(done):  # the plant's clock, as its advance counts it
+                plant.time += plant.period
+            plant.physics_steps += done
+            self.network.transmissions += done
+            self.network.delivered += done * self.network._fanin
+            if end < last:  # a run turned non-finite in period end
+                stopped.update(nonfinite_runs(plant.state, plant.alive, plant.physics_steps,
+                                              plant.time, "ideal"))  # fmt: skip
+                if len(stopped) == plant.runs:
+                    return end + 1
+            k += done
+            if progress is not None:
+                progress(k / steps)
+        return steps
 
     def summaries(self) -> list[dict[str, object]]:
         """Each run's counts: none (its messages are timed, not counted, as before)."""
