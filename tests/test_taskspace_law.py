@@ -300,3 +300,20 @@ def test_redundancy_targets_are_the_nearest_representatives():
         if len(q0) == 3:
             assert abs(kw["redundancy_target"] - q0[1]) <= math.pi
             assert kw["redundancy_target"] % (2 * math.pi) == pytest.approx(math.pi / 3)
+
+
+def test_the_compiled_estimators_reproduce_the_numpy_estimators_to_rounding():
+    """The estimators were NumPy before their kernel (BLAS products, here sums in order): over
+    1 s of 1-ms steps of case a, with and without a master's failure at 0.5 s (Corollary 2), the
+    estimates agree with the NumPy estimators' (tests/data) to a few units in the last place of
+    their metres, the gains and the surface flags exactly."""
+    from formation_mj import runner
+
+    old = np.load(Path(__file__).parent / "data" / "taskspace-estimators-numpy.npz")
+    for name in ("taskspace-case-a", "taskspace-master-failure"):
+        over = ["law.failure.time=0.5"] if "failure" in name else []
+        law, _ = runner.setup(spec.load(name, over), "ideal", 0)
+        law.estimate(1.0)
+        assert np.abs(law._grid[::10] - old[name]).max() <= 8 * np.finfo(float).eps * 2.0, name
+        np.testing.assert_array_equal(law._beta[::10], old[f"{name}-beta"])
+        np.testing.assert_array_equal(law._surface[::10], old[f"{name}-surface"])

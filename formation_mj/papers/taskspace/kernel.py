@@ -309,3 +309,199 @@ def advance(Y_d, s, dtheta_k, yk2, theta_k, theta_d, mu, c, timing, gap):
     mu += h * dmu  # (14d) (zero for the baseline)
     u = torque(Y_d, s, theta_d, mu, c)[0]  # (14a) or (24) from the advanced estimates
     return u, h, chosen, floored, asked
+
+
+# ---------------------------------------------------------------------- the estimators (9)-(10), (18)-(19)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _weighted(w, rows0, rows1, cols0, z, out, sign):
+    """out[i] += sign * sum_j w[rows0 + i, cols0 + j] z[j] for i < rows1 - rows0 (a block of
+    W times (len(z), 2) values), summed over j in order."""
+    for i in range(rows1 - rows0):
+        s0 = s1 = 0.0
+        for j in range(z.shape[0]):
+            s0 += w[rows0 + i, cols0 + j] * z[j, 0]
+            s1 += w[rows0 + i, cols0 + j] * z[j, 1]
+        out[i, 0] += sign * s0
+        out[i, 1] += sign * s1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def residuals(z, offsets, ref, masters, w, degree, b, m, out):
+    """sigma_i (masters, (9)) or epsilon_i (slaves, (18)) of one layer into out (N, 2).
+
+    sigma_i = sum_j w_ij (x-hat_i - x-hat_j - delta_i + delta_j) + b_i (x-hat_i - delta_i - x_0);
+    epsilon_i = sum_{j master} w_ij (x-hat*_i - eta_i - x-hat_j)
+        + sum_{j slave} w_ij (x-hat*_i - x-hat*_j - eta_i + eta_j);
+    ``masters`` (m, 2): what slaves compare with for a master neighbour (its estimate, or its
+    measurement under Remark 8).
+    """
+    n = z.shape[0]
+    e = z - offsets  # x-hat_i - delta_i (masters), x-hat*_i - eta_i (slaves)
+    for i in range(n):
+        out[i, 0] = degree[i] * e[i, 0]
+        out[i, 1] = degree[i] * e[i, 1]
+    _weighted(w, 0, m, 0, e[:m], out[:m], -1.0)
+    for i in range(m):
+        out[i, 0] -= b[i] * ref[0]
+        out[i, 1] -= b[i] * ref[1]
+    _weighted(w, m, n, 0, masters, out[m:], -1.0)
+    _weighted(w, m, n, m, e[m:], out[m:], -1.0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _clip(x, lo, hi):
+    return min(max(x, lo), hi)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _sweep(new, offsets, lo, hi, first, last, near, ref, w, degree, b, m, sweeps, counts):
+    """Projected Jacobi on rows first .. last - 1 of ``new`` (in place): z_i <- clip(the value
+    that zeroes residual i, neighbours at their last value, into [lo_i, hi_i]); masters (first =
+    0) from the leader, slaves from ``near`` (the masters) and each other. A block not converged
+    after ``sweeps`` adds one to counts[1]."""
+    rows = last - first
+    nxt = np.empty((rows, 2))
+    for _ in range(sweeps):
+        e = new - offsets
+        target = np.zeros((rows, 2))
+        if first == 0:  # masters: (sum_j w_ij e_j + b_i x_0) / d_i
+            _weighted(w, 0, m, 0, e[:m], target, 1.0)
+            for i in range(rows):
+                target[i, 0] = (target[i, 0] + b[i] * ref[0]) / degree[i]
+                target[i, 1] = (target[i, 1] + b[i] * ref[1]) / degree[i]
+        else:  # slaves: (sum_{j master} w_ij x_j + sum_{j slave} w_ij e_j) / d_i
+            _weighted(w, m, last, 0, near, target, 1.0)
+            _weighted(w, m, last, m, e[m:], target, 1.0)
+            for i in range(rows):
+                target[i, 0] /= degree[first + i]
+                target[i, 1] /= degree[first + i]
+        change = biggest = 0.0
+        for i in range(rows):
+            for c in range(2):
+                value = _clip(target[i, c] + offsets[first + i, c], lo[first + i, c],
+                              hi[first + i, c])  # fmt: skip
+                nxt[i, c] = value
+                change = max(change, abs(value - new[first + i, c]))
+                biggest = max(biggest, abs(value))
+        new[first:last] = nxt
+        if change <= 1e-13 * (1.0 + biggest):
+            return
+    counts[1] += 1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _implicit(z, offsets, ref, reach, measured, has_measured, w, degree, b, pin_gain, gamma_w,
+              m, counts):  # fmt: skip
+    """Backward Euler z+ = z - reach Sgn(sigma(z+)) of one layer (see ``SlidingModeEstimators``):
+    the consensus itself where every robot reaches it within its move, else the moves clipped
+    and the masters, then the slaves, solved by projected Jacobi (clipped steps: counts[0])."""
+    n = z.shape[0]
+    exact = np.empty((n, 2))
+    # sigma = 0: x-hat_i = delta_i + x_0 (masters, as (L1 + B) 1 = B 1), and
+    # x-hat*_i = eta_i + sum_j gamma_j x-hat_j (slaves, gamma = -L3^-1 L2 of Lemma 1)
+    for i in range(m):
+        exact[i, 0] = offsets[i, 0] + pin_gain[i] * ref[0]
+        exact[i, 1] = offsets[i, 1] + pin_gain[i] * ref[1]
+    near = measured if has_measured else exact[:m]
+    for i in range(n - m):
+        s0 = s1 = 0.0
+        for j in range(m):
+            s0 += gamma_w[i, j] * near[j, 0]
+            s1 += gamma_w[i, j] * near[j, 1]
+        exact[m + i, 0] = offsets[m + i, 0] + s0
+        exact[m + i, 1] = offsets[m + i, 1] + s1
+    on_surface = True
+    for i in range(n):
+        for c in range(2):
+            if not abs(exact[i, c] - z[i, c]) <= reach[i] * (1 + 1e-12):
+                on_surface = False
+    if on_surface:
+        return exact
+    counts[0] += 1
+    lo, hi, new = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    for i in range(n):
+        for c in range(2):
+            lo[i, c], hi[i, c] = z[i, c] - reach[i], z[i, c] + reach[i]
+            new[i, c] = _clip(exact[i, c], lo[i, c], hi[i, c])
+    sweeps = 2000
+    # masters: sigma_i = 0 given the other masters (held at the last sweep)
+    _sweep(new, offsets, lo, hi, 0, m, new[:m], ref, w, degree, b, m, sweeps, counts)
+    # slaves: epsilon_i = 0 given the masters just solved, from their consensus on them
+    near = measured if has_measured else new[:m].copy()
+    for i in range(n - m):
+        s0 = s1 = 0.0
+        for j in range(m):
+            s0 += gamma_w[i, j] * near[j, 0]
+            s1 += gamma_w[i, j] * near[j, 1]
+        new[m + i, 0] = _clip(offsets[m + i, 0] + s0, lo[m + i, 0], hi[m + i, 0])
+        new[m + i, 1] = _clip(offsets[m + i, 1] + s1, lo[m + i, 1], hi[m + i, 1])
+    _sweep(new, offsets, lo, hi, m, n, near, ref, w, degree, b, m, sweeps, counts)
+    return new
+
+
+@numba.njit(cache=True, error_model="numpy")
+def estimator_steps(t, h, steps, layers, beta, residual, w, degree, b, pin_gain, gamma_w,
+                    offsets, gamma, adapt, implicit, now, end, measured, has_measured, grid,
+                    betas, surface, counts):  # fmt: skip
+    """``steps`` estimator steps of every robot from t (each from t_k = t + k h to t_k + h),
+    keeping every value: (9)-(10) for the masters, (18)-(19) for the slaves.
+
+    Args:
+        layers: (3, N, 2) x-hat, v-hat, a-hat, advanced in place; beta (N, 3) the gains;
+            residual (N, 3, 2) the last step's sigma / epsilon.
+        w, degree, b, pin_gain, gamma_w: the graph in force (weights w_ij, d_i with b_i on the
+            masters, b_i, (L1 + B)^-1 B 1 and gamma = -L3^-1 L2).
+        offsets: (N, 2) delta_i / eta_i of the position layer; gamma (3,) Gamma of (10)/(19)
+            where ``adapt`` (else the constant gains of (25)); implicit: backward (else forward)
+            Euler.
+        now, end: (steps, 3, 2) x_0 and its derivatives at t_k and at t_k + h.
+        measured: (steps + 1, m, 2) the masters' measured end effectors (Remark 8, where
+            ``has_measured``), for the slaves' position layer.
+        grid, betas, surface: (steps + 1, ...) out: the estimates and gains at every t_k (the last
+            row the state after the last step) and whether each robot is on its surface there.
+        counts: (2,) int: clipped implicit steps, unconverged Jacobi blocks (added to).
+    """
+    n = layers.shape[1]
+    m = b.shape[0]
+    zero = np.zeros((n, 2))
+    sigma = np.empty((n, 2))
+    reach = np.empty(n)
+    for k in range(steps):
+        grid[k] = layers
+        betas[k] = beta
+        for layer in range(3):
+            z = layers[layer]
+            offs = offsets if layer == 0 else zero
+            use = has_measured and layer == 0
+            masters = measured[k] if use else z[:m]
+            residuals(z, offs, now[k, layer], masters, w, degree, b, m, sigma)
+            residual[:, layer] = sigma
+            for i in range(n):
+                reach[i] = h * beta[i, layer]
+            if implicit:
+                z[:] = _implicit(z, offs, end[k, layer], reach, measured[k + 1], use, w, degree,
+                                 b, pin_gain, gamma_w, m, counts)  # fmt: skip
+            else:  # (9), (18), forward Euler
+                for i in range(n):
+                    z[i, 0] -= reach[i] * np.sign(sigma[i, 0])
+                    z[i, 1] -= reach[i] * np.sign(sigma[i, 1])
+            if adapt:  # (10), (19): beta' = sigma^T Gamma sigma
+                for i in range(n):
+                    beta[i, layer] += (
+                        h * gamma[layer] * (sigma[i, 0] * sigma[i, 0] + sigma[i, 1] * sigma[i, 1])
+                    )
+        # the residuals of this step are those of the state at t_k
+        biggest = 0.0
+        for i in range(n):
+            biggest = max(biggest, abs(grid[k, 0, i, 0]), abs(grid[k, 0, i, 1]))
+        for i in range(n):
+            worst = 0.0
+            for layer in range(3):
+                worst = max(worst, abs(residual[i, layer, 0]), abs(residual[i, layer, 1]))
+            surface[k, i] = worst <= 1e-9 * (1.0 + biggest)
+    grid[steps] = layers
+    betas[steps] = beta
+    if steps > 0:
+        surface[steps] = surface[steps - 1]

@@ -105,9 +105,8 @@ class SlidingModeEstimators:
         self.beta = np.array(beta0, dtype=float)
         self.scheme = scheme
         self.measured_masters = measured_masters
-        self.x = np.zeros((self.n, 2))
-        self.v = np.zeros((self.n, 2))
-        self.a = np.zeros((self.n, 2))
+        self.layers = np.zeros((3, self.n, 2))  # x-hat, v-hat, a-hat: kernel.estimator_steps's
+        self.x, self.v, self.a = self.layers  # views, advanced in place
         self.residual = np.zeros((self.n, 3, 2))
         self.clipped_steps = 0  # implicit steps off the sliding surface (projected Jacobi)
         self.unconverged_steps = 0  # of those, blocks the sweeps left unconverged
@@ -125,27 +124,49 @@ class SlidingModeEstimators:
         self._pin_gain = np.linalg.solve(lap[: self.m, : self.m], self.b)  # (L1 + B)^-1 B 1
         self.gamma_weights = containment_weights(w, self.m)  # -L3^-1 L2
 
-    def _residuals(
-        self, z: np.ndarray, offsets: np.ndarray, ref: np.ndarray, masters: np.ndarray
-    ) -> np.ndarray:
-        """sigma_i of one layer for masters, epsilon_i for slaves: (N, 2).
+    def run(
+        self,
+        t: float,
+        h: float,
+        steps: int,
+        leader: CircularOrbit,
+        x_meas: np.ndarray | None = None,
+        first: int = 0,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Advance every estimator ``steps`` steps of h, steps ``first`` .. ``first + steps - 1``
+        of a grid from t (t_k = t + k h; ``kernel.estimator_steps``).
 
         Args:
-            z: (N, 2) this layer's estimates.
-            offsets: (N, 2) delta / eta in the position layer, zeros in the others.
-            ref: (2,) the leader's value of this layer.
-            masters: (m, 2) what slaves compare with for a master neighbour: its estimate, or its
-                measurement under Remark 8.
+            leader: x_0(t) and its derivatives, known to the masters (Assumption 1).
+            x_meas: (steps + 1, m, 2) masters' measured end effectors at every t_k, for Remark
+                8's slaves (the paper redefines only epsilon_i, the position layer; the other
+                layers keep (18)); the implicit step compares with them at t_k + h.
+
+        Returns:
+            The estimates (steps + 1, 3, N, 2) and gains (steps + 1, N, 3) at every t_k (the last
+            row the state after the last step), and (steps + 1, N) whether each robot is on its
+            sliding surfaces there (every residual within 1e-9 of the scale of x-hat).
         """
-        m, w = self.m, self.w
-        e = z - offsets  # x-hat_i - delta_i (masters), x-hat*_i - eta_i (slaves)
-        out = np.empty_like(z)
-        # (9): sum_j w_ij (x-hat_i - x-hat_j - delta_i + delta_j) + b_i (x-hat_i - delta_i - x_0)
-        out[:m] = self.degree[:m, None] * e[:m] - w[:m, :m] @ e[:m] - self.b[:, None] * ref
-        # (18): sum_{j master} w_ij (x-hat*_i - eta_i - x-hat_j)
-        #       + sum_{j slave} w_ij (x-hat*_i - x-hat*_j - eta_i + eta_j)
-        out[m:] = self.degree[m:, None] * e[m:] - w[m:, :m] @ masters - w[m:, m:] @ e[m:]
-        return out
+        starts = [t + (first + k) * h for k in range(steps)]
+        now = np.array([leader(tk) for tk in starts]).reshape(steps, 3, 2)
+        end = np.array([leader(tk + h) for tk in starts]).reshape(steps, 3, 2)
+        measured = x_meas is not None and self.measured_masters
+        if not measured:
+            x_meas = np.zeros((steps + 1, self.m, 2))
+        grid = np.empty((steps + 1, 3, self.n, 2))
+        betas = np.empty((steps + 1, self.n, 3))
+        surface = np.zeros((steps + 1, self.n), bool)
+        counts = np.zeros(2, dtype=np.int64)
+        adapt = self.gamma is not None
+        kernel.estimator_steps(
+            t, h, steps, self.layers, self.beta, self.residual, self.w, self.degree, self.b,
+            self._pin_gain, self.gamma_weights, self.offsets,
+            self.gamma if adapt else np.zeros(3), adapt, self.scheme == "implicit", now, end,
+            np.ascontiguousarray(x_meas, dtype=float), measured, grid, betas, surface, counts,
+        )  # fmt: skip
+        self.clipped_steps += int(counts[0])
+        self.unconverged_steps += int(counts[1])
+        return grid, betas, surface
 
     def step(
         self,
@@ -155,84 +176,12 @@ class SlidingModeEstimators:
         x_meas: np.ndarray | None = None,
         x_next: np.ndarray | None = None,
     ) -> None:
-        """Advance every estimator by one step, from t to t + h.
-
-        Args:
-            t: time at the start [s].
-            h: the step [s].
-            leader: x_0(t) and its derivatives, known to the masters (Assumption 1).
-            x_meas: (m, 2) masters' measured end effectors at t, for Remark 8's slaves (the paper
-                redefines only epsilon_i, the position layer; the other layers keep (18)).
-            x_next: the same at t + h, for the implicit step (None: x_meas held, as a digital
-                controller holds its last sample).
-        """
-        zero = np.zeros_like(self.offsets)
-        now, end = leader(t), leader(t + h)
-        measured = x_meas if self.measured_masters else None
-        ahead = (x_next if x_next is not None else x_meas) if self.measured_masters else None
-        for layer, (z, offsets) in enumerate(
-            ((self.x, self.offsets), (self.v, zero), (self.a, zero))
-        ):
-            use, use_next = (measured, ahead) if layer == 0 else (None, None)
-            sigma = self._residuals(z, offsets, now[layer], z[: self.m] if use is None else use)
-            self.residual[:, layer] = sigma
-            reach = h * self.beta[:, layer : layer + 1]
-            if self.scheme == "implicit":
-                z[:] = self._implicit(z, offsets, end[layer], reach, use_next)
-            else:
-                z -= reach * np.sign(sigma)  # (9), (18), forward Euler
-            if self.gamma is not None:  # (10), (19): beta' = sigma^T Gamma sigma
-                self.beta[:, layer] += h * self.gamma[layer] * (sigma * sigma).sum(axis=1)
-
-    def _implicit(
-        self,
-        z: np.ndarray,
-        offsets: np.ndarray,
-        ref: np.ndarray,
-        reach: np.ndarray,
-        measured: np.ndarray | None,
-        sweeps: int = 2000,
-    ) -> np.ndarray:
-        """Backward Euler z+ = z - reach Sgn(sigma(z+)) of one layer, neighbours at t + h too.
-
-        On the sliding surface (every robot able to reach sigma_i = 0 within its move h beta_i) the
-        solution is the consensus itself, sigma(z+) = 0. Otherwise the moves are clipped to
-        h beta_i: the masters (who hear no slaves) are solved first, then the slaves given the
-        masters, each block by projected Jacobi sweeps from the unclipped solution; they contract
-        because the pinned Laplacian is a nonsingular M-matrix (Lemma 1). A block that has not
-        converged after ``sweeps`` is counted in ``unconverged_steps``.
-        """
-        m, w = self.m, self.w
-        exact = np.empty_like(z)
-        # sigma = 0: x-hat_i = delta_i + x_0 (masters, as (L1 + B) 1 = B 1), and
-        # x-hat*_i = eta_i + sum_j gamma_j x-hat_j (slaves, gamma = -L3^-1 L2 of Lemma 1)
-        exact[:m] = offsets[:m] + self._pin_gain[:, None] * ref
-        exact[m:] = offsets[m:] + self.gamma_weights @ (exact[:m] if measured is None else measured)
-        if (np.abs(exact - z) <= reach * (1 + 1e-12)).all():
-            return exact
-        self.clipped_steps += 1
-        lo, hi = z - reach, z + reach
-        new = np.clip(exact, lo, hi)
-        # masters: sigma_i = 0 given the other masters (held at the last sweep)
-        self._sweep(new, offsets, lo, hi, slice(0, m), lambda e: (
-            w[:m, :m] @ e[:m] + self.b[:, None] * ref) / self.degree[:m, None], sweeps)  # fmt: skip
-        # slaves: epsilon_i = 0 given the masters just solved, from their consensus on them
-        near = new[:m] if measured is None else measured
-        new[m:] = np.clip(offsets[m:] + self.gamma_weights @ near, lo[m:], hi[m:])
-        self._sweep(new, offsets, lo, hi, slice(m, None), lambda e: (
-            w[m:, :m] @ near + w[m:, m:] @ e[m:]) / self.degree[m:, None], sweeps)  # fmt: skip
-        return new
-
-    def _sweep(self, new, offsets, lo, hi, block: slice, target, sweeps: int) -> None:
-        """Projected Jacobi on one block of rows of ``new`` (in place): z_i <- clip(the value that
-        zeroes residual i, neighbours at their last value, into [lo_i, hi_i])."""
-        for _ in range(sweeps):
-            nxt = np.clip(target(new - offsets) + offsets[block], lo[block], hi[block])
-            change = np.abs(nxt - new[block]).max()
-            new[block] = nxt
-            if change <= 1e-13 * (1.0 + np.abs(nxt).max()):
-                return
-        self.unconverged_steps += 1
+        """Advance every estimator by one step, from t to t + h (:meth:`run`; ``x_next``: the
+        masters' measurements at t + h, None: x_meas held, as a digital controller holds its
+        last sample)."""
+        if x_meas is not None:
+            x_meas = np.stack([x_meas, x_meas if x_next is None else x_next])
+        self.run(t, h, 1, leader, x_meas)
 
 
 @dataclass
@@ -568,34 +517,36 @@ class TaskspaceLaw(Law):
     # ------------------------------------------------------------------ estimators
 
     def _advance_estimators(self, t: float, steps: int, x_meas: np.ndarray | None) -> None:
-        """Run the estimators ``steps`` estimator steps from t, keeping every value.
+        """Run the estimators ``steps`` estimator steps from t, keeping every value; a master's
+        failure (Corollary 2) changes the graph at the first step at or after its time.
 
         Args:
             x_meas: (steps + 1, m, 2) masters' measured end effectors at every step, for
                 Remark 8; None otherwise.
         """
-        p, est = self.p, self.estimators
-        grid = np.empty((steps + 1, 3, self.n, 2))
-        beta = np.empty((steps + 1, self.n, 3))
-        surface = np.empty((steps + 1, self.n), bool)
-        for k in range(steps):
-            tk = t + k * self.estimator_step
-            if p.failure is not None and not self.failed and tk >= p.failure[1] - 1e-12:
+        p, est, h = self.p, self.estimators, self.estimator_step
+        switch = steps
+        if p.failure is not None and not self.failed:
+            switch = next((k for k in range(steps) if t + k * h >= p.failure[1] - 1e-12), steps)
+        parts = []
+        for first, last in ((0, switch), (switch, steps)):
+            if first == last and parts:
+                continue
+            if first == switch and switch < steps:
                 est.set_adjacency(without_master(p.adjacency, p.failure[0]))  # Corollary 2
                 self.failed = True
-            grid[k] = est.x, est.v, est.a
-            beta[k] = est.beta
-            if x_meas is None:
-                est.step(tk, self.estimator_step, p.leader)
-            else:
-                est.step(tk, self.estimator_step, p.leader, x_meas[k], x_meas[k + 1])
-            # the residuals of this step are those of the state at tk
-            surface[k] = np.abs(est.residual).max(axis=(1, 2)) <= 1e-9 * (
-                1.0 + np.abs(grid[k, 0]).max()
+            meas = None if x_meas is None else x_meas[first : last + 1]
+            parts.append(est.run(t + first * h, h, last - first, p.leader, meas))
+        if len(parts) == 2:  # the first part's last row is the second's first: kept once
+            (g0, b0, s0), (g1, b1, s1) = parts
+            if len(g0) > 1:
+                s0[-1] = s0[-2]
+            grid, beta, surface = (
+                np.concatenate([x[:-1], y]) for x, y in ((g0, g1), (b0, b1), (s0, s1))
             )
-        grid[steps] = est.x, est.v, est.a
-        beta[steps] = est.beta
-        surface[steps] = surface[steps - 1]
+            surface[len(g0) - 1] = s1[0]
+        else:
+            grid, beta, surface = parts[0]
         self._grid, self._beta, self._surface, self._t0 = grid, beta, surface, t
 
     def estimate(self, duration: float, x_masters: np.ndarray | None = None) -> np.ndarray:
