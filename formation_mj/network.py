@@ -2,9 +2,10 @@
 
 Laws use it rather than write it: a ``Network`` carries broadcasts along the edges of a directed
 graph (optionally losing or delaying them) and counts every transmission; ``Events`` logs every
-control computation (event) of every robot and gives the inter-event times and the Zeno check; the
-``Periodic``, ``EventTriggered`` and ``SelfTriggered`` schedules decide when a robot computes and
-when it sends. Time is counted in samples k of the sampling period h.
+control computation (event) of every robot and gives the inter-event times and the Zeno check (a
+law's own schedule decides when a robot computes and when it sends: seed 000's periodic, event-
+and self-triggered schedules are its kernel's). Time is counted in samples k of the sampling
+period h.
 
 Every array has a leading run axis (R runs of one team, the batch): one run's network is built,
 configured and then joined with the others by ``Network.stack``; each run keeps its own generator,
@@ -245,56 +246,3 @@ def max_events_per_sample(samples: list[np.ndarray]) -> int:
     return max(
         (int(np.unique(s, return_counts=True)[1].max()) for s in samples if len(s)), default=0
     )
-
-
-class Periodic:
-    """Law (12) sampled at h: every robot computes and sends at every sample."""
-
-    sends_every_sample = True
-
-    def __init__(self, shape: tuple[int, int]) -> None:
-        self._all = np.ones(shape, dtype=bool)
-
-    def due(self, k: int, trigger: np.ndarray | None = None) -> np.ndarray:
-        """All robots are due."""
-        return self._all.copy()
-
-
-class EventTriggered:
-    """Trigger checked at every sample on continuously monitored states (Theorem 1).
-
-    A robot computes when its trigger function is positive, and at the first sample. Its state is
-    sent to its neighbours at every sample, because they monitor it to evaluate their triggers.
-    """
-
-    sends_every_sample = True
-
-    def __init__(self, shape: tuple[int, int]) -> None:
-        self._started = np.zeros(shape, dtype=bool)
-
-    def due(self, k: int, trigger: np.ndarray) -> np.ndarray:
-        """Robots whose trigger function f_i(t_k) > 0, or that have not computed yet."""
-        due = (np.asarray(trigger) > 0) | ~self._started
-        self._started |= due
-        return due
-
-
-class SelfTriggered:
-    """Next event predicted at the current one (Theorem 2): no monitoring between events.
-
-    A robot sends its state only at its own events.
-    """
-
-    sends_every_sample = False
-
-    def __init__(self, shape: tuple[int, int]) -> None:
-        self.next_sample = np.zeros(shape, dtype=int)
-
-    def due(self, k: int, trigger: np.ndarray | None = None) -> np.ndarray:
-        """Robots whose predicted event is at or before sample k."""
-        return self.next_sample <= k
-
-    def schedule(self, k: int, robots: np.ndarray, interval: np.ndarray, h: float) -> None:
-        """Set the next event of ``robots`` to the first sample at or after k h + interval [s]."""
-        steps = np.maximum(1, np.ceil(np.asarray(interval) / h - 1e-9)).astype(int)
-        self.next_sample = np.where(robots, k + steps, self.next_sample)

@@ -7,13 +7,7 @@ import pytest
 
 from formation_mj import spec
 from formation_mj.errors import ScenarioError
-from formation_mj.network import (
-    Events,
-    Network,
-    SelfTriggered,
-    inter_event_times,
-    max_events_per_sample,
-)
+from formation_mj.network import Events, Network, inter_event_times, max_events_per_sample
 from formation_mj.papers.circle.law import (
     ccw_angles,
     label_anonymous,
@@ -116,10 +110,19 @@ def test_events_zeno_check_sees_two_events_in_one_sample():
 
 
 def test_self_trigger_waits_for_the_first_sample_after_the_interval():
-    schedule = SelfTriggered((1, 3))
-    assert schedule.due(0).all()
-    schedule.schedule(0, np.ones((1, 3), dtype=bool), np.array([[0.0, 0.025, 0.03]]), h=0.01)
-    np.testing.assert_array_equal(schedule.next_sample, [[1, 3, 3]])
+    """(45) on the sampled loop: after an event at sample k, whose recorded bound is the interval
+    tau it predicted, a robot's next event is at k + max(1, ceil(tau / h)) exactly, on the
+    compiled loop (ideal) and the per-sample one (MuJoCo)."""
+    s = spec.load("circle-st-uniform")
+    h = s.run.period("ideal")
+    for plant in ("ideal", "mujoco"):
+        cols = run(s, plant, duration=3.0).recording.columns
+        for i in range(cols["event"].shape[1]):
+            (ks,) = np.nonzero(cols["event"][:, i])
+            assert len(ks) > 3, plant
+            tau = cols["zeno_bound"][ks[:-1], i]
+            expected = ks[:-1] + np.maximum(1, np.ceil(tau / h - 1e-9)).astype(int)
+            np.testing.assert_array_equal(ks[1:], expected, err_msg=f"{plant} R{i + 1}")
 
 
 def test_periodic_sampled_loop_turns_each_robot_by_the_exact_zoh_angle():
@@ -157,17 +160,35 @@ def test_counts_follow_the_schedules():
         )
 
 
+def _bound(law, l_now: np.ndarray) -> np.ndarray:
+    """The bound the law states at sample 0 for robots at |l_i| = l_now (1, N), every robot due:
+    (33) event-triggered, (45) self-triggered (``kernel.decide``, the law's one copy)."""
+    from formation_mj.papers.circle import kernel
+
+    runs, n = l_now.shape
+    _, _, numbers = law._numbers
+    alpha = np.array(law.rows["alpha_star"], dtype=float)
+    ones, zeros = np.ones((runs, n)), np.zeros((runs, n))
+    state = (np.zeros((runs, n), bool), np.zeros((runs, n), np.int64), zeros.copy(), zeros.copy(),
+             zeros.copy(), np.full((runs, n), law.h), np.zeros(runs, np.int64))  # fmt: skip
+    zeno = np.empty((runs, n))
+    kernel.decide(0, law.h, law.schedule, np.zeros((runs, n, 2)), alpha, np.asarray(l_now, float),
+                  ones, ones, ones, law._prev, *numbers, *state, np.empty((runs, n, 2)),
+                  np.empty((runs, n), bool), zeno, np.zeros(runs, np.int64))  # fmt: skip
+    return zeno
+
+
 def test_log_space_thresholds_equal_the_formulas_where_they_do_not_overflow():
     from formation_mj.papers.circle.kind import build
 
-    s = spec.load("circle-et-nonuniform", ["law.trigger_length_unit=1.0"])
+    s = spec.load("circle-st-nonuniform", ["law.trigger_length_unit=1.0"])
     law = build(s.law, s.robots, 0.01, np.random.default_rng(0))
     l_now = np.array([[0.5, -1.0, 2.0, 0.0, -3.0, 1.5]])
-    tau = law._interval_45(l_now, np.ones(1, dtype=bool))
+    tau = _bound(law, l_now)
     p, norm_lt = law.p, law.constants["norm_Ld"]
     direct = 2 * math.pi / (p.phi * (p.b + 1) * norm_lt * p.rho * np.exp(np.abs(l_now)))
     np.testing.assert_allclose(tau, direct, rtol=1e-12)  # (45)
-    overflow = law._interval_45(np.full((1, 6), 1e4), np.ones(1, dtype=bool))
+    overflow = _bound(law, np.full((1, 6), 1e4))
     assert (overflow == 0.0).all()  # e^{1e4} overflows: zero, not NaN
 
 
@@ -227,16 +248,16 @@ def test_the_reports_exponent_limit_and_sigma_bring_the_bound_to_h(name):
     h, limit = o.result.period, _exponent_limit(o)
     law = build(s.law, s.robots, h, np.random.default_rng(0))
     if s.law.trigger == "self":
-        np.testing.assert_allclose(law._interval_45(np.full((1, 6), limit), [True]), h, rtol=1e-9)
+        np.testing.assert_allclose(_bound(law, np.full((1, 6), limit)), h, rtol=1e-9)
         assert math.isnan(_sigma_needed(o))
     else:
-        np.testing.assert_allclose(law._zeno_bound(np.full((1, 6), limit)), h, rtol=1e-9)
+        np.testing.assert_allclose(_bound(law, np.full((1, 6), limit)), h, rtol=1e-9)
         sigma = _sigma_needed(o)
         lifted = spec.load(name, ["law.trigger_length_unit=1.0", f"law.sigma={min(sigma, 0.99)}"])
         if sigma < 0.99:  # an admissible sigma: check it lifts the bound to h
             law = build(lifted.law, lifted.robots, h, np.random.default_rng(0))
             big = np.full((1, 6), o.metrics["l_scaled_max_after_settling"])
-            np.testing.assert_allclose(law._zeno_bound(big), h, rtol=1e-9)
+            np.testing.assert_allclose(_bound(law, big), h, rtol=1e-9)
     lines = zeno([[o]])
     assert lines[0].startswith("## Zeno") and s.name in "\n".join(lines)
 

@@ -15,22 +15,19 @@ large (about 1e4 at r = 100 until the radius has nearly converged) the threshold
 instead of NaN, and every sample triggers. ``threshold_underflow`` counts those samples.
 """
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from formation_mj.kinds import Law
-from formation_mj.network import (
-    Events,
-    EventTriggered,
-    Network,
-    Periodic,
-    SelfTriggered,
-    inter_event_times,
-    max_events_per_sample,
-)
+from formation_mj.network import Events, Network, inter_event_times, max_events_per_sample
 from formation_mj.observations import PointObservation
+from formation_mj.papers.circle import kernel
+from formation_mj.plants.base import nonfinite_runs
+from formation_mj.recording import Recording
 
 TWO_PI = 2 * math.pi
 
@@ -100,9 +97,6 @@ class CircleParams:
     rho: float
     b: float
     length_unit: float = 1.0  # l_i / unit^2 is what enters e^{|l_i|}
-
-
-SCHEDULES = {"periodic": Periodic, "event": EventTriggered, "self": SelfTriggered}
 
 
 class CircleFormation(Law):
@@ -187,14 +181,15 @@ class CircleFormation(Law):
         self.events = Events(runs, n)
         self._everyone = np.ones(shape, dtype=bool)
         self._ring = np.arange(n)
-        self.schedule = SCHEDULES[self.trigger](shape)
+        self.schedule = kernel.SCHEDULES[self.trigger]
+        self.started = np.zeros(shape, dtype=bool)  # event-triggered: computed once already
+        self.next_sample = np.zeros(shape, dtype=np.int64)  # self-triggered: the next event
         self.held_l = np.zeros(shape)  # l_i(t_k)
         self.held_g = np.zeros(shape)  # g_i(t_k)
         self.held_delta = np.zeros(shape)  # delta_hat_i = delta_i(t_k)
-        self.underflow = np.zeros(runs, dtype=int)
-        self.tau_45 = np.full(
-            shape, self.h
-        )  # the interval (45) predicted at each robot's last event
+        self.underflow = np.zeros(runs, dtype=np.int64)
+        # the interval (45) predicted at each robot's last event
+        self.tau_45 = np.full(shape, self.h)
         # per event sample: the bound (33)/(45) each robot's event states, and m = argmax_j
         # |gamma_j delta_bar_j| of each run, the one robot whose next interval Theorem 1's proof
         # bounds by (33) (ineq. (29) holds for m alone)
@@ -223,90 +218,111 @@ class CircleFormation(Law):
         law._start(len(laws), len(first.p.alpha_star))
         return law
 
+    @functools.cached_property
+    def _numbers(self) -> tuple[np.ndarray, ...]:
+        """The kernels' per-run numbers: the target (R, 2) and r^2 (R,) of ``kernel.measure``,
+        and ``kernel.decide``'s from ``n_lt`` to ``k_r``."""
+        a = self.rows
+
+        def one(key: str) -> np.ndarray:  # a number per run: (R, 1) or (R, 1, 1) -> (R,)
+            return np.ascontiguousarray(a[key].reshape(len(a[key]), -1)[:, 0])
+
+        decide = (
+            a["lt"], a["lt_own"], a["lt_minus"], a["lt_plus"], a["gamma"], a["sigma_gamma"],
+            a["w_own"], a["w_minus"], one("unit2"), one("log_rho"), one("log_norm_upsilon_lt"),
+            one("log_33"), one("log_sqrt_n_rho"), one("log_sigma"), one("log_45"), one("phi"),
+            one("k_r"),
+        )  # fmt: skip
+        return a["target"][:, 0, :].copy(), one("radius2"), decide
+
+    def _state(self) -> tuple[np.ndarray, ...]:
+        """The schedules' and the law's state, as ``kernel.decide`` advances it in place."""
+        return (self.started, self.next_sample, self.held_l, self.held_g, self.held_delta,
+                self.tau_45, self.underflow)  # fmt: skip
+
     def step(self, t: float, obs: PointObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Commands (R, N, 2) [m/s] and the signals of one sample."""
-        a, k = self.rows, round(t / self.h)
-        p_hat = obs.positions - a["target"]  # eq. (5)
-        x, y = p_hat[..., 0], p_hat[..., 1]
-        alpha = ccw_angles(p_hat, self._next)  # eq. (7), alpha_i; alpha_i- = alpha of i-, (9)
-        squared = x * x + y * y  # ||p_hat_i||^2
-        l_now = a["radius2"] - squared  # l_i(t)
-        delta = alpha / a["alpha_star"]
-        if self.schedule.sends_every_sample:  # neighbours monitor delta_j continuously
+        """Commands (R, N, 2) [m/s] and the signals of one sample (``kernel.measure``, the
+        network, then ``kernel.decide``)."""
+        k = round(t / self.h)
+        runs, n = obs.positions.shape[:2]
+        target, radius2, numbers = self._numbers
+        p_hat = np.empty((runs, n, 2))
+        alpha, squared, l_now, delta = (np.empty((runs, n)) for _ in range(4))
+        kernel.measure(obs.positions, target, self._next, radius2, self.rows["alpha_star"],
+                       p_hat, alpha, squared, l_now, delta)  # eqs. (5), (7)  # fmt: skip
+        minus = plus = delta  # what each robot received of i- and i+ (read by (23) alone)
+        if self.schedule != kernel.SELF:  # neighbours monitor delta_j continuously
             self.network.broadcast(k, self._everyone, delta)
-        due = self.schedule.due(k, self._trigger_23(k, delta, l_now))
-        zeno = self._zeno_bound(l_now)
-        if due.any():
-            self.events.record(k, due)
-            g_now = (
-                1 + (a["w_own"] * alpha - a["w_minus"] * alpha[..., self._prev]) / TWO_PI
-            )  # (13)
-            self.held_l = np.where(due, l_now, self.held_l)
-            self.held_g = np.where(due, g_now, self.held_g)
-            self.held_delta = np.where(due, delta, self.held_delta)
-            if isinstance(self.schedule, SelfTriggered):
+            if self.schedule == kernel.EVENT:
+                received, ring = self.network.receive(k), self._ring
+                minus, plus = received[:, ring, self._prev], received[:, ring, self._next]
+        u, zeno = np.empty((runs, n, 2)), np.empty((runs, n))
+        due, m = np.empty((runs, n), dtype=bool), np.zeros(runs, dtype=np.int64)
+        if kernel.decide(k, self.h, self.schedule, p_hat, alpha, l_now, delta, minus, plus,
+                         self._prev, *numbers, *self._state(), u, due, zeno, m):  # fmt: skip
+            self._log(k, due, zeno, m)
+            if self.schedule == kernel.SELF:
                 self.network.broadcast(k, due, delta)  # sent only at the sender's events
-                tau = self._interval_45(l_now, due.any(axis=1))
-                self.tau_45 = np.where(due, tau, self.tau_45)
-                self.schedule.schedule(k, due, tau, self.h)
-                zeno = self.tau_45.copy()
-            # delta_bar of the true deltas: an analysis quantity, no robot sees it
-            delta_bar = np.einsum("rij,rj->ri", a["lt"], delta)
-            self._m.append(np.argmax(np.abs(a["gamma"] * delta_bar), axis=1))
-            self._bounds.append(zeno[due])  # the bound on the interval each event opens
-        kl = a["k_r"] * self.held_l
-        gain = a["phi"] * self.held_g
-        u = np.empty_like(p_hat)  # eq. (14)
-        u[..., 0] = gain * (kl * x - y)
-        u[..., 1] = gain * (x + kl * y)
-        signals = {
-            "alpha": alpha,
-            "radius": np.sqrt(squared),
-            "event": due,
-            "zeno_bound": zeno,
-        }
+        signals = {"alpha": alpha, "radius": np.sqrt(squared), "event": due, "zeno_bound": zeno}
         return u, signals
 
-    def _zeno_bound(self, l_now: np.ndarray) -> np.ndarray:
-        """(R, N) the paper's own lower bound on the next inter-event time [s]: tau_m of (33) at the
-        current |l_i| (event-triggered), the interval (45) last predicted (self-triggered), h
-        (periodic). The sampled run never triggers faster than h; this says how fast the law asks."""
-        if isinstance(self.schedule, SelfTriggered):
-            return self.tau_45.copy()
-        if isinstance(self.schedule, EventTriggered):
-            a = self.rows
-            scale = np.abs(l_now) / a["unit2"]
-            log_den = np.logaddexp(a["log_sqrt_n_rho"] + scale, a["log_sigma"])
-            return np.exp(a["log_33"] - log_den)
-        return np.full(l_now.shape, self.h)
+    def _log(self, k: int, due: np.ndarray, zeno: np.ndarray, m: np.ndarray) -> None:
+        """Sample k's events, the bound each opens, and each run's m."""
+        self.events.record(k, due)
+        self._m.append(m.copy())
+        self._bounds.append(zeno[due])  # the bound on the interval each event opens
 
-    def _log_scale(self, l_now: np.ndarray) -> np.ndarray:
-        """log(rho e^{|l_i|}), which never overflows; l_i in the trigger's length unit."""
-        return self.rows["log_rho"] + np.abs(l_now) / self.rows["unit2"]
+    def compiled(self, plant) -> "Callable | None":
+        """The closed loop of many samples in one kernel call (``kernel.periods``), where the
+        plant is the single integrator and no message can be lost, late or cut: the runner hands
+        it the samples after the first, ``loop(rec, k, progress, stopped) -> next k``."""
+        from formation_mj.plants.mobile import IdealIntegrator  # MuJoCo's module: imported to run
 
-    def _trigger_23(self, k: int, delta: np.ndarray, l_now: np.ndarray) -> np.ndarray | None:
-        """f_i(t) of (23): |e_i| - sigma |gamma_i delta_bar_i| / (||Upsilon L_d^T|| rho e^|l_i|)."""
-        if not isinstance(self.schedule, EventTriggered):
+        if type(plant) is not IdealIntegrator or not self.network._clean:
             return None
-        a, received, ring = self.rows, self.network.receive(k), self._ring
-        minus, plus = received[:, ring, self._prev], received[:, ring, self._next]
-        # delta_bar = L_d^T delta, from own delta and the neighbours' received ones
-        delta_bar = a["lt_own"] * delta + a["lt_minus"] * minus
-        delta_bar += a["lt_plus"] * plus
-        e = self.held_delta - delta
-        with np.errstate(divide="ignore"):
-            log_thr = np.log(a["sigma_gamma"] * np.abs(delta_bar))
-        log_thr -= a["log_norm_upsilon_lt"] + self._log_scale(l_now)
-        threshold = np.exp(log_thr)  # 0 where e^{|l_i|} would overflow
-        self.underflow += (threshold == 0).sum(axis=1)
-        return np.abs(e) - threshold
+        return functools.partial(self._periods, plant)
 
-    def _interval_45(self, l_now: np.ndarray, computing: np.ndarray) -> np.ndarray:
-        """tau_i = 2 pi / (phi (b + 1) ||L_d^T|| rho e^{|l_i|}) of (45) [s], (R, N); the
-        underflows counted in the runs ``computing`` (R,)."""
-        tau = np.exp(self.rows["log_45"] - self._log_scale(l_now))
-        self.underflow += computing * (tau == 0).sum(axis=1)
-        return tau
+    def _periods(self, plant, rec: Recording, first: int, progress, stopped: dict) -> int:
+        """Samples first .. the end through ``kernel.periods``, a hundredth of the run per call,
+        their events logged and the network's counts advanced as ``step`` does; returns the
+        sample after the last run, ``len(rec.t)`` unless every run stopped."""
+        steps, h, net = len(rec.t), self.h, self.network
+        target, radius2, numbers = self._numbers
+        col = rec.columns
+        chunk = max(1, steps // 100)
+        k = first
+        while k < steps:
+            last = min(steps, k + chunk)
+            ms = np.zeros((last - k, plant.runs), dtype=np.int64)
+            col["demand_ratio"][:, k:last] = 1.0
+            end = kernel.periods(
+                k, last, h, self.schedule, plant.state, plant.velocities, plant.alive, target,
+                self._next, self._prev, radius2, self.rows["alpha_star"], *numbers,
+                *self._state(), col["positions"], col["velocities"], col["commands"],
+                col["alpha"], col["radius"], col["event"], col["zeno_bound"], ms,
+            )  # fmt: skip
+            done = (end + 1 if end < last else last) - k
+            events = col["event"][:, k : k + done]  # (R, K, N)
+            for j in np.flatnonzero(events.any(axis=(0, 2))):
+                self._log(k + j, events[:, j], col["zeno_bound"][:, k + j], ms[j])
+            if self.schedule == kernel.SELF:  # each robot sends at its events
+                net.transmissions += events.sum(axis=1)
+                net.delivered += np.einsum("rij,rkj->ri", net.listens.astype(int), events)
+            else:  # every robot every sample, nothing lost
+                net.transmissions += done
+                net.delivered += done * net._fanin
+            for _ in range(done):  # the plant's clock, as its advance counts it
+                plant.time += plant.period
+            plant.physics_steps += done
+            if end < last:  # a run turned non-finite in sample end
+                stopped.update(nonfinite_runs(plant.state, plant.alive, plant.physics_steps,
+                                              plant.time, "ideal"))  # fmt: skip
+                if len(stopped) == plant.runs:
+                    return end + 1
+            k += done
+            if progress is not None:
+                progress(k / steps)
+        return steps
 
     def summaries(self) -> list[dict[str, object]]:
         """Each run's counts of the communication layer after the runs."""
