@@ -33,6 +33,11 @@ class Law(Protocol):
         network: the law's communication layer (a ``network.Network``), where it has one: the
             runner reports the time spent in it apart from the law's own.
 
+    A law may also offer ``compiled(plant)``: where its period is compiled for that plant (a
+    kinematic plant, no fault between them), ``periods(rec, k, last) -> periods stepped``, which
+    steps every run from period k to last - 1 in one kernel call and writes their rows; the
+    runner hands it every period after the first. None, or no such method: the sampled loop.
+
     Laws subclass this protocol to inherit ``summary`` and ``network``.
     """
 

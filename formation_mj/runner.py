@@ -109,7 +109,8 @@ def sampled(
     observe = decide = actuate = record = physics = compiled = 0.0
     runs = getattr(plant, "runs", 1)  # a plant of one run raises on divergence instead
     # a law whose period is compiled for this plant takes over after the first period (which
-    # allocates the recording and primes the network as every period did)
+    # allocates the recording and primes the network as every period did): ``law.compiled(plant)``
+    # gives ``periods(rec, k, last) -> periods stepped``, or None
     fast = getattr(law, "compiled", None)
     fast = None if faults is not None or fast is None else fast(plant)
     t0 = clock()
@@ -147,7 +148,7 @@ def sampled(
             if len(stopped) == runs:
                 break
         if fast is not None and k < steps:
-            k = fast(rec, k, progress, stopped)
+            k = _compiled(fast, plant, rec, k, progress, stopped)
             compiled += clock() - t0
             t0 = clock()
         if progress is not None and k % tick == 0:
@@ -157,6 +158,30 @@ def sampled(
     rec.phases.update(
         observe=observe, law=decide, actuate=actuate, recording=record, physics=physics
     )
+
+
+def _compiled(periods, plant: Plant, rec: Recording, first: int, progress: Progress | None,
+              stopped: dict[int, DivergenceError]) -> int:  # fmt: skip
+    """Periods first .. the end of a law's compiled loop on a kinematic plant, a hundredth of the
+    run per call: ``periods(rec, k, last)`` steps periods k .. last - 1 of every run in one
+    kernel, writing their rows, and says how many it stepped (fewer where a live run's state
+    turned non-finite in the last of them); the plant's clock follows (``advanced``), and a run
+    that stopped stops as in the sampled loop. Returns the next period."""
+    steps = len(rec.t)
+    chunk = max(1, steps // 100)
+    k = first
+    while k < steps:
+        last = min(steps, k + chunk)
+        rec.columns["demand_ratio"][:, k:last] = plant.ratios[:, None]  # no motor limits
+        done = periods(rec, k, last)
+        k += done
+        if failed := plant.advanced(done):
+            stopped.update(failed)
+            if len(stopped) == plant.runs:
+                return k
+        if progress is not None:
+            progress(k / steps)
+    return steps
 
 
 class OneRun:

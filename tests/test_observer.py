@@ -10,12 +10,43 @@ import pytest
 from formation_mj import runner, spec
 from formation_mj.cli import main
 from formation_mj.evaluate import judge
-from formation_mj.papers.observer.law import chained, consensus, wrap
+from formation_mj.papers.observer import kernel
+from formation_mj.papers.observer.law import wrap
 from formation_mj.papers.observer.metrics import decay_rate
 from formation_mj.papers.observer.spectrum import eigenvalues, laplacian, predict, z23_roots
 
 EPS = np.finfo(float).eps
 CIRCLE = "observer-square-circle"
+
+
+def _control(poses, offsets, s0, a, pinning, zeta=None, gains=(0.0, 0.0, 0.0, 0.0), h=0.0):
+    """kernel.control on one run of N robots: the states s (5, N) after it (z of the poses, the
+    observers moved by h), and the command (N, 2)."""
+    n = poses.shape[0]
+    s = np.zeros((1, 5, n))
+    if zeta is not None:
+        s[0, 3:] = zeta
+    command = np.empty((1, n, 2))
+    one = [np.array([g], dtype=float) for g in gains]  # k_omega, k_zeta, k1, k2
+    kernel.control(np.ascontiguousarray(poses[None], dtype=float), s, np.asarray(s0, float)[None],
+                   np.asarray(a, float)[None], np.asarray(pinning, float)[None],
+                   np.asarray(offsets, float)[None], *one, h, command, np.empty((1, 2, n)),
+                   np.empty((1, 3, n)))  # fmt: skip
+    return s[0], command[0]
+
+
+def chained(x, y, theta, px, py) -> tuple:
+    """The kernel's chained-form states (z_1, z_2, z_3) of unicycles at (x, y, theta) with
+    offsets (px, py), arrays of one shape (or numbers)."""
+    x, y, theta, px, py = np.broadcast_arrays(
+        *(np.asarray(v, float) for v in (x, y, theta, px, py))
+    )
+    shape = x.shape
+    poses = np.stack([x.ravel(), y.ravel(), theta.ravel()], axis=1)
+    n = len(poses)
+    s, _ = _control(poses, np.stack([px.ravel(), py.ravel()]), np.zeros(5), np.zeros((n, n)),
+                    np.zeros((5, n)))  # fmt: skip
+    return tuple(s[q].reshape(shape) for q in range(3))
 
 
 def test_chained_form_derivative_is_u1_u2_z2u1():
@@ -52,21 +83,28 @@ def test_z_equals_the_leaders_at_the_place():
 
 def test_consensus_sums_and_wraps():
     """e_i = sum_j a_ij (s_i - s_j) + w_i (s_i - s_0) equals (L + W) s - W s_0 for the linear
-    components, and heading differences are wrapped (a robot at pi - d and one at -pi + d agree
-    to 2 d, not 2 pi - 2 d)."""
+    components (read from an observer's Euler step, zeta -= h k_zeta e, at h k_zeta = 1), and
+    heading differences are wrapped (a robot at pi - d and one at -pi + d agree to 2 d, not
+    2 pi - 2 d: read from omega = zeta_1 - k_omega e_1 at zeta = 0, k_omega = 1)."""
     rng = np.random.default_rng(2)
     a = rng.uniform(0, 1, (5, 5)) * (rng.uniform(size=(5, 5)) < 0.6)
     np.fill_diagonal(a, 0)
-    w = rng.uniform(0, 1, (2, 5))
-    s, s0 = rng.uniform(-1, 1, (2, 5)), rng.uniform(-1, 1, (2, 1))
-    e, _ = consensus(a, w, s, s0)
-    linear = (laplacian(a) @ s[1] + w[1] * s[1]) - w[1] * s0[1]
-    np.testing.assert_allclose(e[1], linear, atol=1e-14)
+    w = rng.uniform(0, 1, 5)
+    zeta, zeta0 = rng.uniform(-1, 1, (2, 5)), rng.uniform(-1, 1, 2)
+    pinning = np.zeros((5, 5))
+    pinning[3] = w
+    s, _ = _control(np.zeros((5, 3)), np.zeros((2, 5)), [0, 0, 0, *zeta0], a, pinning, zeta,
+                    gains=(0.0, 1.0, 0.0, 0.0), h=1.0)  # fmt: skip
+    e = zeta[0] - s[3]
+    linear = (laplacian(a) @ zeta[0] + w * zeta[0]) - w * zeta0[0]
+    np.testing.assert_allclose(e, linear, atol=1e-14)
     d = 0.1
-    e, _ = consensus(np.array([[0, 1.0], [1.0, 0]]), np.zeros((1, 2)),
-                     np.array([[np.pi - d, -np.pi + d]]), np.zeros((1, 1)))  # fmt: skip
-    np.testing.assert_allclose(e[0], [-2 * d, 2 * d], atol=1e-12)
+    poses = np.array([[0.0, 0.0, np.pi - d], [0.0, 0.0, -np.pi + d]])
+    _, command = _control(poses, np.zeros((2, 2)), np.zeros(5), [[0, 1.0], [1.0, 0]],
+                          np.zeros((5, 2)), gains=(1.0, 0.0, 0.0, 0.0))  # fmt: skip
+    np.testing.assert_allclose(-command[:, 1], [-2 * d, 2 * d], atol=1e-12)
     assert abs(wrap(np.array(np.pi))) == pytest.approx(np.pi)
+    assert abs(kernel.wrap(np.pi)) == pytest.approx(np.pi)
 
 
 @pytest.mark.parametrize("topology", ["ring", "complete", "cycle-allpin"])

@@ -30,11 +30,11 @@ def test_seed_streams_are_independent_of_each_other():
 
 
 def test_ideal_plant_moves_on_the_exact_arc():
-    plant = IdealUnicycle(np.zeros((1, 3)), period=0.5)
-    plant.actuate(np.array([[1.0, np.pi]]))  # half a turn of radius 1/pi in 1 s
+    plant = IdealUnicycle(np.zeros((1, 1, 3)), period=0.5)  # one run of one robot
+    plant.actuate(np.array([[[1.0, np.pi]]]))  # half a turn of radius 1/pi in 1 s
     plant.advance()
     plant.advance()
-    np.testing.assert_allclose(plant.poses[0], [0.0, 2 / np.pi, np.pi], atol=1e-12)
+    np.testing.assert_allclose(plant.poses[0, 0], [0.0, 2 / np.pi, np.pi], atol=1e-12)
 
 
 def test_ideal_divergence_names_step_time_and_robot():
@@ -135,10 +135,13 @@ def test_the_loop_times_its_phases_and_the_baseline_its_model():
     assert r.raw_steps_per_s > 0
     row = throughput.row(judge(r))
     assert row["ratio"] == pytest.approx(r.physics_steps / r.wall_time_s / r.raw_steps_per_s)
-    shares = [row[name] for name, _ in throughput.SHARES]
+    shares = [row[name] for name, _ in throughput.SHARES if row[name] is not None]
     assert sum(shares) == pytest.approx(1.0)
     ideal = run(spec.load("observer-square-circle"), "ideal", duration=0.5, baseline=True)
     assert ideal.raw_steps_per_s is None and "network" not in ideal.phase_s  # sends nothing
     assert throughput.row(judge(ideal))["network"] is None
-    sent = run(spec.load("tvf-quadrifolium"), "ideal", duration=0.5)  # messages, timed apart
+    # a compiled loop's periods after the first are one phase (law, network, plant, recording)
+    assert ideal.phase_s["compiled"] > 0 and ideal.phase_s["physics"] < ideal.phase_s["compiled"]
+    assert sum(ideal.phase_s.values()) == pytest.approx(ideal.wall_time_s, rel=0.05)
+    sent = run(spec.load("tvf-quadrifolium"), "mujoco", duration=0.5)  # messages, timed apart
     assert sent.phase_s["network"] > 0

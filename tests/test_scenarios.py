@@ -219,7 +219,8 @@ def test_list_and_help_import_no_numerics():
 
 def test_a_run_imports_matplotlib_to_draw_and_rerun_to_record(tmp_path):
     """Figures and recordings are sinks: a run that asks for neither imports neither, and an
-    ideal run never composes a MuJoCo scene (dm_control)."""
+    ideal run never composes a MuJoCo scene (dm_control) nor loads SciPy's solvers (numba, which
+    compiles every built-in law, imports SciPy's top package alone)."""
     import subprocess
     import sys
 
@@ -229,8 +230,9 @@ def test_a_run_imports_matplotlib_to_draw_and_rerun_to_record(tmp_path):
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         f"    main(['run', 'circle-et-uniform', '--plant', 'ideal', '--duration', '0.1',\n"
         f"          '--out', {str(tmp_path / 'out')!r}, '--no-figures'])\n"
-        "print(sorted({'matplotlib', 'rerun', 'dm_control', 'pinocchio', 'scipy'}\n"
-        "             & {m.split('.')[0] for m in sys.modules}))\n"
+        "print(sorted({'matplotlib', 'rerun', 'dm_control', 'pinocchio'}\n"
+        "             & {m.split('.')[0] for m in sys.modules}\n"
+        "             | {'scipy.integrate', 'scipy.stats', 'scipy.special'} & set(sys.modules)))\n"
     )
     out = subprocess.run([sys.executable, "-c", probe], check=True, capture_output=True, text=True)
     assert out.stdout.strip() == "[]"

@@ -17,6 +17,7 @@ import numpy as np
 from formation_mj.errors import ConfigError, DivergenceError
 from formation_mj.geometry import unicycle_of
 from formation_mj.observations import PointObservation, PoseObservation
+from formation_mj.plants import kinematics
 from formation_mj.plants.base import MujocoBatch, nonfinite_runs, period_ratio, planar_yaw
 from formation_mj.plants.scene import compile_scene, compose
 
@@ -40,8 +41,8 @@ class _Kinematic(ABC):
         self.velocities = np.zeros((*self.state.shape[:2], 2))
         self.period, self.time, self.physics_steps = period, 0.0, 0
         self.alive = np.ones(len(self.state), dtype=bool)
-        self._ones = np.ones(self.state.shape[:2])
-        self._ones.flags.writeable = False
+        self.ratios = np.ones(self.state.shape[:2])  # demand / limit: no limits
+        self.ratios.flags.writeable = False
 
     @property
     def n(self) -> int:
@@ -66,13 +67,19 @@ class _Kinematic(ABC):
         """Hold (R, N, 2) commands over the next period; no limits: returns (R, N) ones (one
         array, read and never written)."""
         self.velocities = np.array(command, dtype=float)
-        return self._ones
+        return self.ratios
 
     def advance(self) -> dict[int, DivergenceError]:
         """Integrate one control period; returns the runs whose state turned non-finite."""
         self._move(self.period)
-        self.time += self.period
-        self.physics_steps += 1
+        return self.advanced(1)
+
+    def advanced(self, periods: int) -> dict[int, DivergenceError]:
+        """The clock after ``periods`` periods that a law's compiled loop stepped on ``state``
+        (with ``motion``, the plant's own kernel), and the runs whose state turned non-finite."""
+        for _ in range(periods):  # as one period at a time adds it
+            self.time += self.period
+        self.physics_steps += periods
         return nonfinite_runs(self.state, self.alive, self.physics_steps, self.time, "ideal")
 
     @abstractmethod
@@ -84,6 +91,7 @@ class IdealIntegrator(_Kinematic):
     """The single integrator p_i' = u_i (seed 000, eq. (4)): u [m/s] held over h moves u h."""
 
     observation = PointObservation  # positions (R, N, 2), velocities (R, N, 2)
+    motion = "drift"  # its kernel in plants.kinematics, for a law's compiled loop
 
     def __init__(self, positions: np.ndarray, period: float) -> None:
         super().__init__(np.asarray(positions, dtype=float)[..., :2], period)
@@ -94,7 +102,7 @@ class IdealIntegrator(_Kinematic):
         return self.state
 
     def _move(self, h: float) -> None:
-        self.state += self.velocities * h
+        kinematics.drift(self.state, self.velocities, h)
 
 
 class FrontPointDrive:
@@ -107,6 +115,8 @@ class FrontPointDrive:
         unicycles: the wheeled plant.
         front_point: (R,) l of each run [m].
     """
+
+    motion = None  # what it integrates is its inner plant's, through a map no kernel knows
 
     def __init__(self, unicycles: "IdealUnicycle | MujocoDiffDrive", front_point) -> None:
         self.inner = unicycles
@@ -149,6 +159,7 @@ class IdealUnicycle(_Kinematic):
     """
 
     observation = PoseObservation  # poses (R, N, 3), velocities (v, w) (R, N, 2)
+    motion = "arc"  # its kernel in plants.kinematics, for a law's compiled loop
 
     @property
     def poses(self) -> np.ndarray:
@@ -156,12 +167,7 @@ class IdealUnicycle(_Kinematic):
         return self.state
 
     def _move(self, h: float) -> None:
-        v, w = self.velocities[..., 0], self.velocities[..., 1]
-        half = self.state[..., 2] + 0.5 * w * h
-        chord = v * h * np.sinc(w * h / (2 * np.pi))  # np.sinc(x) = sin(pi x) / (pi x)
-        self.state[..., 0] += chord * np.cos(half)
-        self.state[..., 1] += chord * np.sin(half)
-        self.state[..., 2] += w * h
+        kinematics.arc(self.state, self.velocities, h)
 
 
 @functools.lru_cache(maxsize=8)

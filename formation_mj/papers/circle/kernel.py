@@ -23,6 +23,8 @@ import math
 import numba
 import numpy as np
 
+from formation_mj.plants import kinematics
+
 KERNEL = {"cache": True, "error_model": "numpy"}
 TWO_PI = 2 * math.pi
 LOG2 = math.log(2.0)
@@ -179,8 +181,8 @@ def periods(first, last, h, schedule, positions, velocities, alive, target, plus
             rec_zeno, rec_m):  # fmt: skip
     """Samples first .. last - 1 of the closed loop on the single integrator: observe, measure,
     every delta delivered in its sample, decide, record row k, p += u h (4). ``rec_m`` (K, R):
-    each sample's m (for the samples where someone computed). Returns the first sample after
-    which a live run's state is not finite (its row is written), or ``last``."""
+    each sample's m (for the samples where someone computed). Returns the samples stepped: fewer
+    than last - first where a live run's state turned non-finite in the last of them."""
     runs, n = positions.shape[0], positions.shape[1]
     p_hat = np.empty((runs, n, 2))
     alpha, squared, l_now = np.empty((runs, n)), np.empty((runs, n)), np.empty((runs, n))
@@ -210,11 +212,8 @@ def periods(first, last, h, schedule, positions, velocities, alive, target, plus
         rec_zeno[:, k] = zeno
         rec_m[k - first] = m
         velocities[:] = u
-        for r in range(runs):  # the single integrator (4): u held over h moves u h
-            for i in range(n):
-                positions[r, i, 0] += velocities[r, i, 0] * h
-                positions[r, i, 1] += velocities[r, i, 1] * h
+        kinematics.drift(positions, velocities, h)  # the single integrator (4)
         for r in range(runs):
             if alive[r] and not np.isfinite(positions[r]).all():
-                return k
-    return last
+                return k - first + 1
+    return last - first

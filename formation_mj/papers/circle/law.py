@@ -26,7 +26,6 @@ from formation_mj.kinds import Law
 from formation_mj.network import Events, Network, inter_event_times, max_events_per_sample
 from formation_mj.observations import PointObservation
 from formation_mj.papers.circle import kernel
-from formation_mj.plants.base import nonfinite_runs
 from formation_mj.recording import Recording
 
 TWO_PI = 2 * math.pi
@@ -274,55 +273,34 @@ class CircleFormation(Law):
 
     def compiled(self, plant) -> "Callable | None":
         """The closed loop of many samples in one kernel call (``kernel.periods``), where the
-        plant is the single integrator and no message can be lost, late or cut: the runner hands
-        it the samples after the first, ``loop(rec, k, progress, stopped) -> next k``."""
-        from formation_mj.plants.mobile import IdealIntegrator  # MuJoCo's module: imported to run
-
-        if type(plant) is not IdealIntegrator or not self.network._clean:
+        plant is the single integrator (4) and no message can be lost, late or cut:
+        ``periods(rec, k, last) -> samples stepped`` (``runner`` drives it), else None."""
+        if getattr(plant, "motion", None) != "drift" or not self.network._clean:
             return None
         return functools.partial(self._periods, plant)
 
-    def _periods(self, plant, rec: Recording, first: int, progress, stopped: dict) -> int:
-        """Samples first .. the end through ``kernel.periods``, a hundredth of the run per call,
-        their events logged and the network's counts advanced as ``step`` does; returns the
-        sample after the last run, ``len(rec.t)`` unless every run stopped."""
-        steps, h, net = len(rec.t), self.h, self.network
+    def _periods(self, plant, rec: Recording, k: int, last: int) -> int:
+        """Samples k .. last - 1 through ``kernel.periods``, their events logged and the
+        network's counts advanced as ``step`` logs and counts them."""
         target, radius2, numbers = self._numbers
-        col = rec.columns
-        chunk = max(1, steps // 100)
-        k = first
-        while k < steps:
-            last = min(steps, k + chunk)
-            ms = np.zeros((last - k, plant.runs), dtype=np.int64)
-            col["demand_ratio"][:, k:last] = 1.0
-            end = kernel.periods(
-                k, last, h, self.schedule, plant.state, plant.velocities, plant.alive, target,
-                self._next, self._prev, radius2, self.rows["alpha_star"], *numbers,
-                *self._state(), col["positions"], col["velocities"], col["commands"],
-                col["alpha"], col["radius"], col["event"], col["zeno_bound"], ms,
-            )  # fmt: skip
-            done = (end + 1 if end < last else last) - k
-            events = col["event"][:, k : k + done]  # (R, K, N)
-            for j in np.flatnonzero(events.any(axis=(0, 2))):
-                self._log(k + j, events[:, j], col["zeno_bound"][:, k + j], ms[j])
-            if self.schedule == kernel.SELF:  # each robot sends at its events
-                net.transmissions += events.sum(axis=1)
-                net.delivered += np.einsum("rij,rkj->ri", net.listens.astype(int), events)
-            else:  # every robot every sample, nothing lost
-                net.transmissions += done
-                net.delivered += done * net._fanin
-            for _ in range(done):  # the plant's clock, as its advance counts it
-                plant.time += plant.period
-            plant.physics_steps += done
-            if end < last:  # a run turned non-finite in sample end
-                stopped.update(nonfinite_runs(plant.state, plant.alive, plant.physics_steps,
-                                              plant.time, "ideal"))  # fmt: skip
-                if len(stopped) == plant.runs:
-                    return end + 1
-            k += done
-            if progress is not None:
-                progress(k / steps)
-        return steps
+        col, net = rec.columns, self.network
+        ms = np.zeros((last - k, plant.runs), dtype=np.int64)
+        done = kernel.periods(
+            k, last, self.h, self.schedule, plant.state, plant.velocities, plant.alive, target,
+            self._next, self._prev, radius2, self.rows["alpha_star"], *numbers, *self._state(),
+            col["positions"], col["velocities"], col["commands"], col["alpha"], col["radius"],
+            col["event"], col["zeno_bound"], ms,
+        )  # fmt: skip
+        events = col["event"][:, k : k + done]  # (R, K, N)
+        for j in np.flatnonzero(events.any(axis=(0, 2))):
+            self._log(k + j, events[:, j], col["zeno_bound"][:, k + j], ms[j])
+        if self.schedule == kernel.SELF:  # each robot sends at its events
+            net.transmissions += events.sum(axis=1)
+            net.delivered += np.einsum("rij,rkj->ri", net.listens.astype(int), events)
+        else:  # every robot every sample, nothing lost
+            net.transmissions += done
+            net.delivered += done * net._fanin
+        return done
 
     def summaries(self) -> list[dict[str, object]]:
         """Each run's counts of the communication layer after the runs."""

@@ -2,13 +2,15 @@
 states of every robot and of the virtual leader, the distributed observers of the leader's
 velocities, and the control (omega_i, v_i).
 
-Pure functions over arrays whose last axis is the robot (leading axes: runs of a batch), and a
-``Law`` that holds the observers. Information structure: robot i uses its own pose, the z_j and
+The arithmetic is one compiled kernel (``kernel.py``); the ``Law`` holds the observers and the
+leader's reference. Information structure: robot i uses its own pose, the z_j and
 zeta_j of the robots it hears (a_ij > 0), and, where pinned (b_i > 0), the leader's z_0 and
 (omega_0, v_0).
 """
 
+import functools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -16,7 +18,9 @@ import numpy as np
 
 from formation_mj.kinds import Law
 from formation_mj.observations import PoseObservation
+from formation_mj.papers.observer import kernel
 from formation_mj.papers.observer.reference import reference
+from formation_mj.recording import Recording
 
 if TYPE_CHECKING:  # the law needs no schema: a Leader is read by attribute
     from formation_mj.papers.observer.config import Leader
@@ -25,49 +29,6 @@ if TYPE_CHECKING:  # the law needs no schema: a Leader is read by attribute
 def wrap(angle: np.ndarray) -> np.ndarray:
     """Angles wrapped to [-pi, pi) [rad] (the note's (-pi, pi] but for the one point pi)."""
     return (angle + np.pi) % (2 * np.pi) - np.pi
-
-
-def chained(x, y, theta, px, py) -> tuple:
-    """Chained-form states (z_1, z_2, z_3) of unicycles at (x, y, theta) whose formation offsets
-    are (px, py) (0 for the leader), arrays of one shape:
-
-        z_1 = theta, z_2 = (x - px) cos theta + (y - py) sin theta,
-        z_3 = (x - px) sin theta - (y - py) cos theta,
-
-    so that dz_1 = u_1 = omega, dz_2 = u_2 = v - omega z_3, dz_3 = z_2 u_1.
-    """
-    c, s = np.cos(theta), np.sin(theta)
-    dx, dy = x - px, y - py
-    return theta, dx * c + dy * s, dx * s - dy * c
-
-
-def consensus(a: np.ndarray, w: np.ndarray, s: np.ndarray, s0: np.ndarray):
-    """The disagreements of several stacked states at once, component 0 an angle.
-
-    Args:
-        a: (..., N, N) a_ij (i hears j); w: (..., K, N) each component's pinning (b_i, or
-            mu_i b_i for the observers); s: (..., K, N) the robots' states; s0: (..., K, 1) the
-            leader's.
-
-    Returns:
-        (..., K, N) sum_j a_ij (s_i - s_j) + w_i (s_i - s_0), and (..., K, N) s_i - s_0, the
-        angle differences wrapped.
-    """
-    pairs = s[..., :, None] - s[..., None, :]  # s_i - s_j: row i, column j
-    pairs[..., 0, :, :] = wrap(pairs[..., 0, :, :])
-    lead = s - s0
-    lead[..., 0, :] = wrap(lead[..., 0, :])
-    return (a[..., None, :, :] * pairs).sum(axis=-1) + w * lead, lead
-
-
-def control(zeta1, zeta2, e1, e2, e3, z3, k_omega, k1, k2):
-    """(omega_i, v_i), each (..., N):
-
-    omega_i = zeta_1i - k_omega e_1i
-    v_i     = zeta_2i + (omega_i - zeta_1i) z_3i - k1 e_2i - k2 zeta_1i e_3i
-    """
-    feedback = -k_omega * e1  # omega_i - zeta_1i
-    return zeta1 + feedback, zeta2 + feedback * z3 - k1 * e2 - k2 * zeta1 * e3
 
 
 @dataclass(frozen=True)
@@ -147,8 +108,15 @@ class ObserverLaw(Law):
             rows.append((th, x * c + y * s, x * s - y * c, w, v, x, y, th, v, w))  # chained(q_0)
         return np.array(rows)[self.g.leader_of]
 
+    @functools.cached_property
+    def _numbers(self) -> tuple[np.ndarray, ...]:
+        """The kernel's per-run numbers: a, pinning, offsets, k_omega, k_zeta, k1, k2."""
+        g = self.g
+        return (g.a, self.pinning, g.offsets, *(np.ascontiguousarray(x[:, 0]) for x in (
+            g.k_omega, g.k_zeta, g.k1, g.k2)))  # fmt: skip
+
     def step(self, t: float, obs: PoseObservation) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Commands for every robot of every run.
+        """Commands for every robot of every run (``kernel.control``).
 
         Args:
             t: time [s].
@@ -160,26 +128,38 @@ class ObserverLaw(Law):
             ``z_error`` (3, N) z_i - z_0 (z_1 wrapped), ``leader`` (5,) x_0, y_0, theta_0, v_0,
             omega_0.
         """
-        g, s, poses = self.g, self.s, obs.poses
+        runs, n = obs.poses.shape[:2]
         q0 = self.leader(t)
-        s0 = q0[:, :5, None]
-        s[:, 0], s[:, 1], s[:, 2] = chained(
-            poses[..., 0], poses[..., 1], poses[..., 2], g.offsets[:, 0], g.offsets[:, 1]
-        )
-        e, lead = consensus(g.a, self.pinning, s, s0)
-        omega, v = control(
-            s[:, 3], s[:, 4], e[:, 0], e[:, 1], e[:, 2], s[:, 2], g.k_omega, g.k1, g.k2
-        )
+        command = np.empty((runs, n, 2))
+        zeta, z_error = np.empty((runs, 2, n)), np.empty((runs, 3, n))
+        kernel.control(obs.poses, self.s, q0[:, :5].copy(), *self._numbers, self.h, command,
+                       zeta, z_error)  # fmt: skip
         signals = {
-            "positions": poses[..., :2],
-            "zeta": s[:, 3:].copy(),
-            "z_error": lead[:, :3],
+            "positions": obs.poses[..., :2],
+            "zeta": zeta,
+            "z_error": z_error,
             "leader": q0[:, 5:],
         }
-        s[:, 3:] -= self.h * g.k_zeta[..., None] * e[:, 3:]  # the observers, Euler over h
-        command = np.empty((*poses.shape[:2], 2))
-        command[..., 0], command[..., 1] = v, omega
         return command, signals
+
+    def compiled(self, plant) -> "Callable | None":
+        """The closed loop of many samples in one kernel call (``kernel.periods``), where the
+        plant is the paper's unicycles (3.1): ``periods(rec, k, last) -> samples stepped``
+        (``runner`` drives it), else None."""
+        if getattr(plant, "motion", None) != "arc":
+            return None
+        return functools.partial(self._periods, plant)
+
+    def _periods(self, plant, rec: Recording, k: int, last: int) -> int:
+        """Samples k .. last - 1 through ``kernel.periods`` (the leader at their samples
+        evaluated first, as ``step`` evaluates it)."""
+        col = rec.columns
+        leaders = np.stack([self.leader(t) for t in rec.t[k:last].tolist()])
+        return kernel.periods(
+            k, last, self.h, plant.state, plant.velocities, plant.alive, self.s, leaders,
+            *self._numbers, col["poses"], col["velocities"], col["commands"], col["positions"],
+            col["zeta"], col["z_error"], col["leader"],
+        )  # fmt: skip
 
     def summaries(self) -> list[dict[str, object]]:
         """Each run's counts: none."""

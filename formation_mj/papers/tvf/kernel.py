@@ -7,7 +7,8 @@ the law's one copy, for R runs (every array has the run axis first).
   signals the metrics read.
 - :func:`periods`: the closed loop on the paper's kinematic model (1) for many periods at once,
   where every message arrives in the sample it is sent (no message fault, no robot fault): the
-  two kernels above, the exact arc of a held (v, w), and the recording's rows, in one call. The
+  two kernels above, the exact arc of a held (v, w) (``plants.kinematics``, the plant's own), and
+  the recording's rows, in one call. The
   sampled loop (MuJoCo, faults) calls the same two kernels once per period from ``TvfLaw.step``.
 
 Sums run over the robots in index order, as written in the equations.
@@ -17,6 +18,8 @@ import math
 
 import numba
 import numpy as np
+
+from formation_mj.plants import kinematics
 
 KERNEL = {"cache": True, "error_model": "numpy"}
 
@@ -125,30 +128,14 @@ def control(own, heard, averaging, c_bar, k, ell, d, epsilon, leader, rotating, 
 
 
 @numba.njit(**KERNEL)
-def arc(poses, velocities, h):
-    """The kinematic model (1) over h with (v, w) held, exactly: the chord v h sinc(w h / 2)
-    along theta + w h / 2 (numpy's sinc, sin(pi x) / (pi x), x = w h / 2 pi), in place."""
-    for r in range(poses.shape[0]):
-        for i in range(poses.shape[1]):
-            v, w = velocities[r, i, 0], velocities[r, i, 1]
-            half = poses[r, i, 2] + 0.5 * w * h
-            x = w * h / (2 * np.pi)
-            y = np.pi * (x if x != 0 else 1.0e-20)
-            chord = v * h * (math.sin(y) / y)
-            poses[r, i, 0] += chord * math.cos(half)
-            poses[r, i, 1] += chord * math.sin(half)
-            poses[r, i, 2] += w * h
-
-
-@numba.njit(**KERNEL)
 def periods(first, last, h, poses, velocities, alive, listens, averaging, c_bar, k, ell, d,
             epsilon, leader, rotating, m, dm, mu, dmu, rec_poses, rec_velocities, rec_commands,
             rec_alpha, rec_true, rec_heard, rec_error, rec_error_heard, rec_field):  # fmt: skip
     """Periods first .. last - 1 of the closed loop on the kinematic model: observe, messages
     (each delivered in its sample to the robots that listen), control (23)-(24), record row k,
-    hold the command over h (:func:`arc`). m, dm (K, R, 2) and mu, dmu (K, R) are the references
-    at those periods. Returns the first period after which a live run's state is not finite
-    (its period's row is written), or ``last``.
+    hold the command over h (``kinematics.arc``). m, dm (K, R, 2) and mu, dmu (K, R) are the references
+    at those periods. Returns the periods stepped: fewer than last - first where a live run's
+    state turned non-finite in the last of them.
     """
     runs, n = poses.shape[0], poses.shape[1]
     own = np.empty((runs, n, 6))
@@ -179,8 +166,8 @@ def periods(first, last, h, poses, velocities, alive, listens, averaging, c_bar,
         rec_error_heard[:, kk] = error_heard
         rec_field[:, kk] = field
         velocities[:] = command
-        arc(poses, velocities, h)
+        kinematics.arc(poses, velocities, h)  # (1), exactly
         for r in range(runs):
             if alive[r] and not np.isfinite(poses[r]).all():
-                return kk
-    return last
+                return kk - first + 1
+    return last - first

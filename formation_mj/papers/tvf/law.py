@@ -25,7 +25,6 @@ from formation_mj.leaders import Quadrifolium, Shifted
 from formation_mj.network import Network
 from formation_mj.observations import PoseObservation
 from formation_mj.papers.tvf import kernel
-from formation_mj.plants.base import nonfinite_runs
 from formation_mj.recording import Recording
 
 if TYPE_CHECKING:
@@ -277,52 +276,29 @@ class TvfLaw(Law):
 
     def compiled(self, plant) -> "Callable | None":
         """The closed loop of many periods in one kernel call (``kernel.periods``), where the
-        plant is the kinematic model and no message can be lost, late or cut: the runner hands
-        it the periods after the first, ``loop(rec, k, progress, stopped) -> next k``."""
-        from formation_mj.plants.mobile import IdealUnicycle  # MuJoCo's module: imported to run
-
-        if not isinstance(plant, IdealUnicycle) or not self.network._clean:
+        plant is the kinematic model (1) and no message can be lost, late or cut:
+        ``periods(rec, k, last) -> periods stepped`` (``runner`` drives it), else None."""
+        if getattr(plant, "motion", None) != "arc" or not self.network._clean:
             return None
         return functools.partial(self._periods, plant)
 
-    def _periods(self, plant, rec: Recording, first: int, progress,
-                 stopped: dict) -> int:  # fmt: skip
-        """Periods first .. the end through ``kernel.periods``, a hundredth of the run per call
-        (the references of its periods evaluated first, as ``step`` evaluates them); returns the
-        period after the last run, ``len(rec.t)`` unless every run stopped."""
-        steps, times, h = len(rec.t), rec.t.tolist(), self.h
+    def _periods(self, plant, rec: Recording, k: int, last: int) -> int:
+        """Periods k .. last - 1 through ``kernel.periods`` (the references at their samples
+        evaluated first, as ``step`` evaluates them), the network's counts advanced."""
         k_gain, ell, d, epsilon = self._numbers
         listens = np.ascontiguousarray(self._heard[..., 0])
         col = rec.columns
-        chunk = max(1, steps // 100)
-        k = first
-        while k < steps:
-            last = min(steps, k + chunk)
-            m, dm, mu, dmu = self._references(times[k:last])
-            col["demand_ratio"][:, k:last] = 1.0
-            end = kernel.periods(
-                k, last, h, plant.state, plant.velocities, plant.alive, listens,
-                self.rows["averaging"], self.rows["c_bar"], k_gain, ell, d, epsilon, self.leader,
-                self.p.rotating, m, dm, mu, dmu, col["poses"], col["velocities"], col["commands"],
-                col["front_points"], col["front_points_desired"],
-                col["front_points_heard_desired"], col["error"], col["error_heard"],
-                col["field_active"],
-            )  # fmt: skip
-            done = (end + 1 if end < last else last) - k
-            for _ in range(done):  # the plant's clock, as its advance counts it
-                plant.time += plant.period
-            plant.physics_steps += done
-            self.network.transmissions += done
-            self.network.delivered += done * self.network._fanin
-            if end < last:  # a run turned non-finite in period end
-                stopped.update(nonfinite_runs(plant.state, plant.alive, plant.physics_steps,
-                                              plant.time, "ideal"))  # fmt: skip
-                if len(stopped) == plant.runs:
-                    return end + 1
-            k += done
-            if progress is not None:
-                progress(k / steps)
-        return steps
+        m, dm, mu, dmu = self._references(rec.t[k:last].tolist())
+        done = kernel.periods(
+            k, last, self.h, plant.state, plant.velocities, plant.alive, listens,
+            self.rows["averaging"], self.rows["c_bar"], k_gain, ell, d, epsilon, self.leader,
+            self.p.rotating, m, dm, mu, dmu, col["poses"], col["velocities"], col["commands"],
+            col["front_points"], col["front_points_desired"], col["front_points_heard_desired"],
+            col["error"], col["error_heard"], col["field_active"],
+        )  # fmt: skip
+        self.network.transmissions += done  # every robot every sample, nothing lost
+        self.network.delivered += done * self.network._fanin
+        return done
 
     def summaries(self) -> list[dict[str, object]]:
         """Each run's counts: none (its messages are timed, not counted, as before)."""
