@@ -5,7 +5,8 @@ One numba call per period reads the pucks' positions and rates from the MuJoCo v
 law with the circle law's arithmetic (arctan2, the radius error, eq. (14)'s product, an exp), writes
 the servos and records five columns; then getState, mj_step over the period, the state checks and
 the warning test, as ``MujocoTeam.advance`` does. Against bare mj_step (one call, the same number
-of steps), five times. Needs numba (``pip install numba``), which formation-mj does not depend on.
+of steps), five times. (The built-in laws now have such kernels on the ideal plant; on MuJoCo they
+are called once per period from the sampled loop, and this is what a compiled MuJoCo period reaches.)
 
     python benchmarks/compiled_period.py [SCENARIO]   (a puck scenario; default circle-et-uniform)
 """

@@ -305,6 +305,12 @@ def _bench_line(outcome: "Outcome", done: int, total: int, start: float) -> None
     )
 
 
+# The suite CI runs on every change: every paper on both plants, the shared tasks, each run
+# SMOKE_SECONDS long (or one control period where that is longer), no ensembles, no benchmark.
+SMOKE = "smoke"
+SMOKE_SECONDS = 2.0
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run a suite on every plant its scenarios offer; exit 1 when a claim fails."""
     from formation_mj import catalog, degradation, outputs, report, runner, spec, sweep, throughput
@@ -328,12 +334,16 @@ def cmd_bench(args: argparse.Namespace) -> int:
         _check_run_args(s, args)
     if args.suite == "attack":
         return _bench_attack(loaded, args)
+    length = {s.name: args.duration for s in loaded}
+    if args.suite == SMOKE and args.duration is None:  # every paper, short: a run's health
+        length = {s.name: max(SMOKE_SECONDS, *(s.run.period(p) for p in s.plants)) for s in loaded}
+        args.no_fragility = args.no_batch_benchmark = True
     # a scenario with a [degradation] table is its study: a sweep, planned (validated) now
     studies = [degradation.Study.of(s, args.duration) for s in loaded if s.degradation]
     specs = [s for s in loaded if not s.degradation]
     by_name = {s.name: s for s in specs}
     jobs = [
-        (s.name, plant, args.duration, s.run.seed + trial)
+        (s.name, plant, length[s.name], s.run.seed + trial)
         for s in specs
         for plant in s.plants
         for trial in range(s.run.trials)
@@ -343,7 +353,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     cost = {
         (s.name, p): (
             PAPERS[s.law.kind].loop(s.law, p) is None,
-            -runner.control_steps(s, p, args.duration),
+            -runner.control_steps(s, p, length[s.name]),
         )
         for s in specs
         for p in s.plants
@@ -353,7 +363,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     items = [list(g) for _, g in itertools.groupby(jobs, key=lambda job: job[:2])]
     # and its fragility ensemble another, beside it in the order (it costs K of its runs)
     marked = [] if args.no_fragility else [s for s in specs if s.domain is not None]
-    ensembles_of = {(s.name, p): [("fragility", s.name, p, args.duration, s.domain.fragility)]
+    ensembles_of = {(s.name, p): [("fragility", s.name, p, length[s.name], s.domain.fragility)]
                     for s in marked for p in s.plants}  # fmt: skip
     items = [x for item in items for x in (item, ensembles_of.get(item[0][:2])) if x]
     workers = args.workers or sweep.default_workers()

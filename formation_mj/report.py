@@ -6,7 +6,7 @@ import time
 from collections import Counter
 from pathlib import Path
 
-from formation_mj import __version__, tasks, throughput
+from formation_mj import __version__, page, tasks, throughput
 from formation_mj.degradation import Study
 from formation_mj.evaluate import summary
 from formation_mj.formatting import cell, fmt
@@ -109,9 +109,10 @@ def scenario_section(
     return [*lines, ""]
 
 
-def verdicts_section(groups: list[list[Outcome]]) -> list[str]:
+def promises(groups: list[list[Outcome]]) -> tuple[list[str], list[page.Promise]]:
     """Every paper's promises by plant: each scenario's headline claims (its domain's, else all),
-    with the verdict, the margin and the robustness mark of the file's seed's run."""
+    with the verdict, the margin and the robustness mark of the file's seed's run; and the
+    plants, in suite order."""
     plants = list(dict.fromkeys(o.result.plant for g in groups for o in g))
     rows = []
     ordered = sorted(groups, key=lambda g: g[0].result.spec.paper.seed)  # stable: suite order
@@ -121,22 +122,40 @@ def verdicts_section(groups: list[list[Outcome]]) -> list[str]:
         ids = [c.id for c in spec.claims]
         ids = spec.domain.headline(ids) if spec.domain is not None else ids
         for claim in ids:
-            cells = []
+            cells = {}
             for plant in plants:
                 o = by_plant.get(plant)
                 c = None if o is None else next(c for c in o.claims if c.id == claim)
                 if c is None:
-                    cells.append("")
-                elif c.passed is None:
-                    cells.append("n/a")
+                    continue
+                if c.passed is None:
+                    cells[plant] = page.Verdict("na")
                 else:
-                    verdict = "PASS" if c.passed else "**FAIL**"
-                    mark = f", {label(c)}" if c.robustness is not None else ""
-                    cells.append(f"{verdict} {fmt(c.margin)}{mark}")
-            rows.append(f"| {spec.paper.seed} | [{spec.name}](#{_anchor(spec)}) | `{claim}` | "
-                        + " | ".join(cells) + " |")  # fmt: skip
+                    mark = label(c) if c.robustness is not None else ""
+                    cells[plant] = page.Verdict("pass" if c.passed else "fail", fmt(c.margin), mark)
+            rows.append(page.Promise(spec.paper.seed, spec.name, _anchor(spec), claim, cells))
+    return plants, rows
+
+
+def verdicts_section(groups: list[list[Outcome]]) -> list[str]:
+    """The markdown of :func:`promises`: a row per promise, a column per plant."""
+    plants, rows = promises(groups)
     if not rows:
         return []
+    lines = []
+    for p in rows:
+        cells = []
+        for plant in plants:
+            v = p.cells.get(plant)
+            if v is None:
+                cells.append("")
+            elif v.state == "na":
+                cells.append("n/a")
+            else:
+                verdict = "PASS" if v.state == "pass" else "**FAIL**"
+                cells.append(f"{verdict} {v.margin}" + f", {v.mark}" * bool(v.mark))
+        lines.append(f"| {p.seed} | [{p.scenario}](#{p.anchor}) | `{p.claim}` | "
+                     + " | ".join(cells) + " |")  # fmt: skip
     return [
         "## Promises by plant",
         "",
@@ -148,15 +167,14 @@ def verdicts_section(groups: list[list[Outcome]]) -> list[str]:
         "",
         "| paper | scenario | promise | " + " | ".join(plants) + " |",
         "|---|---|---|" + "---|" * len(plants),
-        *rows,
+        *lines,
         "",
     ]
 
 
 def _anchor(spec) -> str:
     """The markdown anchor of a scenario's section heading."""
-    text = f"{spec.name}: {spec.title}".lower()
-    return "".join(ch for ch in text.replace(" ", "-") if ch.isalnum() or ch in "-_")
+    return page.slug(f"{spec.name}: {spec.title}")
 
 
 def timing(
@@ -235,9 +253,10 @@ def batch_section(rows: list[dict]) -> list[str]:
         "what the law, network, recording and I/O cost beside the physics they drive (1.0: "
         "nothing; seed 003's runs end in a pause, whose resting robots step cheaper than its "
         "goes). `runs/s` and `sim-steps/s` count the whole call, set-up included. Measured in this "
-        "process after the suite, one run each on a shared machine: read the ratios. Seed 003's "
-        "batches stop at 64 (a run is one 55-s iteration); seed 004 does not run as batches "
-        "yet. The same table: `python benchmarks/batch_throughput.py`.",
+        "process after the suite, one run each on a shared machine: read the ratios. The "
+        "scenarios are those tagged `batch-benchmark`, each run one second or one control period "
+        "where that is longer; a batch stops growing at 2^21 physics steps. The same table: "
+        "`python benchmarks/batch_throughput.py`.",
         "",
         *throughput.batch_table(rows),
         "",
@@ -297,8 +316,8 @@ def write(
     stopped: list[dict] = (),
     batches: list[dict] = (),
 ) -> bool:
-    """report.md, report.json and (unless not ``figures``) the figures into ``out``; returns whether
-    every claim passed.
+    """report.md, report.html (the same lines as a page, :mod:`page`), report.json and (unless not
+    ``figures``) the figures into ``out``; returns whether every claim passed.
 
     Args:
         drawn: scenario name -> its figures, already drawn with ``figures_of`` (bench draws a
@@ -346,6 +365,9 @@ def write(
     passed = all(o.passed for o in everything) and not stopped
     lines.insert(2, f"All claims pass: **{'yes' if passed else 'no'}**.\n")
     (out / "report.md").write_text("\n".join(lines))
+    plants, rows = promises(groups)
+    headings = {f"{g[0].result.spec.name}: {g[0].result.spec.title}" for g in groups}
+    page.write(out / "report.html", lines[0][2:], plants, rows, lines, headings)
     (out / "report.json").write_text(
         json.dumps(
             {

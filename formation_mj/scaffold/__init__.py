@@ -15,6 +15,7 @@ from formation_mj.errors import FormationError
 COMMON = {
     "pyproject.toml.tmpl": "pyproject.toml",
     "init.py.tmpl": "{{name}}/__init__.py",
+    "workflow.yml.tmpl": ".github/workflows/formation-mj.yml",  # its bench in CI (docs/ci.md)
 }
 FILES = {
     "mobile": {
