@@ -1,6 +1,6 @@
 """CI's verdict on the smoke bench: every run ran (none stopped), and its report is whole.
 
-    python .ci/smoke.py FOLDER STATUS   (the bench's folder and exit status)
+python .ci/smoke.py FOLDER STATUS   (the bench's folder and exit status)
 """
 
 import json
@@ -19,6 +19,8 @@ if report["stopped"]:
     sys.exit(f"smoke bench: runs stopped: {stops}")
 suite = ET.parse(folder / "junit.xml").getroot().find("testsuite")
 runs = sum(len(g["runs"]) for g in report["scenarios"])
-print(f"smoke bench: {runs} runs in {report['wall_time_s']:.0f} s, none stopped; "
-      f"{suite.get('tests')} claims, {suite.get('failures')} failed at reduced length, "
-      f"{suite.get('skipped')} n/a (exit {status}); reports in {folder}")
+print(
+    f"smoke bench: {runs} runs in {report['wall_time_s']:.0f} s, none stopped; "
+    f"{suite.get('tests')} claims, {suite.get('failures')} failed at reduced length, "
+    f"{suite.get('skipped')} n/a (exit {status}); reports in {folder}"
+)

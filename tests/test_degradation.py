@@ -115,7 +115,7 @@ def test_a_suite_of_studies_alone_writes_its_report(toys):
         "first_failing": None, "most_failing": None
     }  # fmt: skip
     assert sorted(p.name for p in out.iterdir()) == [
-        ".formation-mj", "report.json", "report.md", "toy-loss-sweep.json"
+        ".formation-mj", "report.html", "report.json", "report.md", "toy-loss-sweep.json"
     ]  # fmt: skip
 
 

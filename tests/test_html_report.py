@@ -70,12 +70,13 @@ def parse(text: str) -> Tables:
 
 @pytest.fixture(scope="module")
 def bench(tmp_path_factory) -> Path:
-    """A short bench of seed 002's scenarios on both plants, figures and fragility marks in."""
+    """A short bench of seed 002's three scenarios (tagged virtual-leader) on both plants, figures
+    and fragility marks in."""
     out = tmp_path_factory.mktemp("html") / "bench"
     argv = [
         "bench",
         "--suite",
-        "seed-002",
+        "virtual-leader",
         "--duration",
         "0.4",
         "--workers",
@@ -91,7 +92,7 @@ def test_the_page_holds_a_verdict_row_per_promise_with_both_plants_and_links_tha
     html = (bench / "report.html").read_text()
     t = parse(html)
     md = (bench / "report.md").read_text().split("## Promises by plant")[1].split("\n## ")[0]
-    promises = [x for x in md.splitlines() if x.startswith("| 0")]
+    promises = [x for x in md.splitlines() if x.startswith("| ") and "](#" in x]
     assert promises and len(t.rows) == len(promises)
     for row in t.rows:
         assert [c.get("data-plant") for c in row[3:]] == ["ideal", "mujoco"]

@@ -169,7 +169,9 @@ def test_bench_writes_a_report_with_both_plants(tmp_path, capsys):
         s = spec.load(group["scenario"])
         assert [r["plant"] for r in group["runs"]] == list(s.plants)
     assert not list(out.glob("*.png")) and ".png)" not in md
-    assert sorted(p.name for p in out.iterdir()) == [".formation-mj", "report.json", "report.md"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        ".formation-mj", "report.html", "report.json", "report.md"
+    ]  # fmt: skip
 
 
 def test_list_shows_each_scenario_as_validated():
