@@ -18,7 +18,8 @@ def test_new_writes_a_package_and_refuses_bad_names(tmp_path, capsys):
     assert main(["new", "mylaw", "--out", str(out)]) == 0
     files = sorted(str(p.relative_to(out)) for p in out.rglob("*") if p.is_file())
     assert files == [
-        ".github/workflows/formation-mj.yml", "mylaw/__init__.py", "mylaw/config.py", "mylaw/hypotheses.py", "mylaw/kind.py",
+        ".github/workflows/formation-mj.yml",
+        "mylaw/__init__.py", "mylaw/config.py", "mylaw/hypotheses.py", "mylaw/kind.py",
         "mylaw/law.py",
         "mylaw/metrics.py", "mylaw/scenarios/mylaw-consensus.toml",
         "mylaw/scenarios/mylaw-task-circle.toml", "pyproject.toml", "tests/test_mylaw.py",
