@@ -154,7 +154,15 @@ def test_the_closest_approach_between_samples_follows_the_exact_arcs():
     """geometry.closest_on_arcs against a 20001-point search of the same arcs (which can only
     find more), to 1e-9 m; and two robots that pass through each other between two samples are
     found to meet (at the samples alone they are 1 m and 3 m apart)."""
-    from formation_mj.geometry import along_arc, closest_on_arcs
+    from formation_mj.geometry import closest_on_arcs
+
+    def along_arc(pose, vw, t, ell):  # the exact arc, written out here: (..., 2) points at t
+        turn = vw[..., 1] * t
+        half = pose[..., 2] + 0.5 * turn
+        chord = vw[..., 0] * t * np.sinc(turn / (2 * np.pi))
+        heading = pose[..., 2] + turn
+        return np.stack([pose[..., 0] + chord * np.cos(half) + ell * np.cos(heading),
+                         pose[..., 1] + chord * np.sin(half) + ell * np.sin(heading)], -1)  # fmt: skip
 
     rng = np.random.default_rng(5)
     k, n, h, ell = 40, 4, 0.05, 0.1
