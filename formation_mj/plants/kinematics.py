@@ -35,3 +35,13 @@ def drift(points, velocities, h):
         for i in range(points.shape[1]):
             points[r, i, 0] += velocities[r, i, 0] * h
             points[r, i, 1] += velocities[r, i, 1] * h
+
+
+@numba.njit(cache=True, error_model="numpy")
+def diverged(state, alive):
+    """Whether a run that ``alive`` (R,) marks has a non-finite value in its (R, N, d) state:
+    a compiled loop stops there, and the plant's ``advanced`` names the run, time and robot."""
+    for r in range(state.shape[0]):  # noqa: SIM110 (a loop numba compiles without a generator)
+        if alive[r] and not np.isfinite(state[r]).all():
+            return True
+    return False

@@ -213,7 +213,6 @@ def periods(first, last, h, schedule, positions, velocities, alive, target, plus
         rec_m[k - first] = m
         velocities[:] = u
         kinematics.drift(positions, velocities, h)  # the single integrator (4)
-        for r in range(runs):
-            if alive[r] and not np.isfinite(positions[r]).all():
-                return k - first + 1
+        if kinematics.diverged(positions, alive):
+            return k - first + 1
     return last - first

@@ -114,7 +114,6 @@ def periods(first, last, h, poses, velocities, alive, s, leaders, a, pinning, of
         rec_leader[:, k] = q0[:, 5:]
         velocities[:] = command
         kinematics.arc(poses, velocities, h)  # (3.1), exactly
-        for r in range(runs):
-            if alive[r] and not np.isfinite(poses[r]).all():
-                return k - first + 1
+        if kinematics.diverged(poses, alive):
+            return k - first + 1
     return last - first

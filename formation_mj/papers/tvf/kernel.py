@@ -167,7 +167,6 @@ def periods(first, last, h, poses, velocities, alive, listens, averaging, c_bar,
         rec_field[:, kk] = field
         velocities[:] = command
         kinematics.arc(poses, velocities, h)  # (1), exactly
-        for r in range(runs):
-            if alive[r] and not np.isfinite(poses[r]).all():
-                return kk - first + 1
+        if kinematics.diverged(poses, alive):
+            return kk - first + 1
     return last - first
