@@ -41,11 +41,11 @@ def main() -> None:
         law = type(runner.prepare(s, plant, 0)[0])
         timed(s, plant, 10 * s.run.period(plant))  # warm-up: kernels loaded or compiled
         fast = timed(s, plant, length)
-        compiled, law.compiled = law.compiled, lambda self, plant: None
+        motion, law.motion = law.motion, None  # the sampled loop, calling the same kernels
         try:
             slow = timed(s, plant, length)
         finally:
-            law.compiled = compiled
+            law.motion = motion
         rows.append(
             f"| {name} | {plant} | {length:g} | {fast:.2f} | {slow:.2f} | {slow / fast:.1f} |"
         )

@@ -334,10 +334,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         _check_run_args(s, args)
     if args.suite == "attack":
         return _bench_attack(loaded, args)
+    smoke = args.suite == SMOKE and args.duration is None  # every paper, short: a run's health
     length = {s.name: args.duration for s in loaded}
-    if args.suite == SMOKE and args.duration is None:  # every paper, short: a run's health
+    if smoke:
         length = {s.name: max(SMOKE_SECONDS, *(s.run.period(p) for p in s.plants)) for s in loaded}
-        args.no_fragility = args.no_batch_benchmark = True
+    fragility = not (args.no_fragility or smoke)
+    batch_benchmark = args.duration is None and not (args.no_batch_benchmark or smoke)
     # a scenario with a [degradation] table is its study: a sweep, planned (validated) now
     studies = [degradation.Study.of(s, args.duration) for s in loaded if s.degradation]
     specs = [s for s in loaded if not s.degradation]
@@ -362,7 +364,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     # a scenario's trials on one plant are one work item (one batch where its paper batches)
     items = [list(g) for _, g in itertools.groupby(jobs, key=lambda job: job[:2])]
     # and its fragility ensemble another, beside it in the order (it costs K of its runs)
-    marked = [] if args.no_fragility else [s for s in specs if s.domain is not None]
+    marked = [s for s in specs if s.domain is not None] if fragility else []
     ensembles_of = {(s.name, p): [("fragility", s.name, p, length[s.name], s.domain.fragility)]
                     for s in marked for p in s.plants}  # fmt: skip
     items = [x for item in items for x in (item, ensembles_of.get(item[0][:2])) if x]
@@ -412,7 +414,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
                       f"raised; seed {raised[0]['seed']} at {' '.join(raised[0]['overrides'])}: "
                       f"{raised[0]['error']}", file=sys.stderr, flush=True)  # fmt: skip
         batches = []
-        if args.duration is None and not args.no_batch_benchmark:  # after the runs, alone
+        if batch_benchmark:  # after the runs, alone
             print("[batch benchmark] many runs as one against batch size", flush=True)
             batches = throughput.batch_rows()
         done = [_marked(o, ensembles) for o in done]  # each first trial's verdicts, robust or not

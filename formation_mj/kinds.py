@@ -33,10 +33,11 @@ class Law(Protocol):
         network: the law's communication layer (a ``network.Network``), where it has one: the
             runner reports the time spent in it apart from the law's own.
 
-    A law may also offer ``compiled(plant)``: where its period is compiled for that plant (a
-    kinematic plant, no fault between them), ``periods(rec, k, last) -> periods stepped``, which
-    steps every run from period k to last - 1 in one kernel call and writes their rows; the
-    runner hands it every period after the first. None, or no such method: the sampled loop.
+    A law whose period is compiled may also say ``motion`` (``"arc"``, ``"drift"``: the kinematic
+    plant it steps, ``plants.kinematics``) and offer ``periods(plant, rec, k, last) -> periods
+    stepped``, which steps every run from period k to last - 1 in one kernel call and writes
+    their rows; on a plant of that motion, with no robot fault between them and no message lost,
+    late or cut, the runner hands it every period after the first. Without: the sampled loop.
 
     Laws subclass this protocol to inherit ``summary`` and ``network``.
     """

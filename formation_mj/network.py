@@ -109,7 +109,7 @@ class Network:
         sample k."""
         start = time.perf_counter()
         senders = np.asarray(senders, dtype=bool)
-        if self._clean and senders.all():  # everyone sends, nothing lost, late or cut
+        if self.clean and senders.all():  # everyone sends, nothing lost, late or cut
             self.transmissions += 1
             self._put(self.listens, values, self._fanin)
             self.wall_s += time.perf_counter() - start
@@ -173,7 +173,7 @@ class Network:
         self._pending = kept
 
     @functools.cached_property
-    def _clean(self) -> bool:
+    def clean(self) -> bool:
         """No message of any run can be lost, delayed or cut, and no robot falls silent (fixed once
         the network is configured and in use)."""
         return not (

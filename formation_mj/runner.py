@@ -99,8 +99,9 @@ def sampled(
     run raises instead. Robot faults sit between the plant and the law: the law reads what a
     faulty sensor says and a stopped robot's plant gets zero; the recording keeps the true state
     and the applied command. The wall time of each phase is summed into ``rec.phases`` (five clock
-    reads a period). A law whose period is compiled for the plant (``law.compiled(plant)``, where
-    no robot fault sits between them) runs every period after the first in its own kernel:
+    reads a period). A law whose period is compiled for the plant's motion (``law.motion`` is
+    ``plant.motion``), where no robot fault sits between them and no message can be lost, late or
+    cut, runs every period after the first in its own kernel (``law.periods``, :func:`_compiled`):
     ``compiled`` is then that time (law, network, plant and recording in one)."""
     steps = len(rec.t)
     tick = max(1, steps // 100)
@@ -109,10 +110,12 @@ def sampled(
     observe = decide = actuate = record = physics = compiled = 0.0
     runs = getattr(plant, "runs", 1)  # a plant of one run raises on divergence instead
     # a law whose period is compiled for this plant takes over after the first period (which
-    # allocates the recording and primes the network as every period did): ``law.compiled(plant)``
-    # gives ``periods(rec, k, last) -> periods stepped``, or None
-    fast = getattr(law, "compiled", None)
-    fast = None if faults is not None or fast is None else fast(plant)
+    # allocates the recording and primes the network as every period did)
+    motion, network = getattr(law, "motion", None), getattr(law, "network", None)
+    fast = None
+    if (motion is not None and motion == getattr(plant, "motion", None) and faults is None
+            and (network is None or network.clean)):  # fmt: skip
+        fast = functools.partial(law.periods, plant)
     t0 = clock()
     k = 0
     while k < steps:
@@ -415,15 +418,18 @@ def _in_turn(specs, plant, seeds, duration, progress, baseline, each) -> list:
     loop on a plant of one run): a run that diverges is its error, as in a batch."""
     out = []
     for r, (s, seed) in enumerate(zip(specs, seeds, strict=True)):
-        ticks = None
-        if progress is not None:
-            ticks = lambda f, r=r: progress((r + f) / len(specs))  # noqa: E731
+        ticks = None if progress is None else functools.partial(_share, progress, r, len(specs))
         try:
             outcome = _alone(s, plant, seed, duration, ticks, baseline)
         except DivergenceError as exc:
             outcome = exc
         out.append(outcome if each is None else each(r, outcome))
     return out
+
+
+def _share(progress: Progress, r: int, runs: int, fraction: float) -> None:
+    """Run r's ``fraction`` as the batch's: runs one after another, each a 1/runs share."""
+    progress((r + fraction) / runs)
 
 
 def _alone(spec: ScenarioSpec, plant: str, seed: int, duration: float | None,

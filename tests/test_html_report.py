@@ -129,6 +129,9 @@ def _chromium(url: str, width: int, shot: Path, budget_ms: int = 2000) -> tuple[
     return dom.stdout, console
 
 
+# Chromium is a system package (apt), which the README's pip command cannot install: on a machine
+# without it this one test skips, saying so; CI installs it and sets FORMATION_MJ_REQUIRE_BROWSER,
+# under which a missing browser fails instead.
 @pytest.mark.skipif(
     BROWSER is None and not os.environ.get("FORMATION_MJ_REQUIRE_BROWSER"),
     reason="no chromium here (CI installs it and requires this test)",

@@ -212,7 +212,7 @@ def test_no_collision_fails_without_the_repulsive_field():
 def _no_compiled_loop(monkeypatch):
     from formation_mj.papers.tvf.law import TvfLaw
 
-    monkeypatch.setattr(TvfLaw, "compiled", lambda self, plant: None)
+    monkeypatch.setattr(TvfLaw, "motion", None)
 
 
 def test_the_compiled_periods_are_the_sampled_loops_bit_for_bit(monkeypatch):

@@ -17,7 +17,6 @@ instead of NaN, and every sample triggers. ``threshold_underflow`` counts those 
 
 import functools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -109,6 +108,8 @@ class CircleFormation(Law):
     """
 
     command = "velocity"
+    # its compiled period steps the single integrator (4): ``periods`` on a plant of this motion (runner)
+    motion = "drift"
 
     def __init__(
         self,
@@ -271,17 +272,11 @@ class CircleFormation(Law):
         self._m.append(m.copy())
         self._bounds.append(zeno[due])  # the bound on the interval each event opens
 
-    def compiled(self, plant) -> "Callable | None":
-        """The closed loop of many samples in one kernel call (``kernel.periods``), where the
-        plant is the single integrator (4) and no message can be lost, late or cut:
-        ``periods(rec, k, last) -> samples stepped`` (``runner`` drives it), else None."""
-        if getattr(plant, "motion", None) != "drift" or not self.network._clean:
-            return None
-        return functools.partial(self._periods, plant)
-
-    def _periods(self, plant, rec: Recording, k: int, last: int) -> int:
-        """Samples k .. last - 1 through ``kernel.periods``, their events logged and the
-        network's counts advanced as ``step`` logs and counts them."""
+    def periods(self, plant, rec: Recording, k: int, last: int) -> int:
+        """Samples k .. last - 1 of every run on ``plant`` (of ``motion``, every message arriving
+        in its sample) through ``kernel.periods``, their events logged and the network's counts
+        advanced as ``step`` logs and counts them. Returns the samples stepped (``runner`` drives
+        it)."""
         target, radius2, numbers = self._numbers
         col, net = rec.columns, self.network
         ms = np.zeros((last - k, plant.runs), dtype=np.int64)

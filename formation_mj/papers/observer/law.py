@@ -10,7 +10,6 @@ zeta_j of the robots it hears (a_ij > 0), and, where pinned (b_i > 0), the leade
 
 import functools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -74,6 +73,8 @@ class ObserverLaw(Law):
     """
 
     command = "unicycle"
+    # its compiled period steps the paper's unicycles (3.1): ``periods`` on a plant of this motion (runner)
+    motion = "arc"
 
     def __init__(self, gains: Gains, period: float) -> None:
         self.g, self.h = gains, period
@@ -142,17 +143,10 @@ class ObserverLaw(Law):
         }
         return command, signals
 
-    def compiled(self, plant) -> "Callable | None":
-        """The closed loop of many samples in one kernel call (``kernel.periods``), where the
-        plant is the paper's unicycles (3.1): ``periods(rec, k, last) -> samples stepped``
-        (``runner`` drives it), else None."""
-        if getattr(plant, "motion", None) != "arc":
-            return None
-        return functools.partial(self._periods, plant)
-
-    def _periods(self, plant, rec: Recording, k: int, last: int) -> int:
-        """Samples k .. last - 1 through ``kernel.periods`` (the leader at their samples
-        evaluated first, as ``step`` evaluates it)."""
+    def periods(self, plant, rec: Recording, k: int, last: int) -> int:
+        """Samples k .. last - 1 of every run on ``plant`` (of ``motion``) through
+        ``kernel.periods``, the leader at their samples evaluated first, as ``step`` evaluates
+        it. Returns the samples stepped (``runner`` drives it)."""
         col = rec.columns
         leaders = np.stack([self.leader(t) for t in rec.t[k:last].tolist()])
         return kernel.periods(

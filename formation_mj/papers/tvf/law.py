@@ -13,7 +13,6 @@ message arrives in the sample it is sent, and the law is the paper's.
 
 import functools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -146,6 +145,8 @@ class TvfLaw(Law):
     """
 
     command = "unicycle"
+    # its compiled period steps the kinematic model (1): ``periods`` on a plant of this motion (runner)
+    motion = "arc"
 
     def __init__(self, params: TvfParams, period: float, rng: np.random.Generator) -> None:
         self.p, self.h = params, period
@@ -199,6 +200,11 @@ class TvfLaw(Law):
         """The distinct references, and each run's index among them (R,)."""
         distinct = list(dict.fromkeys(self.references))
         return distinct, np.array([distinct.index(ref) for ref in self.references])
+
+    @functools.cached_property
+    def _listens(self) -> np.ndarray:
+        """(R, N, N) who hears whom, as ``kernel.periods`` reads it."""
+        return np.ascontiguousarray(self._heard[..., 0])
 
     @functools.cached_property
     def _everyone(self) -> np.ndarray:
@@ -274,19 +280,13 @@ class TvfLaw(Law):
         }
         return command, signals
 
-    def compiled(self, plant) -> "Callable | None":
-        """The closed loop of many periods in one kernel call (``kernel.periods``), where the
-        plant is the kinematic model (1) and no message can be lost, late or cut:
-        ``periods(rec, k, last) -> periods stepped`` (``runner`` drives it), else None."""
-        if getattr(plant, "motion", None) != "arc" or not self.network._clean:
-            return None
-        return functools.partial(self._periods, plant)
-
-    def _periods(self, plant, rec: Recording, k: int, last: int) -> int:
-        """Periods k .. last - 1 through ``kernel.periods`` (the references at their samples
-        evaluated first, as ``step`` evaluates them), the network's counts advanced."""
+    def periods(self, plant, rec: Recording, k: int, last: int) -> int:
+        """Periods k .. last - 1 of every run on ``plant`` (of ``motion``, every message arriving
+        in its sample) through ``kernel.periods``, the references at their samples evaluated
+        first, as ``step`` evaluates them; the network's counts advanced. Returns the periods
+        stepped (``runner`` drives it)."""
         k_gain, ell, d, epsilon = self._numbers
-        listens = np.ascontiguousarray(self._heard[..., 0])
+        listens = self._listens
         col = rec.columns
         m, dm, mu, dmu = self._references(rec.t[k:last].tolist())
         done = kernel.periods(
